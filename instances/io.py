@@ -1,0 +1,320 @@
+"""Instance files: JSON (the full instance) and CSV (trips only).
+
+JSON instance format, version 1::
+
+    {
+      "format": "rsbench-instance",
+      "version": 1,
+      "name": "paper-190",
+      "days": 2,
+      "params": {"maintenance_station": "HAM", "maintenance_minutes": 120,
+                 "l_max_km": 4000, "min_turnaround": 0, "threshold": 40},
+      "network": {"stations": [{"code": "KOE", "name": "Koeln Hbf"}, ...],
+                  "km": [[0, 592, ...], ...],
+                  "minutes": [[0, 277, ...], ...]},
+      "trips": [{"id": "t0001", "origin": "KOE", "destination": "FRA",
+                 "departure": 312, "arrival": 384, "km": 178}, ...],
+      "meta": {"generator": {...}}
+    }
+
+``network`` may instead be ``{"builtin": ["KOE", "MUC", ...]}``, the built-in
+hub matrix restricted to those codes. ``params`` fields are optional (paper
+defaults); ``meta`` is free-form provenance.
+
+CSV trips format: a header ``id,origin,destination,departure,arrival,km``
+and one trip per line, times in whole minutes from the start of day 1.
+
+Every error names the file and the line (CSV, malformed JSON) or the field
+(JSON) and says what was expected. Writing goes through a temporary file and
+a rename, so a failed write never leaves a half-written file.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from .errors import InstanceError
+from .model import Instance, Network, Params, Timetable, Trip
+from .networks import hub_network
+
+__all__ = [
+    "FORMAT",
+    "VERSION",
+    "instance_to_json",
+    "instance_from_json",
+    "load_instance",
+    "save_instance",
+    "read_trips_csv",
+    "write_trips_csv",
+    "atomic_write_text",
+]
+
+FORMAT = "rsbench-instance"
+VERSION = 1
+TRIP_FIELDS = ("id", "origin", "destination", "departure", "arrival", "km")
+PARAM_FIELDS = ("maintenance_station", "maintenance_minutes", "l_max_km", "min_turnaround", "threshold")
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", newline="") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+# JSON ----------------------------------------------------------------------
+def instance_to_json(inst: Instance) -> dict:
+    tt = inst.timetable
+    net = tt.network
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "name": inst.name,
+        "days": tt.days,
+        "params": {f: getattr(inst.params, f) for f in PARAM_FIELDS},
+        "network": {
+            "stations": [{"code": c, "name": n} for c, n in zip(net.codes, net.names)],
+            "km": net.km.tolist(),
+            "minutes": net.minutes.tolist(),
+        },
+        "trips": [
+            {
+                "id": t.id,
+                "origin": t.origin,
+                "destination": t.destination,
+                "departure": t.departure,
+                "arrival": t.arrival,
+                "km": t.km,
+            }
+            for t in tt.trips
+        ],
+        "meta": inst.meta,
+    }
+
+
+def _require(obj: dict, key: str, where: str) -> Any:
+    if key not in obj:
+        raise InstanceError(f"{where}: missing field {key!r}")
+    return obj[key]
+
+
+def _whole(v, where: str, lo: int | None = None) -> int:
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise InstanceError(f"{where}: expected a whole number, got {v!r}")
+    if lo is not None and v < lo:
+        raise InstanceError(f"{where}: expected a whole number >= {lo}, got {v}")
+    return v
+
+
+def _network_from_json(obj, where: str) -> Network:
+    if not isinstance(obj, dict):
+        raise InstanceError(f"{where}: expected an object")
+    if "builtin" in obj:
+        codes = obj["builtin"]
+        if not isinstance(codes, list) or not all(isinstance(c, str) for c in codes):
+            raise InstanceError(f"{where}.builtin: expected a list of station codes")
+        try:
+            return hub_network(tuple(codes))
+        except InstanceError as exc:
+            raise InstanceError(f"{where}.builtin: {exc}") from None
+    stations = _require(obj, "stations", where)
+    if not isinstance(stations, list):
+        raise InstanceError(f"{where}.stations: expected a list")
+    codes, names = [], []
+    for i, s in enumerate(stations):
+        if isinstance(s, str):
+            codes.append(s)
+            names.append(s)
+        elif isinstance(s, dict) and isinstance(s.get("code"), str):
+            codes.append(s["code"])
+            names.append(str(s.get("name", s["code"])))
+        else:
+            raise InstanceError(f"{where}.stations[{i}]: expected a code or {{\"code\": ..., \"name\": ...}}")
+    k = len(codes)
+    mats = {}
+    for key in ("km", "minutes"):
+        m = _require(obj, key, where)
+        if not isinstance(m, list) or len(m) != k:
+            raise InstanceError(f"{where}.{key}: expected a {k} x {k} matrix")
+        for a, row in enumerate(m):
+            if not isinstance(row, list) or len(row) != k:
+                raise InstanceError(f"{where}.{key}[{a}]: expected a row of {k} whole numbers")
+            for b, v in enumerate(row):
+                _whole(v, f"{where}.{key}[{a}][{b}]", 0)
+        mats[key] = m
+    try:
+        return Network(tuple(codes), mats["km"], mats["minutes"], tuple(names))
+    except InstanceError as exc:
+        raise InstanceError(f"{where}: {exc}") from None
+
+
+def _trip_from_json(t, where: str) -> Trip:
+    if not isinstance(t, dict):
+        raise InstanceError(f"{where}: expected an object")
+    tid = _require(t, "id", where)
+    if not isinstance(tid, (str, int)) or isinstance(tid, bool) or str(tid) == "":
+        raise InstanceError(f"{where}.id: expected a non-empty string")
+    tid = str(tid)
+    where = f"{where} (id {tid!r})"
+    vals = {}
+    for key in ("origin", "destination"):
+        v = _require(t, key, where)
+        if not isinstance(v, str):
+            raise InstanceError(f"{where}.{key}: expected a station code, got {v!r}")
+        vals[key] = v
+    for key in ("departure", "arrival", "km"):
+        vals[key] = _whole(_require(t, key, where), f"{where}.{key}", 0)
+    return Trip(tid, vals["origin"], vals["destination"], vals["departure"], vals["arrival"], vals["km"])
+
+
+def _timetable(net: Network, trips: list[Trip], days: int, where: str, locate) -> Timetable:
+    """Build the timetable; re-raise errors with the location of the bad trip."""
+    try:
+        return Timetable.from_trips(net, trips, days)
+    except InstanceError as exc:
+        msg = str(exc)
+        for i, t in enumerate(trips):
+            if f"trip {t.id!r}" in msg:
+                raise InstanceError(f"{locate(i)}: {msg}") from None
+        raise InstanceError(f"{where}: {msg}") from None
+
+
+def instance_from_json(obj, source: str = "<json>") -> Instance:
+    """Parse an instance object; errors are prefixed with ``source``."""
+    if not isinstance(obj, dict):
+        raise InstanceError(f"{source}: expected a JSON object at the top level")
+    fmt = obj.get("format")
+    if fmt != FORMAT:
+        raise InstanceError(f"{source}: format: expected {FORMAT!r}, got {fmt!r}")
+    ver = obj.get("version")
+    if ver != VERSION:
+        raise InstanceError(f"{source}: version: expected {VERSION}, got {ver!r}")
+    name = obj.get("name", Path(source).stem)
+    if not isinstance(name, str):
+        raise InstanceError(f"{source}: name: expected a string")
+    days = _whole(_require(obj, "days", source), f"{source}: days", 1)
+    pobj = obj.get("params", {})
+    if not isinstance(pobj, dict):
+        raise InstanceError(f"{source}: params: expected an object")
+    unknown = set(pobj) - set(PARAM_FIELDS)
+    if unknown:
+        raise InstanceError(
+            f"{source}: params: unknown field {sorted(unknown)[0]!r}; valid: {', '.join(PARAM_FIELDS)}"
+        )
+    try:
+        params = Params(**pobj)
+    except (InstanceError, TypeError) as exc:
+        raise InstanceError(f"{source}: {exc}") from None
+    net = _network_from_json(_require(obj, "network", source), f"{source}: network")
+    tlist = _require(obj, "trips", source)
+    if not isinstance(tlist, list):
+        raise InstanceError(f"{source}: trips: expected a list")
+    if not tlist:
+        raise InstanceError(f"{source}: trips: expected at least one trip, got an empty timetable")
+    trips = [_trip_from_json(t, f"{source}: trips[{i}]") for i, t in enumerate(tlist)]
+    tt = _timetable(net, trips, days, source, lambda i: f"{source}: trips[{i}]")
+    meta = obj.get("meta", {})
+    if not isinstance(meta, dict):
+        raise InstanceError(f"{source}: meta: expected an object")
+    try:
+        return Instance(name, tt, params, meta)
+    except InstanceError as exc:
+        raise InstanceError(f"{source}: {exc}") from None
+
+
+def load_instance(path: str | os.PathLike) -> Instance:
+    """Read a JSON instance file."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise InstanceError(f"{path}: cannot read: {exc.strerror}") from None
+    try:
+        obj = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InstanceError(f"{path}:{exc.lineno}:{exc.colno}: malformed JSON: {exc.msg}") from None
+    return instance_from_json(obj, str(path))
+
+
+def save_instance(inst: Instance, path: str | os.PathLike) -> None:
+    """Write a JSON instance file atomically."""
+    obj = instance_to_json(inst)
+    # one trip per line keeps files diffable and small
+    head = {k: v for k, v in obj.items() if k != "trips"}
+    text = json.dumps(head, indent=1)[:-2]
+    trips = ",\n  ".join(json.dumps(t) for t in obj["trips"])
+    text += f',\n "trips": [\n  {trips}\n ]\n}}\n'
+    atomic_write_text(path, text)
+
+
+# CSV -------------------------------------------------------------------------
+def read_trips_csv(path: str | os.PathLike, network: Network, days: int) -> Timetable:
+    """Read trips from CSV (see module docstring); errors name file and line."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise InstanceError(f"{path}: cannot read: {exc.strerror}") from None
+    reader = csv.reader(io.StringIO(text))
+    try:
+        header = next(reader)
+    except StopIteration:
+        raise InstanceError(f"{path}:1: empty file; expected the header {','.join(TRIP_FIELDS)}") from None
+    header = [h.strip() for h in header]
+    missing = [f for f in TRIP_FIELDS if f not in header]
+    if missing:
+        raise InstanceError(f"{path}:1: header lacks column {missing[0]!r}; expected {','.join(TRIP_FIELDS)}")
+    col = {f: header.index(f) for f in TRIP_FIELDS}
+    trips: list[Trip] = []
+    lines: list[int] = []
+    for row in reader:
+        line = reader.line_num
+        if not row or all(not c.strip() for c in row):
+            continue
+        if len(row) != len(header):
+            raise InstanceError(f"{path}:{line}: expected {len(header)} fields, got {len(row)}")
+        vals = {f: row[col[f]].strip() for f in TRIP_FIELDS}
+        for f in ("departure", "arrival", "km"):
+            try:
+                vals[f] = int(vals[f])
+            except ValueError:
+                raise InstanceError(f"{path}:{line}: {f}: expected a whole number, got {vals[f]!r}") from None
+            if vals[f] < 0:
+                raise InstanceError(f"{path}:{line}: {f}: expected a whole number >= 0, got {vals[f]}")
+        for f in ("origin", "destination"):
+            if vals[f] not in network:
+                raise InstanceError(
+                    f"{path}:{line}: {f}: unknown station {vals[f]!r}; expected one of {', '.join(network.codes)}"
+                )
+        trips.append(Trip(vals["id"], vals["origin"], vals["destination"], vals["departure"], vals["arrival"], vals["km"]))
+        lines.append(line)
+    if not trips:
+        raise InstanceError(f"{path}: no trips; expected at least one line after the header")
+    return _timetable(network, trips, days, str(path), lambda i: f"{path}:{lines[i]}")
+
+
+def write_trips_csv(tt: Timetable, path: str | os.PathLike) -> None:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(TRIP_FIELDS)
+    for t in tt.trips:
+        w.writerow([t.id, t.origin, t.destination, t.departure, t.arrival, t.km])
+    atomic_write_text(path, buf.getvalue())
