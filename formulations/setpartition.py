@@ -1,0 +1,784 @@
+r"""Set packing and set partitioning over a cycle pool, solved by HiGHS or SCIP.
+
+Let :math:`J` be the cycles of a :class:`~rsbench.formulations.pool.CyclePool`,
+:math:`T` the trips of its timetable, :math:`J(t) = \{j : t \in j\}` the cycles
+that contain trip :math:`t` (the incidence), :math:`w_j = 2\,\mathrm{full}_j
+- \mathrm{empty}_j` the weight and :math:`e_j` the empty km of cycle
+:math:`j`, :math:`N = |T|`.
+
+**Packing** (``kind="packing"``, the paper's MWIS; ``sense="max"``)
+
+.. math::  \max \sum_j w_j x_j \quad\text{s.t.}\quad
+           \sum_{j \in J(t)} x_j \le 1 \;\; \forall t \in T,\; x \in \{0,1\}^J.
+
+**Partitioning** (``kind="partitioning"``; ``sense="min"``): every trip is
+covered exactly once, the empty km are minimised and, among plans with the
+least empty km, the number of trains. Both are in one objective with a
+tie-break weight:
+
+.. math::  \min \sum_j \big((N+1)\,e_j + 1\big) x_j \quad\text{s.t.}\quad
+           \sum_{j \in J(t)} x_j = 1 \;\; \forall t \in T,\; x \in \{0,1\}^J.
+
+Every cycle has at least one trip, so an exact cover has
+:math:`1 \le \text{trains} \le N` and the combined value is
+:math:`C = (N+1) E + \text{trains}` with :math:`E` the empty km: ordering by
+:math:`C` is exactly the lexicographic order of (empty km, trains), and
+:math:`E = \lfloor C / (N+1) \rfloor`. A proven bound :math:`B \le C^*` gives
+the empty-km bound :math:`\lceil (B - N) / (N+1) \rceil`. The reported
+:attr:`Result.objective` is the empty km; ``raw`` keeps the trains and the
+combined value and bound.
+
+Three ways to build the same model:
+
+- :func:`build_pyomo_model`: the readable reference (a Pyomo ``ConcreteModel``),
+  solved through Pyomo's ``contrib.solver`` interfaces ``highs`` (highspy) and
+  ``scip_direct`` (pyscipopt; no ``scip`` executable needed);
+- :func:`build_highs`: ``Highs.passModel`` with the constraint matrix in
+  column-wise (CSC) form, which *is* the pool's CSR layout of cycle rows
+  (``trip_ptr``, ``trip_idx``), so nothing is converted;
+- :func:`build_scip`: one ``addMatrixVar`` for all columns with the costs as
+  the objective, and one linear row per trip over the cycles of that trip
+  (a few hundred rows for ~10^5 columns).
+
+:func:`solve_pool` runs any of them and returns a
+:class:`~rsbench.solvers.result.Result`; :func:`solve_mwis_highs` solves the
+MWIS of a small :class:`~rsbench.formulations.subgraph.Subgraph` exactly.
+
+HiGHS tuning (see ``HIGHS_PRESETS``): on paper-sized packing pools HiGHS's
+presolve *probing* dominated the run and, in earlier HiGHS versions, did not
+look at the time limit (issue 3). The preset ``"no-probing"`` switches that
+one presolve rule off (``presolve_rule_off`` bit 15 in HiGHS 1.16, checked by
+a test against HiGHS's own log) and keeps the other reductions;
+``"presolve-off"`` switches presolve off altogether.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..solvers.result import Result, Status
+from .pool import CyclePool
+from .subgraph import Subgraph
+
+__all__ = [
+    "KINDS",
+    "SOLVERS",
+    "VIAS",
+    "HIGHS_PRESETS",
+    "HIGHS_PROBING_RULE_BIT",
+    "IlpArrays",
+    "ilp_arrays",
+    "build_pyomo_model",
+    "build_highs",
+    "build_scip",
+    "solve_pool",
+    "solve_mwis_highs",
+]
+
+KINDS = ("packing", "partitioning")
+SOLVERS = ("highs", "scip")
+VIAS = ("direct", "pyomo")
+
+#: Bit of HiGHS's ``presolve_rule_off`` mask that switches presolve probing
+#: off (HiGHS 1.16: "Rule 15 (set bit 15 = 32768): Probing").
+HIGHS_PROBING_RULE_BIT = 15
+
+#: Named HiGHS option sets. ``options`` given to :func:`solve_pool` are
+#: applied after (and override) the preset.
+HIGHS_PRESETS: dict[str, dict[str, Any]] = {
+    "default": {},
+    "no-probing": {"presolve_rule_off": 1 << HIGHS_PROBING_RULE_BIT},
+    "presolve-off": {"presolve": "off"},
+}
+
+#: SCIP parameter sets, same role as ``HIGHS_PRESETS``.
+SCIP_PRESETS: dict[str, dict[str, Any]] = {
+    "default": {},
+    # SCIP's aggressive heuristics emphasis: more primal effort, same proof.
+    "heuristics-aggressive": {"heuristics/emphasis": "aggressive"},
+}
+
+
+# --------------------------------------------------------------------------
+# model data
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class IlpArrays:
+    """The model as arrays: ``cost`` per column, rows ``lo <= A x <= hi``.
+
+    ``start`` / ``index`` are the column-wise (CSC) matrix of ``A`` (trips x
+    cycles, all coefficients 1): column ``j`` has the rows
+    ``index[start[j]:start[j+1]]``. ``sense`` is ``"max"`` or ``"min"``.
+    """
+
+    kind: str
+    sense: str
+    cost: np.ndarray
+    row_lower: np.ndarray
+    row_upper: np.ndarray
+    start: np.ndarray
+    index: np.ndarray
+
+    @property
+    def n_cols(self) -> int:
+        return len(self.cost)
+
+    @property
+    def n_rows(self) -> int:
+        return len(self.row_lower)
+
+
+def _check_kind(kind: str) -> str:
+    if kind not in KINDS:
+        raise ValueError(f"kind: expected one of {', '.join(KINDS)}, got {kind!r}")
+    return kind
+
+
+def _check_pool(pool) -> CyclePool:
+    if not isinstance(pool, CyclePool):
+        raise TypeError(f"pool: expected a CyclePool, got {type(pool).__name__}")
+    return pool
+
+
+def ilp_arrays(pool: CyclePool, kind: str) -> IlpArrays:
+    """Costs, row bounds and the CSC matrix of the packing / partitioning ILP.
+
+    Examples
+    --------
+    >>> from rsbench.formulations.pool import CyclePool
+    >>> from rsbench.instances.model import Timetable
+    >>> from rsbench.instances.networks import hub_network
+    >>> net = hub_network(2)
+    >>> tt = Timetable(net, ("a", "b"), [0, 1], [1, 0], [0, 500], [400, 900], [500, 500], 1)
+    >>> pool = CyclePool.from_cycles(tt, 1, [(0, [0, 1], 0), (0, [0], 0)])
+    >>> a = ilp_arrays(pool, "partitioning")
+    >>> a.cost.tolist(), a.start.tolist(), a.index.tolist()
+    ([1.0, 1.0], [0, 2, 3], [0, 1, 0])
+    """
+    _check_pool(pool)
+    _check_kind(kind)
+    n_trips = pool.n_trips
+    if kind == "packing":
+        cost = pool.weight.astype(np.float64)
+        lower = np.full(n_trips, -np.inf)
+        sense = "max"
+    else:
+        cost = ((n_trips + 1) * pool.empty_km + 1).astype(np.float64)
+        lower = np.ones(n_trips)
+        sense = "min"
+    return IlpArrays(
+        kind,
+        sense,
+        cost,
+        lower,
+        np.ones(n_trips),
+        np.asarray(pool.trip_ptr, dtype=np.int64),
+        np.asarray(pool.trip_idx, dtype=np.int64),
+    )
+
+
+def _uncovered_trip(pool: CyclePool) -> int | None:
+    counts = np.bincount(pool.trip_idx, minlength=pool.n_trips)
+    missing = np.flatnonzero(counts == 0)
+    return int(missing[0]) if len(missing) else None
+
+
+# --------------------------------------------------------------------------
+# builders
+# --------------------------------------------------------------------------
+def build_pyomo_model(pool: CyclePool, kind: str):
+    """The readable reference model as a Pyomo ``ConcreteModel``.
+
+    Components: sets ``J`` (cycles) and ``T`` (trips), binary ``x[j]``,
+    objective ``obj`` and one constraint ``cover[t]`` per trip (packing:
+    ``<= 1``, trips in no cycle skipped; partitioning: ``== 1``, a trip in no
+    cycle gives ``Constraint.Infeasible``).
+    """
+    import pyomo.environ as pyo
+
+    _check_pool(pool)
+    _check_kind(kind)
+    n, n_trips = len(pool), pool.n_trips
+    ptr, cycles = pool.trip_to_cycles()
+    cycles_of = [cycles[ptr[t] : ptr[t + 1]].tolist() for t in range(n_trips)]
+    m = pyo.ConcreteModel(name=f"rsbench-{kind}")
+    m.J = pyo.RangeSet(0, n - 1)
+    m.T = pyo.RangeSet(0, n_trips - 1)
+    m.x = pyo.Var(m.J, domain=pyo.Binary)
+    if kind == "packing":
+        w = pool.weight.tolist()
+        m.obj = pyo.Objective(expr=sum(w[j] * m.x[j] for j in m.J), sense=pyo.maximize)
+
+        def cover(m, t):
+            if not cycles_of[t]:
+                return pyo.Constraint.Skip
+            return sum(m.x[j] for j in cycles_of[t]) <= 1
+
+    else:
+        c = ((n_trips + 1) * pool.empty_km + 1).tolist()
+        m.obj = pyo.Objective(expr=sum(c[j] * m.x[j] for j in m.J), sense=pyo.minimize)
+
+        def cover(m, t):
+            if not cycles_of[t]:
+                return pyo.Constraint.Infeasible
+            return sum(m.x[j] for j in cycles_of[t]) == 1
+
+    m.cover = pyo.Constraint(m.T, rule=cover)
+    return m
+
+
+def build_highs(pool: CyclePool, kind: str, arrays: IlpArrays | None = None):
+    """A ``highspy.Highs`` holding the model, passed as one ``HighsLp``.
+
+    Output is off (``output_flag=False``); set options on the returned object.
+    """
+    import highspy
+
+    a = ilp_arrays(pool, kind) if arrays is None else arrays
+    lp = highspy.HighsLp()
+    lp.num_col_ = a.n_cols
+    lp.num_row_ = a.n_rows
+    lp.col_cost_ = a.cost
+    lp.col_lower_ = np.zeros(a.n_cols)
+    lp.col_upper_ = np.ones(a.n_cols)
+    lp.row_lower_ = np.where(np.isfinite(a.row_lower), a.row_lower, -highspy.kHighsInf)
+    lp.row_upper_ = a.row_upper
+    lp.sense_ = highspy.ObjSense.kMaximize if a.sense == "max" else highspy.ObjSense.kMinimize
+    mat = lp.a_matrix_
+    mat.format_ = highspy.MatrixFormat.kColwise
+    mat.num_col_ = a.n_cols
+    mat.num_row_ = a.n_rows
+    mat.start_ = a.start.astype(np.int32)
+    mat.index_ = a.index.astype(np.int32)
+    mat.value_ = np.ones(len(a.index))
+    lp.integrality_ = np.full(a.n_cols, highspy.HighsVarType.kInteger)
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    status = h.passModel(lp)
+    if status == highspy.HighsStatus.kError:
+        raise RuntimeError(f"HiGHS passModel failed for the {kind} model ({a.n_cols} columns)")
+    return h
+
+
+def build_scip(pool: CyclePool, kind: str, arrays: IlpArrays | None = None):
+    """A ``pyscipopt.Model`` holding the model and its ``MatrixVariable`` x.
+
+    Returns ``(model, x)``. Output is hidden; set parameters on the model.
+    """
+    import pyscipopt as ps
+
+    a = ilp_arrays(pool, kind) if arrays is None else arrays
+    m = ps.Model(f"rsbench-{kind}")
+    m.hideOutput()
+    x = m.addMatrixVar((a.n_cols,), name="x", vtype="B", obj=a.cost)
+    xs = x.tolist()
+    ptr, cycles = pool.trip_to_cycles()
+    for t in range(a.n_rows):
+        cols = cycles[ptr[t] : ptr[t + 1]].tolist()
+        expr = ps.quicksum(xs[j] for j in cols)
+        if kind == "packing":
+            if cols:
+                m.addCons(expr <= 1, name=f"cover_{t}")
+        else:
+            if not cols:  # no cycle covers t: an empty row 0 == 1
+                z = m.addVar(name=f"zero_{t}", vtype="C", lb=0.0, ub=0.0)
+                expr = ps.quicksum([z])
+            m.addCons(expr == 1, name=f"cover_{t}")
+    m.setMaximize() if a.sense == "max" else m.setMinimize()
+    return m, x
+
+
+# --------------------------------------------------------------------------
+# solving
+# --------------------------------------------------------------------------
+def _versions() -> dict[str, str]:
+    out = {}
+    try:
+        import highspy
+
+        h = highspy.Highs()
+        out["highs"] = f"HiGHS {h.version()}"
+    except Exception:  # pragma: no cover - highspy is a dependency
+        pass
+    try:
+        import pyscipopt as ps
+
+        out["scip"] = f"SCIP {ps.Model().version()} (PySCIPOpt {ps.__version__})"
+    except Exception:  # pragma: no cover
+        pass
+    return out
+
+
+_VERSIONS: dict[str, str] | None = None
+
+
+def _version(solver: str, via: str) -> str:
+    global _VERSIONS
+    if _VERSIONS is None:
+        _VERSIONS = _versions()
+    v = _VERSIONS.get(solver, solver)
+    if via == "pyomo":
+        import pyomo.version
+
+        v += f" via Pyomo {pyomo.version.version}"
+    return v
+
+
+@dataclass
+class _Raw:
+    """What one backend run produced, before it is turned into a Result."""
+
+    status: Status
+    termination: str
+    x: np.ndarray | None  # 0/1 per column, or None without incumbent
+    objective: float | None  # solver's value of the ILP objective
+    bound: float | None  # solver's proven bound on the ILP objective
+    nodes: int | None
+    native_gap: float | None
+    build_seconds: float
+    solve_seconds: float
+    extra: dict
+
+
+def _highs_options(time_limit, mip_rel_gap, threads, seed, preset, options) -> dict:
+    if preset not in HIGHS_PRESETS:
+        raise ValueError(f"preset: expected one of {', '.join(HIGHS_PRESETS)} for HiGHS, got {preset!r}")
+    opts = dict(HIGHS_PRESETS[preset])
+    if time_limit is not None:
+        opts["time_limit"] = float(time_limit)
+    if mip_rel_gap is not None:
+        opts["mip_rel_gap"] = float(mip_rel_gap)
+    if threads is not None:
+        opts["threads"] = int(threads)
+    opts["random_seed"] = int(seed)
+    opts.update(options or {})
+    return opts
+
+
+def _scip_options(time_limit, mip_rel_gap, threads, seed, preset, options) -> dict:
+    if preset not in SCIP_PRESETS:
+        raise ValueError(f"preset: expected one of {', '.join(SCIP_PRESETS)} for SCIP, got {preset!r}")
+    opts = dict(SCIP_PRESETS[preset])
+    if time_limit is not None:
+        opts["limits/time"] = float(time_limit)
+    if mip_rel_gap is not None:
+        opts["limits/gap"] = float(mip_rel_gap)
+    if threads is not None:
+        opts["lp/threads"] = int(threads)
+    opts["randomization/randomseedshift"] = int(seed)
+    opts.update(options or {})
+    return opts
+
+
+_HIGHS_LIMITS = {
+    "kTimeLimit",
+    "kIterationLimit",
+    "kSolutionLimit",
+    "kInterrupt",
+    "kHighsInterrupt",
+    "kObjectiveBound",
+    "kObjectiveTarget",
+    "kMemoryLimit",
+}
+
+
+def _map_highs(name: str, has_sol: bool) -> Status:
+    if name == "kOptimal":
+        return Status.OPTIMAL
+    if name in ("kInfeasible", "kUnboundedOrInfeasible"):
+        return Status.INFEASIBLE
+    if name in _HIGHS_LIMITS:
+        return Status.LIMIT if has_sol else Status.ERROR
+    return Status.ERROR
+
+
+def _run_highs_direct(pool, kind, arrays, opts) -> _Raw:
+    import highspy
+
+    t0 = time.perf_counter()
+    h = build_highs(pool, kind, arrays)
+    build = time.perf_counter() - t0
+    for k, v in opts.items():
+        if h.setOptionValue(k, v) == highspy.HighsStatus.kError:
+            raise ValueError(f"options: HiGHS rejected option {k!r} = {v!r}")
+    t0 = time.perf_counter()
+    h.run()
+    solve = time.perf_counter() - t0
+    ms = h.getModelStatus()
+    name = ms.name if hasattr(ms, "name") else str(ms).split(".")[-1]
+    info = h.getInfo()
+    has_sol = info.primal_solution_status == 2  # kSolutionStatusFeasible
+    x = np.asarray(h.getSolution().col_value) if has_sol else None
+    finite = lambda v: float(v) if v is not None and math.isfinite(v) else None  # noqa: E731
+    return _Raw(
+        _map_highs(name, has_sol),
+        f"{name}: {h.modelStatusToString(ms)}",
+        x,
+        finite(info.objective_function_value) if has_sol else None,
+        finite(info.mip_dual_bound),
+        int(info.mip_node_count),
+        finite(info.mip_gap) if has_sol else None,
+        build,
+        solve,
+        {"native_status": name, "options": {k: v for k, v in opts.items()}},
+    )
+
+
+_SCIP_LIMITS = {
+    "timelimit",
+    "nodelimit",
+    "totalnodelimit",
+    "stallnodelimit",
+    "memlimit",
+    "sollimit",
+    "bestsollimit",
+    "restartlimit",
+    "userinterrupt",
+    "terminate",
+    "primallimit",
+    "duallimit",
+}
+
+
+def _map_scip(name: str, has_sol: bool) -> Status:
+    if name in ("optimal", "gaplimit"):  # gaplimit: within the requested mip_rel_gap
+        return Status.OPTIMAL
+    if name in ("infeasible", "inforunbd"):
+        return Status.INFEASIBLE
+    if name in _SCIP_LIMITS:
+        return Status.LIMIT if has_sol else Status.ERROR
+    return Status.ERROR
+
+
+def _run_scip_direct(pool, kind, arrays, opts) -> _Raw:
+    t0 = time.perf_counter()
+    m, x = build_scip(pool, kind, arrays)
+    build = time.perf_counter() - t0
+    for k, v in opts.items():
+        try:
+            m.setParam(k, v)
+        except (KeyError, LookupError, TypeError, ValueError) as exc:
+            raise ValueError(f"options: SCIP rejected parameter {k!r} = {v!r}: {exc}") from None
+    t0 = time.perf_counter()
+    m.optimize()
+    solve = time.perf_counter() - t0
+    name = m.getStatus()
+    has_sol = m.getNSols() > 0
+    xv = None
+    obj = None
+    if has_sol:
+        sol = m.getBestSol()
+        xv = np.array([sol[v] for v in x.tolist()], dtype=float)
+        obj = float(m.getSolObjVal(sol))
+    bound = m.getDualbound()
+    bound = float(bound) if abs(bound) < m.infinity() else None
+    return _Raw(
+        _map_scip(name, has_sol),
+        name,
+        xv,
+        obj,
+        bound,
+        int(m.getNTotalNodes()),
+        float(m.getGap()) if has_sol else None,
+        build,
+        solve,
+        {"native_status": name, "options": dict(opts)},
+    )
+
+
+def _map_pyomo(tc, has_sol: bool) -> Status:
+    from pyomo.contrib.solver.common.results import TerminationCondition as TC
+
+    if tc == TC.convergenceCriteriaSatisfied:
+        return Status.OPTIMAL
+    if tc in (TC.provenInfeasible, TC.locallyInfeasible, TC.infeasibleOrUnbounded):
+        return Status.INFEASIBLE
+    if tc in (TC.maxTimeLimit, TC.iterationLimit, TC.objectiveLimit, TC.interrupted, TC.minStepLength):
+        return Status.LIMIT if has_sol else Status.ERROR
+    return Status.ERROR
+
+
+def _run_pyomo(pool, kind, solver, time_limit, mip_rel_gap, threads, native_opts) -> _Raw:
+    from pyomo.common.errors import InfeasibleConstraintException
+    from pyomo.contrib.solver.common.factory import SolverFactory
+    from pyomo.contrib.solver.common.results import SolutionStatus
+
+    t0 = time.perf_counter()
+    model = build_pyomo_model(pool, kind)
+    opt = SolverFactory("highs" if solver == "highs" else "scip_direct")
+    if not opt.available():
+        raise RuntimeError(f"Pyomo solver interface for {solver} is not available: {opt.available()}")
+    build = time.perf_counter() - t0
+    # the generic keywords are handled by Pyomo; everything else goes through solver_options
+    generic = {"time_limit": time_limit, "rel_gap": mip_rel_gap, "threads": threads}
+    skip = {"time_limit", "mip_rel_gap", "threads", "limits/time", "limits/gap", "lp/threads"}
+    solver_options = {k: v for k, v in native_opts.items() if k not in skip}
+    t0 = time.perf_counter()
+    try:
+        res = opt.solve(
+            model,
+            load_solutions=False,
+            raise_exception_on_nonoptimal_result=False,
+            solver_options=solver_options,
+            **{k: v for k, v in generic.items() if v is not None},
+        )
+    except InfeasibleConstraintException as exc:
+        return _Raw(Status.INFEASIBLE, f"Pyomo: {exc}", None, None, None, 0, None, build, 0.0, {})
+    solve = time.perf_counter() - t0
+    has_sol = res.solution_status in (SolutionStatus.feasible, SolutionStatus.optimal)
+    x = None
+    if has_sol:
+        primals = res.solution_loader.get_vars()
+        x = np.array([primals[model.x[j]] for j in range(len(pool))], dtype=float)
+    ei = res.extra_info
+    key = "mip_node_count" if solver == "highs" else "NNodes"
+    nodes = ei[key] if key in ei else None
+    finite = lambda v: float(v) if v is not None and math.isfinite(v) else None  # noqa: E731
+    return _Raw(
+        _map_pyomo(res.termination_condition, has_sol),
+        f"{res.termination_condition.name} / {res.solution_status.name}",
+        x,
+        finite(res.incumbent_objective),
+        finite(res.objective_bound),
+        None if nodes is None else int(nodes),
+        None,
+        build,
+        solve,
+        {"native_status": res.termination_condition.name, "options": dict(solver_options)},
+    )
+
+
+def solve_pool(
+    pool: CyclePool,
+    kind: str = "packing",
+    solver: str = "highs",
+    via: str = "direct",
+    *,
+    time_limit: float | None = None,
+    mip_rel_gap: float | None = None,
+    threads: int | None = None,
+    seed: int = 0,
+    preset: str = "default",
+    options: dict | None = None,
+) -> Result:
+    """Solve the packing or partitioning ILP over ``pool``.
+
+    Parameters
+    ----------
+    pool : CyclePool
+    kind : {"packing", "partitioning"}
+        See the module docstring for both models.
+    solver : {"highs", "scip"}
+    via : {"direct", "pyomo"}
+        Direct array builders, or the Pyomo reference model.
+    time_limit : float, optional
+        Seconds for the solver (model building is not counted).
+    mip_rel_gap : float, optional
+        Relative gap at which the solver may stop and claim optimality.
+    threads : int, optional
+        HiGHS ``threads`` / SCIP ``lp/threads``.
+    seed : int
+        HiGHS ``random_seed`` / SCIP ``randomization/randomseedshift``.
+    preset : str
+        A key of ``HIGHS_PRESETS`` or ``SCIP_PRESETS``.
+    options : dict, optional
+        Native solver options, applied last.
+
+    Returns
+    -------
+    Result
+        ``solver`` is ``"ilp-<solver>"`` (``-pyomo`` appended via Pyomo),
+        ``sense`` ``"max"`` for packing (objective = total weight) and
+        ``"min"`` for partitioning (objective = empty km); ``plan`` is
+        ``pool.to_plan(raw["selected"])``. Status: OPTIMAL; LIMIT (a limit
+        stopped the solver, incumbent and bound kept); INFEASIBLE; ERROR (raw
+        message kept in ``termination``; also a limit hit *before any
+        incumbent*, since there is then no plan to return -- never for
+        packing, whose empty selection is always an incumbent). ``raw`` holds
+        ``selected``, ``nodes``, ``native_gap``, ``native_status``,
+        ``build_seconds``, ``solve_seconds``, ``ilp_objective``, ``ilp_bound``
+        (values of the ILP objective), ``options``, and for partitioning
+        ``trains``. Integral objectives round the bound to an integer
+        (floor for max, ceil for min). ``seconds`` = build + solve.
+    """
+    _check_pool(pool)
+    _check_kind(kind)
+    if solver not in SOLVERS:
+        raise ValueError(f"solver: expected one of {', '.join(SOLVERS)}, got {solver!r}")
+    if via not in VIAS:
+        raise ValueError(f"via: expected one of {', '.join(VIAS)}, got {via!r}")
+    if time_limit is not None and not (time_limit > 0):
+        raise ValueError(f"time_limit: expected seconds > 0 or None, got {time_limit!r}")
+    if mip_rel_gap is not None and not (0 <= mip_rel_gap < 1):
+        raise ValueError(f"mip_rel_gap: expected 0 <= gap < 1 or None, got {mip_rel_gap!r}")
+    if threads is not None and (not isinstance(threads, (int, np.integer)) or threads < 1):
+        raise ValueError(f"threads: expected a whole number >= 1 or None, got {threads!r}")
+    if options is not None and not isinstance(options, dict):
+        raise TypeError(f"options: expected a dict of native solver options, got {type(options).__name__}")
+    name = f"ilp-{solver}" + ("-pyomo" if via == "pyomo" else "")
+    version = _version(solver, via)
+    sense = "max" if kind == "packing" else "min"
+    cpu0 = time.process_time()
+    wall0 = time.perf_counter()
+    make = _highs_options if solver == "highs" else _scip_options
+    opts = make(time_limit, mip_rel_gap, threads, seed, preset, options)
+
+    if kind == "partitioning" and (t := _uncovered_trip(pool)) is not None:
+        return Result(
+            name,
+            Status.INFEASIBLE,
+            termination=f"trip {pool.timetable.ids[t]!r} is in no cycle of the pool",
+            sense=sense,
+            version=version,
+            raw={"selected": np.zeros(0, dtype=np.int64), "options": opts},
+        )
+    try:
+        if via == "pyomo":
+            raw = _run_pyomo(pool, kind, solver, time_limit, mip_rel_gap, threads, opts)
+        elif solver == "highs":
+            raw = _run_highs_direct(pool, kind, ilp_arrays(pool, kind), opts)
+        else:
+            raw = _run_scip_direct(pool, kind, ilp_arrays(pool, kind), opts)
+    except ValueError:
+        raise
+    except Exception as exc:  # a solver failure: keep the message
+        return Result(
+            name,
+            Status.ERROR,
+            termination=f"{type(exc).__name__}: {exc}",
+            sense=sense,
+            version=version,
+            seconds=time.perf_counter() - wall0,
+            cpu_seconds=time.process_time() - cpu0,
+            raw={"selected": np.zeros(0, dtype=np.int64), "options": opts},
+        )
+    return _to_result(pool, kind, name, version, sense, raw, wall0, cpu0)
+
+
+def _to_result(pool, kind, name, version, sense, raw: _Raw, wall0, cpu0) -> Result:
+    n_trips = pool.n_trips
+    status, x = raw.status, raw.x
+    if x is None and kind == "packing" and status == Status.ERROR and raw.extra.get("native_status") in (
+        _HIGHS_LIMITS | _SCIP_LIMITS | {"maxTimeLimit", "iterationLimit", "interrupted"}
+    ):
+        x, status = np.zeros(len(pool)), Status.LIMIT  # the empty packing is feasible
+    selected = np.flatnonzero(x > 0.5) if x is not None else np.zeros(0, dtype=np.int64)
+    out = {
+        "selected": selected,
+        "nodes": raw.nodes,
+        "native_gap": raw.native_gap,
+        "build_seconds": raw.build_seconds,
+        "solve_seconds": raw.solve_seconds,
+        "ilp_objective": raw.objective,
+        "ilp_bound": raw.bound,
+        "n_cols": len(pool),
+        "n_rows": n_trips,
+        **raw.extra,
+    }
+    objective = bound = None
+    plan = None
+    if status.has_solution:
+        plan = pool.to_plan(selected)
+        if kind == "packing":
+            objective = float(pool.weight[selected].sum())
+            if raw.bound is not None:
+                bound = float(math.floor(raw.bound + 1e-6))
+        else:
+            objective = float(pool.empty_km[selected].sum())
+            out["trains"] = int(len(selected))
+            if raw.bound is not None:
+                b = math.ceil(raw.bound - 1e-6)
+                bound = float(max(0, math.ceil((b - n_trips) / (n_trips + 1))))
+        if status == Status.OPTIMAL:
+            bound = objective if bound is None else bound
+            if (sense == "max" and bound < objective) or (sense == "min" and bound > objective):
+                bound = objective
+    return Result(
+        name,
+        status,
+        plan=plan,
+        objective=objective,
+        bound=bound,
+        seconds=time.perf_counter() - wall0,
+        version=version,
+        termination=raw.termination,
+        sense=sense,
+        raw=out,
+        cpu_seconds=time.process_time() - cpu0,
+    )
+
+
+# --------------------------------------------------------------------------
+# MWIS of a small subgraph
+# --------------------------------------------------------------------------
+def solve_mwis_highs(subgraph: Subgraph, time_limit: float | None = None) -> np.ndarray:
+    r"""Exact MWIS of a small graph by HiGHS: local indices of the chosen nodes.
+
+    .. math:: \max \sum_i w_i x_i \quad\text{s.t.}\quad x_i + x_j \le 1
+              \;\; \forall (i, j) \in E,\; x \in \{0,1\}^k.
+
+    With ``time_limit`` the incumbent is returned when the limit is hit (it
+    is independent but maybe not optimal). Nodes of weight <= 0 are never
+    chosen. Raises RuntimeError when HiGHS fails.
+
+    Examples
+    --------
+    >>> g = Subgraph(np.array([3, 4, 3]), np.array([[0, 1], [1, 2]]))
+    >>> solve_mwis_highs(g).tolist()
+    [0, 2]
+    """
+    import highspy
+
+    if not isinstance(subgraph, Subgraph):
+        raise TypeError(f"subgraph: expected a Subgraph, got {type(subgraph).__name__}")
+    if time_limit is not None and not (time_limit > 0):
+        raise ValueError(f"time_limit: expected seconds > 0 or None, got {time_limit!r}")
+    k = subgraph.k
+    w = subgraph.weights
+    if k == 0:
+        return np.zeros(0, dtype=np.int64)
+    e = subgraph.edges
+    m = len(e)
+    # CSC of the edge-by-node matrix: column i has the rows of the edges at i
+    rows = np.concatenate([np.arange(m), np.arange(m)])
+    cols = np.concatenate([e[:, 0], e[:, 1]]) if m else np.zeros(0, dtype=np.int64)
+    order = np.lexsort((rows, cols))
+    counts = np.bincount(cols, minlength=k)
+    start = np.zeros(k + 1, dtype=np.int32)
+    np.cumsum(counts, out=start[1:])
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = k, m
+    lp.col_cost_ = w.astype(np.float64)
+    lp.col_lower_ = np.zeros(k)
+    lp.col_upper_ = (w > 0).astype(np.float64)
+    lp.row_lower_ = np.full(m, -highspy.kHighsInf)
+    lp.row_upper_ = np.ones(m)
+    lp.sense_ = highspy.ObjSense.kMaximize
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.num_col_, lp.a_matrix_.num_row_ = k, m
+    lp.a_matrix_.start_ = start
+    lp.a_matrix_.index_ = rows[order].astype(np.int32)
+    lp.a_matrix_.value_ = np.ones(2 * m)
+    lp.integrality_ = np.full(k, highspy.HighsVarType.kInteger)
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("random_seed", 0)
+    if time_limit is not None:
+        h.setOptionValue("time_limit", float(time_limit))
+    h.passModel(lp)
+    h.run()
+    name = h.getModelStatus().name
+    if h.getInfo().primal_solution_status != 2:
+        raise RuntimeError(f"HiGHS found no independent set ({name})")
+    x = np.asarray(h.getSolution().col_value)
+    chosen = np.flatnonzero(x > 0.5)
+    mask = np.zeros(k, dtype=bool)
+    mask[chosen] = True
+    if not subgraph.is_independent(mask):  # HiGHS tolerances: should never happen
+        raise RuntimeError("HiGHS returned a dependent set")
+    return chosen.astype(np.int64)
