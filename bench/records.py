@@ -1,0 +1,392 @@
+"""Run records: one JSON object per run of a sweep, and the stable run key.
+
+A sweep is a list of :class:`RunSpec` (what to run); each run yields one
+:class:`Record` (what happened), written as one line of a JSONL file. The
+record carries everything a report needs and everything needed to redo the
+run: the instance (preset or generator parameters, or a file and its
+sha256), the method and its options, the seed, the validated plan's figures,
+the bound and gap, wall / CPU / QPU seconds, package versions, the machine
+and the commit.
+
+The run key is ``sha256`` of the canonical JSON (sorted keys, no spaces) of
+the spec's parameters, cut to 16 hex digits; two specs with the same
+parameters have the same key, so a resumed sweep skips what is done.
+
+Examples
+--------
+>>> spec = RunSpec(instance={"preset": "paper-190", "seed": 0}, method="greedy", seed=3)
+>>> spec.key == RunSpec.from_dict(spec.to_dict()).key
+True
+>>> len(spec.key)
+16
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import hashlib
+import json
+import os
+import platform
+import socket
+import subprocess
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+__all__ = [
+    "SCHEMA",
+    "RecordError",
+    "RunSpec",
+    "Record",
+    "run_key",
+    "canonical_json",
+    "file_sha256",
+    "machine_info",
+    "package_versions",
+    "git_commit",
+    "utc_now",
+]
+
+#: version of the record schema; bumped when a field changes meaning
+SCHEMA = 1
+
+#: distributions whose versions every record carries
+PACKAGES = (
+    "rsbench",
+    "numpy",
+    "scipy",
+    "networkx",
+    "numba",
+    "highspy",
+    "pyscipopt",
+    "pyomo",
+    "qiskit",
+    "qiskit-aer",
+    "iqm-client",
+    "dask",
+    "distributed",
+)
+
+
+class RecordError(ValueError):
+    """A record or spec that does not follow the schema (names the field)."""
+
+
+def canonical_json(obj: Any) -> str:
+    """JSON with sorted keys and no whitespace: the input of :func:`run_key`.
+
+    >>> canonical_json({"b": 1, "a": [1, 2]})
+    '{"a":[1,2],"b":1}'
+    """
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def run_key(params: dict) -> str:
+    """``sha256(canonical_json(params))[:16]``: a stable identifier of a run.
+
+    >>> run_key({"method": "greedy", "seed": 0}) == run_key({"seed": 0, "method": "greedy"})
+    True
+    """
+    return hashlib.sha256(canonical_json(params).encode()).hexdigest()[:16]
+
+
+def file_sha256(path: str | os.PathLike) -> str:
+    """The sha256 of a file's bytes, in hex."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def utc_now() -> str:
+    """The current UTC time as ISO 8601 with seconds, e.g. ``2026-12-14T03:40:00Z``."""
+    return datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+@functools.lru_cache(maxsize=1)
+def package_versions() -> dict[str, str]:
+    """Installed versions of Python and of :data:`PACKAGES` (``"absent"`` if not installed)."""
+    out = {"python": platform.python_version()}
+    for name in PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "absent"
+    return out
+
+
+def _cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.lower().startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def _memory_gb() -> float | None:
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemTotal:"):
+                return round(int(line.split()[1]) / 2**20, 1)
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
+@functools.lru_cache(maxsize=1)
+def machine_info() -> dict:
+    """CPU model, logical cores, memory in GiB, OS, and the hostname's sha256 (12 hex digits).
+
+    The hostname is hashed so that records can be shared without naming the
+    machine, while runs from one machine still group together.
+    """
+    return {
+        "cpu": _cpu_model(),
+        "cores": os.cpu_count(),
+        "memory_gb": _memory_gb(),
+        "os": f"{platform.system()} {platform.release()}",
+        "hostname_sha256": hashlib.sha256(socket.gethostname().encode()).hexdigest()[:12],
+    }
+
+
+@functools.lru_cache(maxsize=1)
+def git_commit() -> str:
+    """``git rev-parse HEAD`` of the source tree (``+dirty`` if modified), or ``"unknown"``."""
+    root = Path(__file__).resolve().parent.parent
+    try:
+        head = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=10
+        )
+        if head.returncode != 0:
+            return "unknown"
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=root,
+            capture_output=True,
+            text=True,
+            timeout=10,
+        )
+        return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def _check_type(obj: dict, name: str, types, where: str, optional: bool = True) -> None:
+    v = obj.get(name)
+    if v is None and optional:
+        return
+    allowed = types if isinstance(types, tuple) else (types,)
+    if not isinstance(v, allowed) or (isinstance(v, bool) and bool not in allowed):
+        raise RecordError(f"{where}.{name}: expected {types}, got {v!r}")
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """What to run: one instance, one method with its options, one seed.
+
+    Attributes
+    ----------
+    instance : dict
+        ``{"preset": NAME, "seed": S}``, ``{"trips": N, "stations": M, "seed": S,
+        "days": D}`` (``generate_sized``) or ``{"file": PATH, "sha256": HEX}``.
+    method : str
+        A registered method (``greedy``, ``dnc``, ...) or ``enumerate``
+        (count the cycle pool of ``mode``; see :mod:`rsbench.sweep`).
+    subgraph_solver, select : str or None
+        Divide-and-conquer only.
+    k : int or None
+        Subgraph size, divide-and-conquer only.
+    seed : int
+    options : dict
+        Further keyword options for the method (``threshold``, ``mode``,
+        ``max_seconds``, ...); part of the key.
+    """
+
+    instance: dict
+    method: str
+    subgraph_solver: str | None = None
+    select: str | None = None
+    k: int | None = None
+    seed: int = 0
+    options: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        where = "run"
+        if not isinstance(self.instance, dict) or not self.instance:
+            raise RecordError(f"{where}.instance: expected a non-empty table, got {self.instance!r}")
+        d = self.to_dict()
+        _check_type(d, "method", str, where, optional=False)
+        _check_type(d, "subgraph_solver", str, where)
+        _check_type(d, "select", str, where)
+        _check_type(d, "k", int, where)
+        _check_type(d, "seed", int, where, optional=False)
+        _check_type(d, "options", dict, where, optional=False)
+        if self.k is not None and self.k < 1:
+            raise RecordError(f"{where}.k: expected a whole number >= 1, got {self.k!r}")
+        try:
+            canonical_json(d)
+        except (TypeError, ValueError) as exc:
+            raise RecordError(f"{where}: parameters must be plain JSON values ({exc})") from None
+
+    def to_dict(self) -> dict:
+        return {
+            "instance": dict(self.instance),
+            "method": self.method,
+            "subgraph_solver": self.subgraph_solver,
+            "select": self.select,
+            "k": self.k,
+            "seed": self.seed,
+            "options": dict(self.options),
+        }
+
+    @classmethod
+    def from_dict(cls, obj: dict) -> "RunSpec":
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(obj) - names
+        if unknown:
+            raise RecordError(f"run: unknown field(s) {sorted(unknown)}; valid: {sorted(names)}")
+        return cls(**{k: obj[k] for k in obj})
+
+    @property
+    def key(self) -> str:
+        """Stable hash of the parameters (see :func:`run_key`)."""
+        return run_key(self.to_dict())
+
+    @property
+    def label(self) -> str:
+        """``method`` or ``method/subgraph_solver``: the name a report shows."""
+        return f"{self.method}/{self.subgraph_solver}" if self.subgraph_solver else self.method
+
+
+#: (name, type, required) of the outcome fields of a record
+_OUTCOME_FIELDS = (
+    ("status", str, True),
+    ("termination", str, False),
+    ("message", str, False),
+    ("empty_km", (int, float), False),
+    ("full_km", (int, float), False),
+    ("trains", int, False),
+    ("weight", (int, float), False),
+    ("complete", bool, False),
+    ("valid", bool, False),
+    ("objective", (int, float), False),
+    ("bound", (int, float), False),
+    ("gap", (int, float), False),
+    ("cycles", int, False),
+    ("wall_seconds", (int, float), True),
+    ("cpu_seconds", (int, float), False),
+    ("qpu_seconds", (int, float), False),
+)
+
+
+@dataclass
+class Record:
+    """What happened in one run: the spec, the outcome and the provenance.
+
+    ``status`` is a :class:`rsbench.solvers.result.Status` value (``optimal``,
+    ``feasible``, ``limit``, ``infeasible``, ``error``, ``unavailable``);
+    ``message`` says why for ``error`` / ``unavailable``. Plan figures
+    (``empty_km``, ``trains``, ``full_km``, ``weight``) come from the
+    validator; ``bound`` is a proven lower bound on empty km and ``gap`` is
+    ``(empty_km - bound) / empty_km``. ``cycles`` is the pool size of an
+    ``enumerate`` run (the count found so far when a budget stopped it).
+    ``instance_info`` holds what the run learnt about the instance (name,
+    trips, stations, file sha256); ``extra`` small solver-specific figures.
+    """
+
+    spec: RunSpec
+    status: str
+    wall_seconds: float
+    termination: str = ""
+    message: str = ""
+    empty_km: float | None = None
+    full_km: float | None = None
+    trains: int | None = None
+    weight: float | None = None
+    complete: bool | None = None
+    valid: bool | None = None
+    objective: float | None = None
+    bound: float | None = None
+    gap: float | None = None
+    cycles: int | None = None
+    cpu_seconds: float | None = None
+    qpu_seconds: float | None = None
+    instance_info: dict = field(default_factory=dict)
+    extra: dict = field(default_factory=dict)
+    versions: dict = field(default_factory=dict)
+    machine: dict = field(default_factory=dict)
+    commit: str = ""
+    started_at: str = ""
+    worker: str = ""
+
+    @property
+    def key(self) -> str:
+        return self.spec.key
+
+    @property
+    def label(self) -> str:
+        return self.spec.label
+
+    def to_dict(self) -> dict:
+        """A JSON-ready dict: the spec's fields flat, plus ``key`` and ``schema``."""
+        out = {"schema": SCHEMA, "key": self.key, **self.spec.to_dict()}
+        for f in dataclasses.fields(self):
+            if f.name != "spec":
+                out[f.name] = getattr(self, f.name)
+        return out
+
+    def to_json(self) -> str:
+        """One line of JSON (no newline inside; NaN is refused)."""
+        return json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+    @classmethod
+    def from_dict(cls, obj: Any) -> "Record":
+        """Rebuild a record; raises :class:`RecordError` naming the bad field.
+
+        The stored ``key`` must equal the key recomputed from the spec, so a
+        hand-edited record cannot masquerade as another run.
+        """
+        if not isinstance(obj, dict):
+            raise RecordError(f"record: expected a JSON object, got {type(obj).__name__}")
+        if obj.get("schema") != SCHEMA:
+            raise RecordError(f"record.schema: expected {SCHEMA}, got {obj.get('schema')!r}")
+        spec_names = [f.name for f in dataclasses.fields(RunSpec)]
+        missing = [n for n in ("instance", "method", "seed") if n not in obj]
+        if missing:
+            raise RecordError(f"record: missing field(s) {missing}")
+        spec = RunSpec.from_dict({n: obj[n] for n in spec_names if n in obj})
+        rec_names = {f.name for f in dataclasses.fields(cls)} - {"spec"}
+        unknown = set(obj) - rec_names - set(spec_names) - {"schema", "key"}
+        if unknown:
+            raise RecordError(f"record: unknown field(s) {sorted(unknown)}")
+        for name, types, required in _OUTCOME_FIELDS:
+            _check_type(obj, name, types, "record", optional=not required)
+        for name in ("instance_info", "extra", "versions", "machine"):
+            _check_type(obj, name, dict, "record")
+        rec = cls(spec=spec, **{n: obj[n] for n in rec_names if n in obj})
+        if "key" in obj and obj["key"] != rec.key:
+            raise RecordError(f"record.key: {obj['key']!r} does not match its parameters (expected {rec.key!r})")
+        return rec
+
+    @classmethod
+    def from_json(cls, line: str) -> "Record":
+        try:
+            obj = json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise RecordError(f"not JSON ({exc.msg} at column {exc.colno})") from None
+        return cls.from_dict(obj)
+
+    def provenance(self) -> "Record":
+        """Fill ``versions``, ``machine`` and ``commit`` from this process (in place)."""
+        self.versions = self.versions or package_versions()
+        self.machine = self.machine or machine_info()
+        self.commit = self.commit or git_commit()
+        self.worker = self.worker or f"{self.machine.get('hostname_sha256', '?')}:{os.getpid()}"
+        return self

@@ -1,0 +1,26 @@
+"""Fixtures for the harness tests: a fake method, a tiny instance file, configs."""
+
+from __future__ import annotations
+
+import pytest
+
+from tests.bench.fakes import fake_solve, tiny_instance  # noqa: F401  (re-exported)
+
+
+@pytest.fixture
+def fake(monkeypatch):
+    """Replace the sweep's solve call by :func:`tests.bench.fakes.fake_solve`."""
+    import rsbench.sweep as sweep
+
+    monkeypatch.setattr(sweep, "_solve", fake_solve)
+    return fake_solve
+
+
+@pytest.fixture
+def instance_file(tmp_path):
+    """A tiny instance saved as JSON; returns its path."""
+    from rsbench.instances.io import save_instance
+
+    path = tmp_path / "tiny.json"
+    save_instance(tiny_instance(), path)
+    return path

@@ -1,0 +1,236 @@
+"""The sweep runner: config checks, resume, corrupt lines, the lock, SIGKILL, pools, Dask."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from rsbench.records import Record
+from rsbench.sweep import (
+    ConfigError,
+    ResultsFile,
+    SweepLockedError,
+    load_config,
+    parse_config,
+    read_records,
+    run_sweep,
+)
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _config(instance_file, **block) -> dict:
+    b = {"instances": [{"file": str(instance_file)}], "methods": ["greedy", "dnc"],
+         "subgraph_solvers": ["exact-clique", "random"], "k": [5, 10], "seeds": {"start": 0, "count": 3}}
+    if "dnc" not in block.get("methods", ["dnc"]):  # dnc-only keys are refused otherwise
+        b = {k: v for k, v in b.items() if k not in ("subgraph_solvers", "k")}
+    b.update(block)
+    return {"name": "t", "runs": [b]}
+
+
+def test_expansion_is_the_cartesian_product(instance_file):
+    cfg = parse_config(_config(instance_file))
+    # greedy x 3 seeds + dnc x 2 solvers x 2 k x 3 seeds
+    assert len(cfg.runs) == 3 + 12
+    assert len({r.key for r in cfg.runs}) == len(cfg.runs)
+    assert {r.subgraph_solver for r in cfg.runs if r.method == "greedy"} == {None}
+    assert cfg.runs[0].instance["sha256"]
+
+
+def test_sized_and_preset_instances_expand(tmp_path):
+    cfg = parse_config({"runs": [{"instances": [{"trips": [10, 20], "stations": 3, "seed": [0, 1]},
+                                                {"preset": "paper-190"}], "methods": ["enumerate"]}]})
+    assert [r.instance for r in cfg.runs][:2] == [{"trips": 10, "stations": 3, "seed": 0, "days": 2},
+                                                  {"trips": 10, "stations": 3, "seed": 1, "days": 2}]
+    assert cfg.runs[-1].instance == {"preset": "paper-190", "seed": 0}
+    assert cfg.runs[0].options == {"mode": 1}
+
+
+@pytest.mark.parametrize(
+    "change, match",
+    [
+        ({"methods": ["greedy", "gready"]}, r"methods: unknown name 'gready'; valid: greedy, dnc"),
+        ({"subgraph_solvers": ["exact"]}, r"subgraph_solvers: unknown name 'exact'; valid: exact-clique"),
+        ({"kk": [3]}, r"unknown key 'kk'; valid: name, instances"),
+        ({"select": ["best"]}, r"select: unknown name 'best'; valid: full-trips"),
+        ({"instances": [{"preset": "paper-191"}]}, r"unknown instance 'paper-191'; valid: .*paper-190"),
+        ({"instances": [{"file": "nope.json"}]}, r"unknown instance: no such file"),
+        ({"instances": [{"trips": 10}]}, r"need 'stations'"),
+        ({"instances": [{"preset": "paper-190", "size": 3}]}, r"unknown key 'size'; valid: preset, seed"),
+        ({"k": [0]}, r"k: expected whole numbers >= 1"),
+        ({"seeds": {"first": 0}}, r"unknown key 'first'; valid: start, count"),
+        ({"methods": ["greedy"], "k": [5], "subgraph_solvers": None}, r"only for the methods dnc"),
+    ],
+)
+def test_config_errors_name_the_key_and_list_valid(instance_file, change, match):
+    block = {k: v for k, v in change.items() if v is not None}
+    cfg = _config(instance_file, **block)
+    for k, v in change.items():
+        if v is None:
+            cfg["runs"][0].pop(k, None)
+    with pytest.raises(ConfigError, match=match):
+        parse_config(cfg)
+
+
+def test_top_level_and_toml_errors(tmp_path):
+    with pytest.raises(ConfigError, match="unknown key 'run'; valid: name, description, defaults, runs"):
+        parse_config({"run": []})
+    p = tmp_path / "bad.toml"
+    p.write_text("[[runs]\n")
+    with pytest.raises(ConfigError, match="not valid TOML"):
+        load_config(p)
+    p.write_text('[[runs]]\ninstances = [{file = "x.json"}]\nmethods = ["dnc"]\nsubgraph_solvers=["random"]\n')
+    with pytest.raises(ConfigError, match="no such file"):  # relative to the config's folder
+        load_config(p)
+
+
+def test_sweep_runs_resumes_and_records_errors(tmp_path, instance_file, fake):
+    out = tmp_path / "r.jsonl"
+    cfg = parse_config(_config(instance_file))
+    s = run_sweep(cfg, out, progress=False)
+    assert (s.total, s.ran, s.skipped, s.errors) == (15, 15, 0, 0)
+    recs, problems = read_records(out)
+    assert not problems and len(recs) == 15
+    r = next(r for r in recs if r.spec.k == 5 and r.spec.seed == 2)
+    assert (r.status, r.empty_km, r.trains, r.valid) == ("feasible", 100 + 20 - 5, 5, True)
+    assert r.extra["rounds"] == 2 and "big" not in r.extra
+    assert r.instance_info["trips"] == 2 and r.commit and r.versions["python"]
+    s2 = run_sweep(cfg, out, progress=False)
+    assert (s2.ran, s2.skipped) == (0, 15)
+    # a failing run is a record with status error and the message
+    cfg3 = parse_config(_config(instance_file, methods=["greedy"], seeds=[7], options={"fail": True}))
+    s3 = run_sweep(cfg3, out, progress=False)
+    assert (s3.ran, s3.errors) == (1, 1)
+    err = read_records(out)[0][-1]
+    assert err.status == "error" and "planned failure for seed 7" in err.message
+    assert run_sweep(cfg3, out, progress=False).ran == 0
+    assert run_sweep(cfg3, out, progress=False, retry_errors=True).ran == 1
+
+
+def test_unavailable_solver_is_recorded_with_reason(tmp_path, instance_file, fake, monkeypatch):
+    import rsbench.solvers.registry as registry
+
+    real = registry.availability
+    monkeypatch.setattr(registry, "availability",
+                        lambda n: registry.Availability(False, "no IQM credentials") if n == "qaoa-iqm" else real(n))
+    out = tmp_path / "r.jsonl"
+    s = run_sweep(parse_config(_config(instance_file, methods=["dnc"], subgraph_solvers=["qaoa-iqm"], k=[5],
+                                       seeds=[0])), out, progress=False)
+    assert s.unavailable == 1
+    rec = read_records(out)[0][0]
+    assert rec.status == "unavailable" and rec.message == "qaoa-iqm: no IQM credentials"
+
+
+def test_corrupt_line_is_reported_with_its_number_and_skipped(tmp_path, instance_file, fake):
+    out = tmp_path / "r.jsonl"
+    cfg = parse_config(_config(instance_file, methods=["greedy"]))
+    run_sweep(cfg, out, progress=False)
+    lines = out.read_text().splitlines(keepends=True)
+    lines[1] = '{"schema": 1, "this is": not json\n'
+    out.write_text("".join(lines) + lines[2][: len(lines[2]) // 2])  # and a torn tail without newline
+    seen = []
+    s = run_sweep(cfg, out, progress=False, report_problem=seen.append)
+    assert [p.line for p in seen] == [2, 4]
+    assert "not JSON" in seen[0].message and f"{out}:2:" in str(seen[0])
+    assert s.ran == 1 and s.skipped == 2  # only the run of the corrupt line is redone
+    recs, problems = read_records(out)
+    assert sorted(r.spec.seed for r in recs) == [0, 1, 2]
+    assert [p.line for p in problems] == [2, 4]  # never silently dropped: still reported
+
+
+def test_two_sweeps_on_one_file_are_refused(tmp_path, instance_file, fake):
+    out = tmp_path / "r.jsonl"
+    with ResultsFile(out):
+        with pytest.raises(SweepLockedError, match="another sweep"):
+            run_sweep(parse_config(_config(instance_file)), out, progress=False)
+        # a second process is refused too (flock is per open file description)
+        code = f"from rsbench.sweep import ResultsFile\nwith ResultsFile({str(out)!r}): pass\n"
+        proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+        assert proc.returncode != 0 and "SweepLockedError" in proc.stderr
+    with ResultsFile(out):  # released after use
+        pass
+
+
+DRIVER = textwrap.dedent(
+    """
+    import sys
+    sys.path.insert(0, {root!r})
+    import rsbench.sweep as sweep
+    from tests.bench.fakes import fake_solve
+    sweep._solve = fake_solve
+    cfg = sweep.parse_config({cfg!r})
+    sweep.run_sweep(cfg, {out!r}, progress=False, workers={workers})
+    """
+)
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_sigkill_then_resume_loses_nothing_and_repeats_nothing(tmp_path, instance_file, fake, workers):
+    out = tmp_path / "r.jsonl"
+    cfg_obj = _config(instance_file, methods=["greedy"], seeds={"start": 0, "count": 40}, options={"delay": 0.02})
+    script = tmp_path / "driver.py"
+    script.write_text(DRIVER.format(root=str(ROOT), cfg=cfg_obj, out=str(out), workers=workers))
+    proc = subprocess.Popen([sys.executable, str(script)], cwd=ROOT, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            if out.exists() and out.read_text().count("\n") >= 8:
+                break
+            time.sleep(0.005)
+        os.killpg(proc.pid, signal.SIGKILL)  # the sweep and any pool workers it started
+    finally:
+        proc.wait(timeout=10)
+    before, problems = read_records(out)
+    assert not problems, problems
+    assert 8 <= len(before) < 40, "the kill came too late to test anything"
+    s = run_sweep(parse_config(cfg_obj), out, progress=False)
+    assert s.skipped == len(before) and s.ran == 40 - len(before)
+    after, problems = read_records(out)
+    assert not problems
+    keys = [r.key for r in after]
+    assert len(keys) == len(set(keys)) == 40
+    assert sorted(r.spec.seed for r in after) == list(range(40))
+
+
+def test_process_pool_gives_the_same_records(tmp_path, instance_file, fake):
+    cfg = parse_config(_config(instance_file))
+    a, b = tmp_path / "a.jsonl", tmp_path / "b.jsonl"
+    run_sweep(cfg, a, progress=False)
+    run_sweep(cfg, b, progress=False, workers=2)
+    fig = lambda path: sorted((r.key, r.status, r.empty_km, r.trains) for r in read_records(path)[0])  # noqa: E731
+    assert fig(a) == fig(b)
+    assert len({r.worker for r in read_records(b)[0]}) >= 1
+
+
+def test_dask_local_cluster(tmp_path, instance_file, fake):
+    distributed = pytest.importorskip("distributed")
+    cfg = parse_config(_config(instance_file, seeds=[0]))
+    out = tmp_path / "d.jsonl"
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cl:
+        s = run_sweep(cfg, out, scheduler=cl.scheduler_address, progress=False)
+    assert (s.ran, s.errors) == (5, 0)
+    recs = read_records(out)[0]
+    assert sorted(r.empty_km for r in recs) == sorted([100 - 20, 95, 90, 95, 90])
+    assert all(json.loads(r.to_json())["status"] == "feasible" for r in recs)
+
+
+def test_record_lines_are_single_writes(tmp_path, instance_file, fake, monkeypatch):
+    """Every record reaches the file in one os.write call of one whole line."""
+    import rsbench.sweep as sweep
+
+    calls = []
+    real = os.write
+    monkeypatch.setattr(sweep.os, "write", lambda fd, data: calls.append(bytes(data)) or real(fd, data))
+    run_sweep(parse_config(_config(instance_file, methods=["greedy"])), tmp_path / "r.jsonl", progress=False)
+    assert len(calls) == 3
+    for c in calls:
+        assert c.endswith(b"\n") and c.count(b"\n") == 1
+        Record.from_json(c.decode())
