@@ -46,15 +46,15 @@ def _argmax_ratio(nodes, w, deg, rank):
             continue
         j = nodes[best]
         # w_i/(d_i+1) > w_j/(d_j+1)  <=>  w_i (d_j+1) > w_j (d_i+1)   (d+1 > 0)
-        lhs = w[i] * (deg[q] + 1)
-        rhs = w[j] * (deg[best] + 1)
+        lhs = w[i] * (deg[best] + 1)
+        rhs = w[j] * (deg[q] + 1)
         if lhs > rhs or (lhs == rhs and rank[i] < rank[j]):
             best = q
     return best
 
 
 def best_ratio_order(nodes: np.ndarray, weights: np.ndarray, degrees: np.ndarray, rank: np.ndarray, k: int):
-    """The ``k`` nodes with the largest ``w / (deg + 1)``, best first.
+    r"""The ``k`` nodes with the largest ``w / (deg + 1)``, best first.
 
     ``weights`` and ``rank`` are indexed by global node, ``degrees`` is
     aligned with ``nodes``; ties go to the smaller ``rank``. The ratio is a

@@ -1,0 +1,226 @@
+"""Subgraph solvers of divide-and-conquer (SolveSubgraph of Algorithm 1).
+
+Each factory ``make_x(**options)`` returns a solver ``solver(sub, rng) ->
+SubgraphSolution`` that maps a :class:`~rsbench.formulations.subgraph.Subgraph`
+to an independent set of its local nodes (see :mod:`rsbench.solvers.registry`).
+
+- ``exact-clique``: a maximum-weight independent set of ``sub`` is a
+  maximum-weight clique of its complement; networkx's ``max_weight_clique``
+  finds it (branch and bound, integer weights).
+- ``exact-ilp``: :math:`\\max \\sum_i w_i x_i` s.t. :math:`x_i + x_j \\le 1`
+  for every edge, :math:`x \\in \\{0, 1\\}^k`, solved by HiGHS.
+- ``random``: ``shots`` (10,000) uniformly random node sets (each node in
+  with probability 1/2), each pruned to an independent set by the paper's
+  procedure (:func:`rsbench.solvers.pruning.prune_to_independent`, here in a
+  batch version checked against it), the heaviest kept.
+
+Nodes with :math:`w \\le 0` never raise the weight of an independent set, so
+the exact solvers leave them out (a zero-weight node could be added without
+changing the optimum; the solution returned is the optimum over the positive
+nodes, and is empty when no node is positive). ``max_weight_clique`` also
+needs integer weights: Subgraph weights are integers by construction.
+"""
+
+from __future__ import annotations
+
+import time
+
+import networkx as nx
+import numba
+import numpy as np
+
+from ..formulations.subgraph import Subgraph, SubgraphSolution
+
+__all__ = [
+    "make_exact_clique",
+    "make_exact_ilp",
+    "make_random",
+    "exact_clique_mwis",
+    "exact_ilp_mwis",
+    "prune_batch",
+]
+
+
+def _no_options(name: str, options: dict) -> None:
+    if options:
+        raise ValueError(f"subgraph solver {name!r}: unknown options {sorted(options)}; it takes none")
+
+
+# --------------------------------------------------------------------------- exact-clique
+def exact_clique_mwis(sub: Subgraph) -> np.ndarray:
+    """Optimal MWIS of ``sub`` (local indices, ascending) via the complement.
+
+    Examples
+    --------
+    A path 0 - 1 - 2 with weights 3, 4, 3: {0, 2} (weight 6) beats {1}.
+
+    >>> g = Subgraph(np.array([3, 4, 3]), np.array([[0, 1], [1, 2]]))
+    >>> exact_clique_mwis(g).tolist()
+    [0, 2]
+    """
+    pos = np.flatnonzero(sub.weights > 0)
+    if not pos.size:
+        return np.zeros(0, dtype=np.int64)
+    adj = sub.adjacency[np.ix_(pos, pos)]
+    comp = nx.Graph()
+    for q, p in enumerate(pos.tolist()):
+        comp.add_node(q, weight=int(sub.weights[p]))
+    a, b = np.nonzero(np.triu(~adj, 1))
+    comp.add_edges_from(zip(a.tolist(), b.tolist()))
+    clique, _ = nx.max_weight_clique(comp, weight="weight")
+    return np.sort(pos[np.asarray(clique, dtype=np.int64)])
+
+
+def make_exact_clique(**options):
+    """Factory of the ``exact-clique`` solver (no options)."""
+    _no_options("exact-clique", options)
+
+    def solver(sub: Subgraph, rng=None) -> SubgraphSolution:
+        t0 = time.perf_counter()
+        nodes = exact_clique_mwis(sub)
+        return SubgraphSolution(nodes, {"seconds": time.perf_counter() - t0, "optimal": True})
+
+    return solver
+
+
+# --------------------------------------------------------------------------- exact-ilp
+def exact_ilp_mwis(sub: Subgraph, time_limit: float | None = None) -> tuple[np.ndarray, dict]:
+    """MWIS of ``sub`` as an edge-formulation ILP in HiGHS (via scipy's milp).
+
+    Returns the local nodes and ``{"optimal": bool, "status": str}``.
+
+    >>> g = Subgraph(np.array([3, 4, 3]), np.array([[0, 1], [1, 2]]))
+    >>> exact_ilp_mwis(g)[0].tolist()
+    [0, 2]
+    """
+    from scipy.optimize import Bounds, LinearConstraint, milp
+    from scipy.sparse import coo_matrix
+
+    pos = np.flatnonzero(sub.weights > 0)
+    if not pos.size:
+        return np.zeros(0, dtype=np.int64), {"optimal": True, "status": "no positive node"}
+    keep = np.zeros(sub.k, dtype=np.int64) - 1
+    keep[pos] = np.arange(len(pos))
+    e = sub.edges
+    if e.size:
+        e = e[(keep[e[:, 0]] >= 0) & (keep[e[:, 1]] >= 0)]
+    n = len(pos)
+    cons = []
+    if e.size:
+        rows = np.repeat(np.arange(len(e)), 2)
+        cols = keep[e].ravel()
+        a = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(len(e), n)).tocsr()
+        cons.append(LinearConstraint(a, -np.inf, 1.0))
+    opts = {"disp": False}
+    if time_limit is not None:
+        opts["time_limit"] = float(time_limit)
+    res = milp(
+        -sub.weights[pos].astype(np.float64),
+        integrality=np.ones(n),
+        bounds=Bounds(0, 1),
+        constraints=cons,
+        options=opts,
+    )
+    if res.x is None:
+        raise RuntimeError(f"exact-ilp: HiGHS returned no solution ({res.message})")
+    x = np.round(res.x).astype(bool)
+    return np.sort(pos[x]), {"optimal": res.status == 0, "status": str(res.message)}
+
+
+def make_exact_ilp(*, time_limit: float | None = None, **options):
+    """Factory of the ``exact-ilp`` solver; ``time_limit`` seconds per subgraph."""
+    _no_options("exact-ilp", options)
+    if time_limit is not None and not time_limit > 0:
+        raise ValueError(f"exact-ilp: time_limit: expected seconds > 0, got {time_limit!r}")
+
+    def solver(sub: Subgraph, rng=None) -> SubgraphSolution:
+        t0 = time.perf_counter()
+        nodes, info = exact_ilp_mwis(sub, time_limit)
+        info["seconds"] = time.perf_counter() - t0
+        return SubgraphSolution(nodes, info)
+
+    return solver
+
+
+# --------------------------------------------------------------------------- random
+@numba.njit(cache=True)
+def _prune_batch(masks, adj, w):
+    """Paper's pruning on every row of ``masks`` (in place); see prune_batch."""
+    s, k = masks.shape
+    deg = np.zeros(k, dtype=np.int64)
+    independent = np.zeros(s, dtype=np.bool_)
+    for r in range(s):
+        m = masks[r]
+        any_edge = False
+        for i in range(k):
+            d = 0
+            if m[i]:
+                for j in range(k):
+                    if m[j] and adj[i, j]:
+                        d += 1
+            deg[i] = d
+            if d > 0:
+                any_edge = True
+        independent[r] = not any_edge
+        while any_edge:
+            victim = -1
+            best = 0.0
+            for i in range(k):
+                if m[i] and deg[i] > 0:
+                    ratio = w[i] / deg[i]
+                    if victim < 0 or ratio < best:  # strict: ties keep the lowest index
+                        victim = i
+                        best = ratio
+            m[victim] = False
+            deg[victim] = 0
+            any_edge = False
+            for j in range(k):
+                if m[j] and adj[victim, j]:
+                    deg[j] -= 1
+            for j in range(k):
+                if m[j] and deg[j] > 0:
+                    any_edge = True
+                    break
+    return independent
+
+
+def prune_batch(sub: Subgraph, masks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Prune every row of the boolean ``masks`` (shots x k), as the reference.
+
+    Returns the pruned masks (a copy) and, per row, whether it was already
+    independent (no pruning needed).
+    """
+    m = np.array(masks, dtype=np.bool_, copy=True)
+    if m.ndim != 2 or m.shape[1] != sub.k:
+        raise ValueError(f"masks: expected shape (shots, {sub.k}), got {m.shape}")
+    ind = _prune_batch(m, sub.adjacency, sub.weights.astype(np.float64))
+    return m, ind
+
+
+def make_random(*, shots: int = 10_000, **options):
+    """Factory of the ``random`` solver: ``shots`` uniform samples, pruned, best kept.
+
+    Ties between equally heavy pruned sets go to the first sample drawn.
+    """
+    _no_options("random", options)
+    if isinstance(shots, bool) or not isinstance(shots, (int, np.integer)) or shots < 1:
+        raise ValueError(f"random: shots: expected a whole number >= 1, got {shots!r}")
+
+    def solver(sub: Subgraph, rng) -> SubgraphSolution:
+        t0 = time.perf_counter()
+        rng = np.random.default_rng(rng)
+        masks = rng.random((int(shots), sub.k)) < 0.5
+        pruned, ind = prune_batch(sub, masks)
+        weights = pruned.astype(np.int64) @ sub.weights
+        best = int(np.argmax(weights))
+        return SubgraphSolution(
+            np.flatnonzero(pruned[best]),
+            {
+                "seconds": time.perf_counter() - t0,
+                "shots": int(shots),
+                "fraction_independent": float(ind.mean()),
+                "best_weight": int(weights[best]),
+            },
+        )
+
+    return solver
