@@ -8,7 +8,8 @@ to an independent set of its local nodes (see :mod:`rsbench.solvers.registry`).
   maximum-weight clique of its complement; networkx's ``max_weight_clique``
   finds it (branch and bound, integer weights).
 - ``exact-ilp``: :math:`\\max \\sum_i w_i x_i` s.t. :math:`x_i + x_j \\le 1`
-  for every edge, :math:`x \\in \\{0, 1\\}^k`, solved by HiGHS.
+  for every edge, :math:`x \\in \\{0, 1\\}^k`, solved by HiGHS
+  (:func:`rsbench.formulations.setpartition.solve_mwis_highs`).
 - ``random``: ``shots`` (10,000) uniformly random node sets (each node in
   with probability 1/2), each pruned to an independent set by the paper's
   procedure (:func:`rsbench.solvers.pruning.prune_to_independent`, here in a
@@ -36,7 +37,6 @@ __all__ = [
     "make_exact_ilp",
     "make_random",
     "exact_clique_mwis",
-    "exact_ilp_mwis",
     "prune_batch",
 ]
 
@@ -84,60 +84,23 @@ def make_exact_clique(**options):
 
 
 # --------------------------------------------------------------------------- exact-ilp
-def exact_ilp_mwis(sub: Subgraph, time_limit: float | None = None) -> tuple[np.ndarray, dict]:
-    """MWIS of ``sub`` as an edge-formulation ILP in HiGHS (via scipy's milp).
-
-    Returns the local nodes and ``{"optimal": bool, "status": str}``.
-
-    >>> g = Subgraph(np.array([3, 4, 3]), np.array([[0, 1], [1, 2]]))
-    >>> exact_ilp_mwis(g)[0].tolist()
-    [0, 2]
-    """
-    from scipy.optimize import Bounds, LinearConstraint, milp
-    from scipy.sparse import coo_matrix
-
-    pos = np.flatnonzero(sub.weights > 0)
-    if not pos.size:
-        return np.zeros(0, dtype=np.int64), {"optimal": True, "status": "no positive node"}
-    keep = np.zeros(sub.k, dtype=np.int64) - 1
-    keep[pos] = np.arange(len(pos))
-    e = sub.edges
-    if e.size:
-        e = e[(keep[e[:, 0]] >= 0) & (keep[e[:, 1]] >= 0)]
-    n = len(pos)
-    cons = []
-    if e.size:
-        rows = np.repeat(np.arange(len(e)), 2)
-        cols = keep[e].ravel()
-        a = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(len(e), n)).tocsr()
-        cons.append(LinearConstraint(a, -np.inf, 1.0))
-    opts = {"disp": False}
-    if time_limit is not None:
-        opts["time_limit"] = float(time_limit)
-    res = milp(
-        -sub.weights[pos].astype(np.float64),
-        integrality=np.ones(n),
-        bounds=Bounds(0, 1),
-        constraints=cons,
-        options=opts,
-    )
-    if res.x is None:
-        raise RuntimeError(f"exact-ilp: HiGHS returned no solution ({res.message})")
-    x = np.round(res.x).astype(bool)
-    return np.sort(pos[x]), {"optimal": res.status == 0, "status": str(res.message)}
-
-
 def make_exact_ilp(*, time_limit: float | None = None, **options):
-    """Factory of the ``exact-ilp`` solver; ``time_limit`` seconds per subgraph."""
+    """Factory of the ``exact-ilp`` solver; ``time_limit`` seconds per subgraph.
+
+    The model is :func:`rsbench.formulations.setpartition.solve_mwis_highs`
+    (edge formulation in highspy); with a time limit the incumbent may not be
+    optimal.
+    """
     _no_options("exact-ilp", options)
     if time_limit is not None and not time_limit > 0:
         raise ValueError(f"exact-ilp: time_limit: expected seconds > 0, got {time_limit!r}")
 
+    from ..formulations.setpartition import solve_mwis_highs
+
     def solver(sub: Subgraph, rng=None) -> SubgraphSolution:
         t0 = time.perf_counter()
-        nodes, info = exact_ilp_mwis(sub, time_limit)
-        info["seconds"] = time.perf_counter() - t0
-        return SubgraphSolution(nodes, info)
+        nodes = np.sort(np.asarray(solve_mwis_highs(sub, time_limit), dtype=np.int64))
+        return SubgraphSolution(nodes, {"seconds": time.perf_counter() - t0})
 
     return solver
 
