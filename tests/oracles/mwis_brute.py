@@ -13,6 +13,7 @@ must not be given to the validator.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 
 import numpy as np
@@ -21,7 +22,7 @@ from rsbench.formulations.pool import CyclePool
 from rsbench.instances.model import Timetable
 from rsbench.instances.networks import hub_network
 
-__all__ = ["brute_packing", "brute_partitioning", "brute_mwis_subgraph", "random_pool"]
+__all__ = ["brute_packing", "brute_partitioning", "brute_mwis_subgraph", "random_timetable", "random_pool", "graph_pool"]
 
 _MAX_N = 22
 
@@ -130,24 +131,49 @@ def random_pool(
 
     A fraction ``empty_frac`` of the cycles get one empty leg (a random
     station pair) so that partitioning has empty km to trade against trains.
-    With ``cover_all`` the first ``n_trips`` cycles are the singletons, so the
-    partitioning problem is feasible.
+    With ``cover_all`` the first ``n_trips`` cycles are the singletons (which
+    may get an empty leg too), so the partitioning problem is feasible; the
+    pool then has ``max(n_cycles, n_trips)`` cycles.
     """
     rng = np.random.default_rng(seed)
     tt = random_timetable(n_trips, seed)
     k = tt.network.n_stations
     rows = []
-    if cover_all:
-        for t in range(n_trips):
-            rows.append((int(tt.origin[t]), [t], 0))
-    while len(rows) < n_cycles:
-        size = int(rng.integers(1, max_len + 1))
-        trips = rng.choice(n_trips, size=min(size, n_trips), replace=False)
-        trips = trips[np.argsort(tt.departure[trips], kind="stable")].tolist()
+
+    def row(trips):
         legs = list(trips)
         if rng.random() < empty_frac:
             a = int(rng.integers(0, k))
             b = int((a + rng.integers(1, k)) % k)
             legs.append(-1 - (a * k + b))
-        rows.append((int(tt.origin[trips[0]]), legs, 0))
-    return CyclePool.from_cycles(tt, 2, rows[:n_cycles] if not cover_all else rows)
+        return (int(tt.origin[trips[0]]), legs, 0)
+
+    if cover_all:
+        rows.extend(row([t]) for t in range(n_trips))
+    while len(rows) < n_cycles:
+        size = int(rng.integers(1, max_len + 1))
+        trips = rng.choice(n_trips, size=min(size, n_trips), replace=False)
+        rows.append(row(trips[np.argsort(tt.departure[trips], kind="stable")].tolist()))
+    return CyclePool.from_cycles(tt, 2, rows)
+
+
+def graph_pool(n_nodes: int, p: float, seed: int = 0, *, max_weight: int = 100) -> CyclePool:
+    """A pool whose conflict graph is a seeded G(n, p) random graph.
+
+    Every edge is a trip shared by exactly its two end cycles, so packing is
+    MWIS with edge constraints (a weak LP relaxation, hence hard for its
+    size); weights are random integers ``1..max_weight`` (not the km
+    weights), which the ILP accepts as they are. Meant for status tests.
+    """
+    rng = np.random.default_rng(seed)
+    iu, ju = np.triu_indices(n_nodes, 1)
+    keep = rng.random(len(iu)) < p
+    iu, ju = iu[keep], ju[keep]
+    tt = random_timetable(max(len(iu), 1), seed)
+    rows = []
+    for v in range(n_nodes):
+        legs = np.flatnonzero((iu == v) | (ju == v)).tolist()
+        rows.append((0, legs or [0], 0))
+    pool = CyclePool.from_cycles(tt, 1, rows)
+    w = rng.integers(1, max_weight + 1, n_nodes).astype(np.int64)
+    return dataclasses.replace(pool, weight=w)
