@@ -1,0 +1,376 @@
+r"""Enumeration of every cycle of a timetable into a :class:`CyclePool`.
+
+The cycles are exactly those of README "Problem semantics": a start station
+``s``, legs ``l_0 .. l_{L-1}`` with at least one scheduled trip, and a
+maintenance stop ``m``; *all* of them (not only maximal ones), each
+``(s, legs)`` once, with the smallest feasible ``m``. Mode 1 has no empty
+legs, mode 2 allows them.
+
+Method
+------
+A depth-first search over leg sequences from every start station. For a
+prefix it keeps a small set of non-dominated *configurations*
+``(a, t_s, t_e, f, m)``: the arrival ``a`` at the current stop, the earliest
+departure ``t_s`` of a next scheduled leg, the departure ``t_e`` of a next
+empty leg (``inf`` if none is allowed), whether maintenance has been placed
+(``f``) and at which stop (``m``). Each configuration is one way of placing
+the maintenance that keeps the prefix feasible. With ``P`` the period,
+``M`` the maintenance minutes, ``T`` the turnaround and ``H`` the maintenance
+station:
+
+- stop 0 at ``s``: ``(0, 0, inf, 0, -)``, and if ``s = H`` also
+  ``(0, M, M, 1, 0)`` (no turnaround at stop 0; an empty leg only after
+  maintenance there);
+- a scheduled trip ``j`` (departure ``d_j``, arrival ``a_j`` at ``c``) may
+  follow every configuration with ``t_s <= d_j``, giving
+  ``(a_j, a_j + T, a_j, f, m)``; an empty leg ``x -> c`` of ``tau`` minutes
+  may follow every configuration with ``t_e < inf``, giving
+  ``(a', a' + T, inf, f, m)`` with ``a' = t_e + tau <= P``;
+- if ``c = H``, each of these children with ``f = 0`` (at most one) also
+  gives "maintenance here", ``(a, a + max(M, T), a + M, 1, k)`` with ``k``
+  the index of this stop (the stop after leg ``k-1``). It is derived before
+  any pruning, so that it exists even when its unmaintained parent is
+  dominated;
+- the prefix of ``L`` legs is a cycle when it is back at ``s`` and holds a
+  scheduled trip, and either a configuration has ``f = 1`` with ``m < L``
+  (maintenance at an earlier stop), or ``s = H`` and some configuration has
+  ``P - a >= M`` (maintenance in the final stop, ``m = L``). The reported
+  ``m`` is the smallest such value.
+
+A configuration ``A`` *dominates* ``B`` when ``f_A >= f_B``,
+``t_s(A) <= t_s(B)``, ``t_e(A) <= t_e(B)`` and, if ``B`` is maintained,
+``m_A <= m_B``. Every continuation feasible from ``B`` is feasible from
+``A`` (all later constraints are "at or after" bounds, monotone in the
+times), with a maintenance stop no later: either ``A`` is maintained at an
+earlier or equal stop, or ``B`` is unmaintained and any stop it could still
+maintain at comes after every stop already in ``A``. Dropping dominated
+configurations therefore loses neither a cycle nor its smallest ``m``, and
+the reported ``m`` is exactly the smallest feasible one. At most three
+configurations survive per prefix (the unmaintained one, one maintained
+earlier, one maintained at this stop).
+
+Each leg sequence is a distinct path of the search, so every cycle is found
+once, without a duplicate check. Prefixes are cut when their km plus a lower
+bound on the km back to ``s`` (through ``H`` while unmaintained and
+``s != H``) exceeds ``l_max_km``; the bound is a shortest path over, per
+station pair, the fewest km of any leg between them, so no cycle is lost.
+
+The compiled loop is in :mod:`rsbench.formulations._enumerate_core` (numba,
+``cache=True``: the first call in a fresh environment compiles for a few
+seconds). It runs in slices of :data:`STEP_SLICE` successor examinations;
+between slices the driver checks the budgets, grows the output buffers and
+updates the progress bar.
+
+Complexity: proportional to the number of prefixes within the km bound,
+times the out-degree of a station; memory linear in the pool.
+
+Examples
+--------
+>>> from rsbench.instances.model import Network, Params, Timetable, Trip
+>>> net = Network(("A", "H"), [[0, 100], [100, 0]], [[0, 60], [60, 0]])
+>>> trips = [Trip("x", "H", "A", 200, 260, 100), Trip("y", "A", "H", 300, 360, 100)]
+>>> tt = Timetable.from_trips(net, trips, days=1)
+>>> pool = enumerate_cycles(tt, Params(maintenance_station="H"))
+>>> [pool.cycle(i) for i in range(len(pool))]
+[Cycle(start='H', legs=('x', 'y'), maintenance_stop=0)]
+>>> enumerate_cycles(tt, Params(maintenance_station="H"), mode=3)
+Traceback (most recent call last):
+...
+ValueError: mode: expected 1 or 2, got 3
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import numpy as np
+
+from ..instances.model import Params, Timetable
+from . import _enumerate_core as core
+from .pool import CyclePool
+
+__all__ = ["enumerate_cycles", "EnumerationBudgetError", "STEP_SLICE"]
+
+#: successor examinations per call of the compiled loop (about 10-50 ms)
+STEP_SLICE = 1 << 20
+
+
+class EnumerationBudgetError(Exception):
+    """The cycle or time budget ran out before the enumeration finished.
+
+    Attributes
+    ----------
+    found : int
+        Cycles found when the enumeration stopped.
+    max_cycles, max_seconds
+        The budgets that were given.
+    """
+
+    def __init__(self, found: int, max_cycles, max_seconds, seconds: float):
+        self.found = int(found)
+        self.max_cycles = max_cycles
+        self.max_seconds = max_seconds
+        self.seconds = float(seconds)
+        parts = []
+        if max_cycles is not None:
+            parts.append(f"{max_cycles} cycles")
+        if max_seconds is not None:
+            parts.append(f"{max_seconds:g} s")
+        super().__init__(
+            f"budget of {' / '.join(parts)} exceeded after {self.found} cycles found "
+            f"({self.seconds:.2f} s)"
+        )
+
+
+def _check_budget(name: str, value, kind):
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, kind) or not value > 0:
+        what = "whole number" if kind is int else "number"
+        raise ValueError(f"{name}: expected a positive {what} or None, got {value!r}")
+    if kind is not int and not math.isfinite(value):
+        raise ValueError(f"{name}: expected a finite number, got {value!r}")
+    return value
+
+
+def _lower_bounds(timetable: Timetable, mode: int) -> np.ndarray:
+    """``lb[c, d]``: a lower bound on the km of any leg chain from ``c`` to ``d``."""
+    net = timetable.network
+    K = net.n_stations
+    big = int(core.INF)
+    w = np.full((K, K), big, dtype=np.int64)
+    np.minimum.at(w, (timetable.origin, timetable.destination), timetable.km)
+    if mode == 2:
+        off = ~np.eye(K, dtype=bool)
+        w[off] = np.minimum(w[off], net.km[off])
+    np.fill_diagonal(w, 0)
+    for k in range(K):  # Floyd-Warshall
+        w = np.minimum(w, w[:, k : k + 1] + w[k : k + 1, :])
+    return np.minimum(w, big)
+
+
+def _max_depth(timetable: Timetable, params: Params, mode: int) -> int:
+    """Most legs any feasible prefix can have (km bound and trip count)."""
+    net = timetable.network
+    K = net.n_stations
+    min_km = int(timetable.km.min())
+    n = timetable.n_trips
+    cap = n
+    if mode == 2 and K > 1:
+        min_km = min(min_km, int(net.km[~np.eye(K, dtype=bool)].min()))
+        # at most one empty leg per gap, plus one more around the maintenance
+        cap = 2 * n + 2
+    return max(1, min(params.l_max_km // min_km, cap))
+
+
+def enumerate_cycles(
+    timetable: Timetable,
+    params: Params,
+    mode: int = 1,
+    *,
+    max_cycles: int | None = None,
+    max_seconds: float | None = None,
+    progress: bool = False,
+) -> CyclePool:
+    """All cycles of ``timetable`` (README "Problem semantics"), each once.
+
+    Parameters
+    ----------
+    timetable : Timetable
+    params : Params
+        Maintenance station and minutes, ``l_max_km``, ``min_turnaround``.
+    mode : {1, 2}
+        1: scheduled trips only; 2: empty legs allowed.
+    max_cycles : int, optional
+        Raise :class:`EnumerationBudgetError` once more than this many
+        cycles are found.
+    max_seconds : float, optional
+        Raise :class:`EnumerationBudgetError` once the enumeration has run
+        this long (checked between slices of :data:`STEP_SLICE` steps).
+    progress : bool
+        Show a tqdm progress bar on stderr (steps are start stations and
+        their first legs).
+
+    Returns
+    -------
+    CyclePool
+        Cycles ordered by start station, then depth-first in the order of
+        the legs' departures (empty legs after scheduled ones, by
+        destination). ``maint_stop`` is the smallest feasible maintenance
+        stop of each cycle.
+
+    Raises
+    ------
+    ValueError
+        Bad ``mode``, budgets, or a maintenance station not in the network.
+    EnumerationBudgetError
+        A budget was exceeded; ``.found`` says how many cycles were found.
+    """
+    t0 = time.perf_counter()
+    if not isinstance(timetable, Timetable):
+        raise TypeError(f"timetable: expected a Timetable, got {type(timetable).__name__}")
+    if not isinstance(params, Params):
+        raise TypeError(f"params: expected a Params, got {type(params).__name__}")
+    if isinstance(mode, bool) or mode not in (1, 2):
+        raise ValueError(f"mode: expected 1 or 2, got {mode!r}")
+    max_cycles = _check_budget("max_cycles", max_cycles, int)
+    max_seconds = _check_budget("max_seconds", max_seconds, (int, float))
+    net = timetable.network
+    if params.maintenance_station not in net:
+        raise ValueError(
+            f"params.maintenance_station: unknown station {params.maintenance_station!r}; "
+            f"expected one of {', '.join(net.codes)}"
+        )
+    K = net.n_stations
+    H = net.index(params.maintenance_station)
+    M = params.maintenance_minutes
+    turn = params.min_turnaround
+    lmax = params.l_max_km
+    P = timetable.period
+
+    i64 = np.int64
+    origin = np.ascontiguousarray(timetable.origin, dtype=i64)
+    order = np.lexsort((np.arange(timetable.n_trips), timetable.departure, origin))
+    succ_trip = order.astype(i64)
+    succ_dep = np.ascontiguousarray(timetable.departure[order], dtype=i64)
+    succ_ptr = np.zeros(K + 1, dtype=i64)
+    np.cumsum(np.bincount(origin, minlength=K), out=succ_ptr[1:])
+    t_dest = np.ascontiguousarray(timetable.destination, dtype=i64)
+    t_dep = np.ascontiguousarray(timetable.departure, dtype=i64)
+    t_arr = np.ascontiguousarray(timetable.arrival, dtype=i64)
+    t_km = np.ascontiguousarray(timetable.km, dtype=i64)
+    e_km = np.ascontiguousarray(net.km, dtype=i64)
+    e_min = np.ascontiguousarray(net.minutes, dtype=i64)
+    lb = _lower_bounds(timetable, mode)
+    R = np.zeros(timetable.n_trips, dtype=i64)
+    RH = np.zeros(timetable.n_trips, dtype=i64)
+
+    D = _max_depth(timetable, params, mode)
+    st = np.zeros(4, dtype=i64)
+    station, fkm, ekm, nfull, pos, emp = (np.zeros(D + 1, dtype=i64) for _ in range(6))
+    path = np.zeros(D, dtype=i64)
+    cfg = np.zeros((D + 1, core.N_CFG, 5), dtype=i64)
+    cfg_n = np.zeros(D + 1, dtype=i64)
+
+    out = _buffers(1 << 15, 1 << 18)
+
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        first_legs = int(succ_ptr[-1]) + (K if mode == 2 else 0) * K
+        bar = tqdm(total=first_legs, desc=f"cycles (mode {mode})", unit="first leg", file=sys.stderr)
+    no_limit = np.iinfo(i64).max
+    try:
+        for s in range(K):
+            core.return_bounds(
+                s, mode, K, H, turn, succ_ptr, succ_trip, succ_dep, origin, t_dest, t_arr, t_km, e_km, lb, R, RH
+            )
+            core.init_search(s, mode, K, H, M, succ_ptr, succ_dep, st, station, fkm, ekm, nfull, pos, emp, cfg, cfg_n)
+            shown = 0
+            while True:
+                status = core.run(
+                    s, mode, K, H, M, turn, lmax, P,
+                    succ_ptr, succ_trip, succ_dep,
+                    t_dest, t_dep, t_arr, t_km, e_km, e_min, lb, R, RH,
+                    st, station, fkm, ekm, nfull, pos, emp, path, cfg, cfg_n,
+                    *out, no_limit if max_cycles is None else max_cycles, STEP_SLICE,
+                )
+                if bar is not None:
+                    done = _first_legs_done(st, pos, emp, succ_ptr, s, K, mode)
+                    bar.update(done - shown)
+                    shown = done
+                if status == core.DONE:
+                    break
+                if status == core.FULL:
+                    out = _grow(out, int(st[1]), int(st[2]), D)
+                    continue
+                if status == core.LIMIT:
+                    raise EnumerationBudgetError(int(st[1]) + 1, max_cycles, max_seconds, time.perf_counter() - t0)
+                if status == core.CFG_OVERFLOW:  # pragma: no cover - would be a bug
+                    raise RuntimeError("enumerate_cycles: more configurations per prefix than expected")
+                if max_seconds is not None and time.perf_counter() - t0 > max_seconds:
+                    raise EnumerationBudgetError(int(st[1]), max_cycles, max_seconds, time.perf_counter() - t0)
+            if max_seconds is not None and time.perf_counter() - t0 > max_seconds and s < K - 1:
+                raise EnumerationBudgetError(int(st[1]), max_cycles, max_seconds, time.perf_counter() - t0)
+    finally:
+        if bar is not None:
+            bar.close()
+    return _assemble(timetable, mode, out, int(st[1]), int(st[2]))
+
+
+def _buffers(rows: int, legs: int) -> tuple[np.ndarray, ...]:
+    """Output buffers in the pool's dtypes: end offsets, start, m, km, n_full, legs."""
+    return (
+        np.empty(rows, dtype=np.int64),  # out_end: leg offset after each cycle
+        np.empty(rows, dtype=np.int16),  # out_start
+        np.empty(rows, dtype=np.int16),  # out_m
+        np.empty(rows, dtype=np.int64),  # out_fkm
+        np.empty(rows, dtype=np.int64),  # out_ekm
+        np.empty(rows, dtype=np.int32),  # out_nfull
+        np.empty(legs, dtype=np.int32),  # out_legs
+    )
+
+
+def _grow(out, n_rows: int, n_legs: int, D: int) -> tuple[np.ndarray, ...]:
+    """Double whichever buffers are too small for one more cycle."""
+    rows = out[0].shape[0]
+    legs = out[6].shape[0]
+    new_rows = rows * 2 if n_rows + 1 > rows else rows
+    new_legs = max(legs * 2, n_legs + 2 * (D + 1)) if n_legs + D + 1 > legs else legs
+    grown = []
+    for i, a in enumerate(out):
+        size = new_legs if i == 6 else new_rows
+        if size == a.shape[0]:
+            grown.append(a)
+            continue
+        b = np.empty(size, dtype=a.dtype)
+        used = n_legs if i == 6 else n_rows
+        b[:used] = a[:used]
+        grown.append(b)
+    return tuple(grown)
+
+
+def _first_legs_done(st, pos, emp, succ_ptr, s, K, mode) -> int:
+    """Progress within start ``s``, in first legs examined (for the bar)."""
+    lo, hi = int(succ_ptr[s]), int(succ_ptr[s + 1])
+    n_emp = K if mode == 2 else 0
+    if st[0] < 0:
+        return hi - lo + n_emp
+    done = int(pos[0]) - lo
+    if mode == 2 and pos[0] >= hi:
+        done += int(min(emp[0], K))
+    return done
+
+
+def _assemble(timetable: Timetable, mode: int, out, n_rows: int, n_legs: int) -> CyclePool:
+    """The pool from the filled output buffers (copies, so spare capacity is freed)."""
+    end, start, m, fkm, ekm, nfull, legs = out
+    leg_ptr = np.zeros(n_rows + 1, dtype=np.int64)
+    leg_ptr[1:] = end[:n_rows]
+    leg_code = legs[:n_legs].copy()
+    n_full = nfull[:n_rows].copy()
+    if mode == 1:
+        trip_ptr, trip_idx = leg_ptr.copy(), leg_code.copy()
+    else:
+        trip_ptr = np.zeros(n_rows + 1, dtype=np.int64)
+        np.cumsum(n_full, out=trip_ptr[1:])
+        trip_idx = leg_code[leg_code >= 0]
+    full_km = fkm[:n_rows].copy()
+    empty_km = ekm[:n_rows].copy()
+    return CyclePool(
+        timetable,
+        mode,
+        trip_ptr,
+        trip_idx,
+        leg_ptr,
+        leg_code,
+        start[:n_rows].copy(),
+        m[:n_rows].copy(),
+        full_km,
+        empty_km,
+        n_full,
+        2 * full_km - empty_km,
+    )
