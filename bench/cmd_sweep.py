@@ -1,5 +1,119 @@
-"""Sub-commands (filled in by the issue that owns them)."""
+"""Sub-commands ``sweep``, ``report`` and ``appendix``.
+
+``rsbench sweep CONFIG.toml --out RESULTS.jsonl [--workers N] [--scheduler ADDRESS]``
+runs a sweep (see :mod:`rsbench.sweep`); ``rsbench report RESULTS.jsonl --out
+reports/NAME/`` writes a report (see :mod:`rsbench.report`); ``rsbench
+appendix`` checks the paper's appendix on the number of cycles (see
+:mod:`rsbench.appendix`).
+"""
+
+from __future__ import annotations
+
+import json
+import shlex
+import sys
+
+from .cli import BadInput
+
+__all__ = ["register"]
+
+
+def _sweep(args) -> int:
+    from .sweep import ConfigError, SweepLockedError, load_config, run_sweep
+
+    try:
+        cfg = load_config(args.config)
+    except ConfigError as exc:
+        raise BadInput(str(exc)) from None
+    if args.workers < 1:
+        raise BadInput(f"--workers: expected a whole number >= 1, got {args.workers}")
+    if args.dry_run:
+        for spec in cfg.runs:
+            print(json.dumps(spec.to_dict(), sort_keys=True))
+        print(f"{len(cfg.runs)} runs", file=sys.stderr)
+        return 0
+    try:
+        s = run_sweep(cfg, args.out, workers=args.workers, scheduler=args.scheduler,
+                      progress=not args.no_progress, retry_errors=args.retry_errors)
+    except SweepLockedError as exc:
+        raise BadInput(str(exc)) from None
+    print(f"rsbench sweep: {s.total} runs: {s.skipped} already done, {s.ran} ran now ({s.errors} errors, "
+          f"{s.unavailable} unavailable) in {s.seconds:.1f} s; {len(s.problems)} corrupt lines skipped; "
+          f"results in {args.out}")
+    return 0
+
+
+def _report(args) -> int:
+    from pathlib import Path
+
+    from .report import build_report
+
+    if not Path(args.results).is_file():
+        raise BadInput(f"{args.results}: no such results file")
+    parts = ["rsbench", "report", args.results, "--out", args.out] + (["--title", args.title] if args.title else [])
+    command = " ".join(shlex.quote(a) for a in parts)
+    try:
+        readme = build_report(args.results, args.out, title=args.title, command=command)
+    except ValueError as exc:
+        raise BadInput(str(exc)) from None
+    print(f"rsbench report: wrote {readme}")
+    return 0
+
+
+def _sizes(text: str) -> list[int]:
+    try:
+        out = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise BadInput(f"--sizes: expected comma-separated whole numbers, got {text!r}") from None
+    if any(n < 2 for n in out):
+        raise BadInput(f"--sizes: every size must be >= 2, got {text!r}")
+    return out
+
+
+def _appendix(args) -> int:
+    from .appendix import appendix_report
+
+    sizes = [] if args.no_enumerate else _sizes(args.sizes)
+    try:
+        rep = appendix_report(args.trips, args.stations, args.active_hours, args.trip_hours, args.horizon_hours,
+                              args.min_trip_hours, sizes=sizes, seed=args.seed, mode=args.mode,
+                              max_seconds=args.max_seconds, max_cycles=args.max_cycles)
+    except ValueError as exc:
+        raise BadInput(str(exc)) from None
+    print(json.dumps(rep.to_dict(), indent=2) if args.json else rep.to_text())
+    return 0
 
 
 def register(subparsers) -> None:
-    pass
+    p = subparsers.add_parser("sweep", help="run a sweep of methods over instances; append one record per run")
+    p.add_argument("config", help="TOML sweep config")
+    p.add_argument("--out", required=True, help="results file (JSONL); resumed if it exists")
+    p.add_argument("--workers", type=int, default=1, help="local worker processes (default 1)")
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://host:8786")
+    p.add_argument("--retry-errors", action="store_true", help="run again the runs recorded as errors")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--dry-run", action="store_true", help="print the expanded runs and exit")
+    p.set_defaults(func=_sweep)
+
+    p = subparsers.add_parser("report", help="write a README.md with figures and tables from sweep results")
+    p.add_argument("results", help="results file (JSONL) from rsbench sweep")
+    p.add_argument("--out", required=True, help="output folder, e.g. reports/NAME/")
+    p.add_argument("--title", default=None)
+    p.set_defaults(func=_report)
+
+    p = subparsers.add_parser("appendix", help="the paper's appendix: cycle-count estimate, bound, enumerated growth")
+    p.add_argument("--trips", type=int, default=190, help="n (default 190)")
+    p.add_argument("--stations", type=int, default=5, help="m (default 5)")
+    p.add_argument("--active-hours", type=float, default=30.0, help="T', active hours (default 30)")
+    p.add_argument("--trip-hours", type=float, default=3.0, help="t', mean trip hours (default 3)")
+    p.add_argument("--horizon-hours", type=float, default=48.0, help="T, horizon hours of the bound (default 48)")
+    p.add_argument("--min-trip-hours", type=float, default=1.1, help="t, shortest trip hours of the bound (default 1.1)")
+    p.add_argument("--sizes", default="10,20,30,40,60,80,100,130,160,190,250,320,400,500",
+                   help="trip counts to enumerate on generate_sized timetables (comma-separated)")
+    p.add_argument("--seed", type=int, default=0, help="generator seed (default 0)")
+    p.add_argument("--mode", type=int, default=1, choices=(1, 2), help="enumeration mode (default 1)")
+    p.add_argument("--max-seconds", type=float, default=30.0, help="enumeration budget per size (default 30)")
+    p.add_argument("--max-cycles", type=int, default=5_000_000, help="enumeration budget per size (default 5e6)")
+    p.add_argument("--no-enumerate", action="store_true", help="only the estimate and the bound")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=_appendix)

@@ -1,0 +1,121 @@
+"""Reports from a fixture of records, and the fit statistics against scipy and closed forms."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy import stats as sps
+
+from rsbench.plots import linear_fit, mean_sem
+from rsbench.records import Record, RunSpec
+from rsbench.report import build_report, load_report_data
+
+PRESET = {"preset": "paper-190", "seed": 0}
+
+
+def _rec(method, seed, empty, trains, *, solver=None, k=None, status="feasible", bound=None, wall=1.0,
+         instance=PRESET, message="", cycles=None, info=None):
+    spec = RunSpec(instance=instance, method=method, subgraph_solver=solver, k=k, seed=seed)
+    return Record(spec=spec, status=status, wall_seconds=wall, empty_km=empty, trains=trains, bound=bound,
+                  message=message, cycles=cycles, instance_info=info or {"name": "paper-190", "trips": 190},
+                  started_at="2026-12-14T03:00:00Z").provenance()
+
+
+def fixture_records() -> list[Record]:
+    """Fig. 2 methods at k=20 with 5 seeds, an exact k sweep, colgen, HiGHS/SCIP, failures and counts."""
+    rng = np.random.default_rng(0)
+    out = []
+    for s in range(5):
+        out.append(_rec("greedy", s, 900 + 10 * s, 30 + s % 2))
+        for solver, base in (("exact-clique", 700), ("random", 1000), ("qaoa-p1", 800)):
+            out.append(_rec("dnc", s, base + 7 * s, 29 + s % 3, solver=solver, k=20))
+        out.append(_rec("dnc", s, 850 + s, 30, solver="qaoa-iqm", k=8))
+    for k in (5, 10, 15, 20, 25):
+        for s in range(4):
+            out.append(_rec("dnc", 100 + s, 900 - 6 * k + float(rng.normal(0, 20)), 30, solver="exact-clique", k=k))
+    out.append(_rec("colgen", 0, 610, 28, status="optimal", bound=600.0, wall=12.0))
+    out.append(_rec("ilp-highs", 0, 640, 28, wall=2.0))
+    out.append(_rec("ilp-scip", 0, 640, 28, wall=6.0))
+    out.append(_rec("dnc", 0, None, None, solver="qaoa-p5", k=20, status="error", message="RuntimeError: boom"))
+    out.append(_rec("dnc", 0, None, None, solver="qaoa-iqm", k=20, status="unavailable",
+                    message="qaoa-iqm: no IQM credentials"))
+    for n, c, st in ((20, 4, "optimal"), (40, 90, "optimal"), (80, 1100, "optimal"), (160, 70000, "optimal"),
+                     (320, 3_000_000, "limit")):
+        inst = {"trips": n, "stations": 5, "seed": 0, "days": 2}
+        out.append(_rec("enumerate", 0, None, None, status=st, cycles=c, instance=inst,
+                        info={"name": f"n{n}", "trips": n, "stations": 5}))
+    return out
+
+
+def test_report_builds_from_fixture(tmp_path):
+    res = tmp_path / "r.jsonl"
+    recs = fixture_records()
+    lines = [r.to_json() for r in recs]
+    lines.insert(3, "{broken")
+    res.write_text("\n".join(lines) + "\n")
+    readme = build_report(res, tmp_path / "rep", command="rsbench report r.jsonl --out rep")
+    text = readme.read_text()
+    for png in ("fig2_empty_km_vs_trains.png", "fig3_empty_km_vs_k.png", "cycle_scaling.png"):
+        assert (tmp_path / "rep" / png).stat().st_size > 5000, png
+        assert f"]({png})" in text
+    assert "line 4: not JSON" in text
+    assert "dnc/qaoa-iqm (k=8)" in text  # shown at its largest k, labelled
+    assert "qaoa-iqm: no IQM credentials" in text and "RuntimeError: boom" in text
+    assert "| paper-190/s0 | 600.0 | colgen |" in text
+    # greedy mean 920 -> gap (920-600)/920 on average; HiGHS vs SCIP ratio 3
+    assert "| paper-190/s0 | 2.00 | 6.00 | 3.00 |" in text
+    assert "Enumeration stops at n = 320" in text
+    assert "rsbench report r.jsonl --out rep" in text and "numpy" in text and "cores" in text
+    # the Fig. 3 numbers are the scipy fit of the exact-clique runs
+    ex = [r for r in recs if r.spec.subgraph_solver == "exact-clique"]
+    ref = sps.linregress([r.spec.k for r in ex], [r.empty_km for r in ex])
+    assert f"p = **{ref.pvalue:.2g}**" in text and f"R^2 = **{ref.rvalue**2:.3f}**" in text
+    assert ref.slope < 0
+
+
+def test_last_record_of_a_key_wins(tmp_path):
+    a = _rec("greedy", 0, None, None, status="error", message="first")
+    b = _rec("greedy", 0, 900, 30)
+    res = tmp_path / "r.jsonl"
+    res.write_text(a.to_json() + "\n" + b.to_json() + "\n")
+    data = load_report_data(res)
+    assert len(data.records) == 1 and data.records[0].empty_km == 900
+
+
+def test_empty_results_are_refused(tmp_path):
+    res = tmp_path / "r.jsonl"
+    res.write_text("garbage\n")
+    with pytest.raises(ValueError, match="no readable records .1 corrupt"):
+        build_report(res, tmp_path / "rep")
+
+
+def test_mean_sem_matches_closed_form_and_scipy():
+    x = [3.0, 5.0, 10.0, 2.0]
+    m, s = mean_sem(x)
+    assert m == 5.0
+    assert s == pytest.approx(math.sqrt(sum((v - 5) ** 2 for v in x) / 3) / 2)
+    assert s == pytest.approx(sps.sem(x))
+    assert math.isnan(mean_sem([4.0])[1])
+
+
+def test_linear_fit_on_known_data():
+    # y = 1 + 2x + e with residuals e = (1, -1, -1, 1) orthogonal to 1 and x: slope and intercept exact
+    x = np.array([0.0, 1.0, 2.0, 3.0])
+    e = np.array([1.0, -1.0, -1.0, 1.0])
+    fit = linear_fit(x, 1 + 2 * x + e)
+    assert fit.slope == pytest.approx(2.0) and fit.intercept == pytest.approx(1.0)
+    sxx, sse = 5.0, 4.0  # sum (x - 1.5)^2, sum e^2
+    assert fit.r2 == pytest.approx(1 - sse / (sse + 4 * sxx))
+    se = math.sqrt(sse / 2 / sxx)
+    assert fit.stderr == pytest.approx(se)
+    assert fit.p_value == pytest.approx(2 * sps.t.sf(2.0 / se, df=2))
+    rng = np.random.default_rng(1)
+    xs = rng.uniform(5, 30, 200)
+    ys = 800 - 3 * xs + rng.normal(0, 40, 200)
+    ref = sps.linregress(xs, ys)
+    got = linear_fit(xs, ys)
+    assert (got.slope, got.p_value, got.r2) == pytest.approx((ref.slope, ref.pvalue, ref.rvalue**2))
+    with pytest.raises(ValueError, match="two distinct x"):
+        linear_fit([1, 1], [2, 3])
