@@ -136,6 +136,30 @@ def _degrees(trip_ptr, trip_idx, act, positions, bits, max_len):
     return out
 
 
+@numba.njit(cache=True)
+def _trip_counts(trip_ptr, trip_idx, act, n_trips):
+    cnt = np.zeros(n_trips, dtype=np.int64)
+    for pos in range(len(act)):
+        i = act[pos]
+        for p in range(trip_ptr[i], trip_ptr[i + 1]):
+            cnt[trip_idx[p]] += 1
+    return cnt
+
+
+@numba.njit(cache=True)
+def _max_count(trip_ptr, trip_idx, nodes, cnt):
+    """``max_t cnt[t]`` over the trips of each node: ``deg + 1 >=`` this."""
+    out = np.zeros(len(nodes), dtype=np.int64)
+    for k in range(len(nodes)):
+        i = nodes[k]
+        m = 1
+        for p in range(trip_ptr[i], trip_ptr[i + 1]):
+            if cnt[trip_idx[p]] > m:
+                m = cnt[trip_idx[p]]
+        out[k] = m
+    return out
+
+
 # --------------------------------------------------------------------------- graph
 class ConflictGraph:
     """The current conflict graph of a pool (see the module docstring).
@@ -207,6 +231,7 @@ class ConflictGraph:
         self._act = self._lex.copy()  # active nodes in lex order; position = index here
         self._deg = np.zeros(n, dtype=np.int64)  # cached degree by global index
         self._dirty = np.ones(n, dtype=bool)
+        self._bits_cache = None
 
     # size -----------------------------------------------------------------
     @property
@@ -266,11 +291,74 @@ class ConflictGraph:
     def degree(self, i: int) -> int:
         return int(self.degrees([i])[0])
 
+    def top_ratio(self, k: int, rank: np.ndarray) -> np.ndarray:
+        r"""The ``k`` active nodes with the largest :math:`w / (\deg_{G'} + 1)`.
+
+        Best first; ties go to the smaller ``rank[i]`` (``rank`` indexed by
+        global node). Exact, but evaluated lazily: degrees only shrink, and
+        :math:`\deg(i) + 1 \ge \max_{t \in T(i)} |S_t|` gives an upper
+        bound :math:`w_i / \max_t |S_t|` on the ratio of every node with
+        :math:`w_i > 0` (cached exact degrees are used where still valid).
+        Candidates are evaluated in the order of their bounds until the
+        ``k``-th best exact ratio is larger than every remaining bound. When
+        no active node has a positive weight, all degrees are computed.
+        Ratios are compared as float64, which orders these fractions exactly
+        (see :func:`rsbench.solvers.greedy.best_ratio_order`).
+        """
+        k = int(k)
+        act = self._act
+        if k < 1 or not len(act):
+            return np.zeros(0, dtype=np.int64)
+        w = self.weight
+        cand = act[w[act] > 0]
+        if len(cand) < k:  # nonpositive nodes are needed too: plain exact order
+            nodes = self.active_nodes()
+            d = self.degrees()
+            ratio = w[nodes] / (d + 1.0)
+            return nodes[np.lexsort((rank[nodes], -ratio))[:k]]
+        cnt = _trip_counts(self.trip_ptr, self.trip_idx, act, self.n_trips)
+        lb = _max_count(self.trip_ptr, self.trip_idx, cand, cnt).astype(np.float64)
+        clean = ~self._dirty[cand]
+        lb[clean] = self._deg[cand[clean]] + 1.0
+        ub = w[cand] / lb
+        order = np.lexsort((rank[cand], -ub))
+        pos, bits = self._bits()
+        best_nodes = np.zeros(0, dtype=np.int64)
+        best_ratio = np.zeros(0)
+        start, batch = 0, 64
+        while start < len(order):
+            sel = cand[order[start : start + batch]]
+            dirty = sel[self._dirty[sel]]
+            if dirty.size:
+                p = np.sort(pos[dirty])
+                d = _degrees(self.trip_ptr, self.trip_idx, act, p, bits, self._max_len)
+                self._deg[act[p]] = d
+                self._dirty[act[p]] = False
+            nodes = np.concatenate([best_nodes, sel])
+            ratio = w[nodes] / (self._deg[nodes] + 1.0)
+            top = np.lexsort((rank[nodes], -ratio))[:k]
+            best_nodes, best_ratio = nodes[top], ratio[top]
+            start += batch
+            batch *= 2
+            if len(best_nodes) == k and start < len(order) and ub[order[start]] < best_ratio[-1]:
+                break
+        return best_nodes
+
+    def _bits(self) -> tuple[np.ndarray, np.ndarray]:
+        """Positions of the active nodes and the per-trip bitsets (cached
+        until the next removal compacts the active set)."""
+        act = self._act
+        if self._bits_cache is None or self._bits_cache[0] is not act:
+            pos = np.full(self.n_nodes, -1, dtype=np.int64)
+            pos[act] = np.arange(len(act))
+            self._bits_cache = (act, pos, _build_bits(self.trip_ptr, self.trip_idx, act, self.n_trips))
+        return self._bits_cache[1], self._bits_cache[2]
+
     def _refresh(self) -> None:
         dirty_pos = np.flatnonzero(self._dirty[self._act])
         if not dirty_pos.size:
             return
-        bits = _build_bits(self.trip_ptr, self.trip_idx, self._act, self.n_trips)
+        _, bits = self._bits()
         d = _degrees(self.trip_ptr, self.trip_idx, self._act, dirty_pos.astype(np.int64), bits, self._max_len)
         nodes = self._act[dirty_pos]
         self._deg[nodes] = d

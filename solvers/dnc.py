@@ -40,7 +40,7 @@ from ..formulations.conflict import ConflictGraph
 from ..formulations.pool import CyclePool
 from ..formulations.subgraph import SubgraphSolution
 from . import registry
-from .greedy import best_ratio_order, tie_rank
+from .greedy import tie_rank
 
 __all__ = ["SELECTORS", "select_subgraph", "make_subgraph_solver", "dnc_mwis"]
 
@@ -58,7 +58,7 @@ def select_subgraph(graph: ConflictGraph, k: int, strategy: str, rank: np.ndarra
     if strategy == "random":
         return np.sort(rng.choice(nodes, size=k, replace=False))
     if strategy == "weight-degree":
-        return best_ratio_order(nodes, graph.weight, graph.degrees(), rank, k)
+        return graph.top_ratio(k, rank)
     raise registry.UnknownNameError(f"unknown selection strategy {strategy!r}; valid: {', '.join(SELECTORS)}")
 
 

@@ -5,10 +5,11 @@ While the current graph :math:`G'` has nodes, pick
 .. math::  v = \\arg\\max_{u \\in V(G')} \\frac{w_u}{\\deg_{G'}(u) + 1},
 
 add it to :math:`I` and set :math:`G' \\gets G' \\setminus (\\{v\\} \\cup
-N_{G'}(v))`. Degrees are exact in the current, shrinking graph (see
-:class:`~rsbench.formulations.conflict.ConflictGraph`). Ratios are compared
-exactly in integers (:math:`w_a (d_b + 1)` against :math:`w_b (d_a + 1)`);
-ties go to the node with the smaller *tie rank*, a permutation of the nodes
+N_{G'}(v))`. Degrees are exact in the current, shrinking graph, and the
+argmax is found lazily by
+:meth:`~rsbench.formulations.conflict.ConflictGraph.top_ratio` (degree lower
+bounds from per-trip counts prune the candidates; the answer is exact).
+Ties go to the node with the smaller *tie rank*, a permutation of the nodes
 drawn from the seed (:func:`tie_rank`), so the same seed gives the same set.
 
 Every node is eventually picked or removed, also nodes with
@@ -18,7 +19,6 @@ weights). This keeps greedy a complete cover of what the pool can service.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
 from ..formulations.conflict import ConflictGraph
@@ -34,23 +34,6 @@ def tie_rank(n: int, seed: int) -> np.ndarray:
     True
     """
     return np.random.default_rng(int(seed)).permutation(int(n)).astype(np.int64)
-
-
-@numba.njit(cache=True)
-def _argmax_ratio(nodes, w, deg, rank):
-    best = -1
-    for q in range(len(nodes)):
-        i = nodes[q]
-        if best < 0:
-            best = q
-            continue
-        j = nodes[best]
-        # w_i/(d_i+1) > w_j/(d_j+1)  <=>  w_i (d_j+1) > w_j (d_i+1)   (d+1 > 0)
-        lhs = w[i] * (deg[best] + 1)
-        rhs = w[j] * (deg[q] + 1)
-        if lhs > rhs or (lhs == rhs and rank[i] < rank[j]):
-            best = q
-    return best
 
 
 def best_ratio_order(nodes: np.ndarray, weights: np.ndarray, degrees: np.ndarray, rank: np.ndarray, k: int):
@@ -89,9 +72,7 @@ def greedy_mwis(graph, *, seed: int = 0, rank: np.ndarray | None = None) -> tupl
     picks = []
     w = graph.weight
     while graph.n_active:
-        nodes = graph.active_nodes()
-        deg = graph.degrees()
-        v = int(nodes[_argmax_ratio(nodes, w, deg, rank)])
+        v = int(graph.top_ratio(1, rank)[0])
         picks.append(v)
         graph.remove_with_neighbours([v])
     picks_a = np.asarray(picks, dtype=np.int64)
