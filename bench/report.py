@@ -290,7 +290,7 @@ def _scaling(data: ReportData, out: Path) -> tuple[str | None, list[str]]:
         m = r.instance_info.get("stations")
         if n is None or r.cycles is None:
             continue
-        pts.append((int(n), int(m or 5), int(r.cycles), r.status == "optimal", r.wall_seconds,
+        pts.append((int(n), int(m or 5), int(r.cycles), r.status == "optimal", r.extra.get("enumerate_seconds", r.wall_seconds),
                     instance_label(r.spec.instance), r.spec.options.get("mode", 1), r.termination))
     if not pts:
         return None, ["No `enumerate` runs in these records: no cycle-count scaling.", ""]

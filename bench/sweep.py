@@ -425,9 +425,17 @@ class ResultsFile:
 
 
 def _solve(instance, method: str, *, seed: int = 0, **options):
-    """Indirection to :func:`rsbench.solvers.api.solve` (tests replace it)."""
-    from .solvers.api import solve
+    """Indirection to :func:`rsbench.solvers.api.solve` (tests replace it).
 
+    Falls back to the registry's method function when ``solvers.api`` is
+    not installed (the method functions validate their own plans).
+    """
+    try:
+        from .solvers.api import solve
+    except ImportError:
+        from .solvers.registry import get_method
+
+        return get_method(method).load()(instance, seed=seed, **options)
     return solve(instance, method, seed=seed, **options)
 
 
@@ -504,12 +512,22 @@ def _check_available(spec: RunSpec) -> str:
     return ""
 
 
+_WARM: set[int] = set()
+
+
 def _run_enumerate(inst, spec: RunSpec, rec: Record) -> None:
     from .formulations.enumerate import EnumerationBudgetError, enumerate_cycles
 
     opts = dict(spec.options)
     mode = int(opts.pop("mode", 1))
     kwargs = {k: opts[k] for k in ("max_cycles", "max_seconds") if k in opts}
+    if mode not in _WARM:  # compile the JIT kernels outside the timed run
+        from .instances.generator import generate_sized
+
+        warm = generate_sized(10, 5, seed=0)
+        enumerate_cycles(warm.timetable, warm.params, mode, max_seconds=60)
+        _WARM.add(mode)
+    t0 = time.perf_counter()
     try:
         pool = enumerate_cycles(inst.timetable, inst.params, mode, **kwargs)
     except EnumerationBudgetError as exc:
@@ -517,11 +535,14 @@ def _run_enumerate(inst, spec: RunSpec, rec: Record) -> None:
         rec.status = "limit"
         rec.termination = f"budget exceeded: {exc}"
         rec.cycles = int(found if isinstance(found, int) else len(found)) if found is not None else None
+        rec.extra["mode"] = mode
+        rec.extra["enumerate_seconds"] = time.perf_counter() - t0
         return
     rec.status = "optimal"
     rec.termination = "enumerated every cycle"
     rec.cycles = int(len(pool))
     rec.extra["mode"] = mode
+    rec.extra["enumerate_seconds"] = time.perf_counter() - t0
 
 
 def _fill_from_result(rec: Record, result) -> None:
@@ -538,6 +559,8 @@ def _fill_from_result(rec: Record, result) -> None:
     for name in ("complete", "valid"):
         if name in m:
             setattr(rec, name, bool(m[name]))
+    if m.get("violations") and not rec.message:
+        rec.message = "plan rejected by the validator: " + "; ".join(map(str, m["violations"][:3]))[:1000]
     rec.objective = _num(result.objective)
     rec.bound = _num(result.bound)
     obj = rec.empty_km if rec.empty_km is not None else rec.objective
@@ -549,6 +572,24 @@ def _fill_from_result(rec: Record, result) -> None:
     rec.extra["solver_seconds"] = _num(result.seconds)
     if result.version:
         rec.extra["solver_version"] = str(result.version)[:200]
+
+
+def _judge(result, inst) -> None:
+    """Fill ``result.metrics`` from the validator when the solver left them out.
+
+    Every plan figure in a record comes from
+    :func:`rsbench.formulations.validate.validate`, never from a solver's
+    own claim; an invalid or incomplete plan is kept, with ``valid`` /
+    ``complete`` false and the first violations in ``message``.
+    """
+    if result.plan is None or "valid" in (result.metrics or {}):
+        return
+    from .formulations.validate import validate
+
+    rep = validate(result.plan, inst.timetable, inst.params)
+    result.metrics = {**(result.metrics or {}), "empty_km": rep.empty_km, "full_km": rep.full_km,
+                      "trains": rep.trains, "weight": rep.weight, "complete": rep.complete, "valid": rep.valid,
+                      "violations": list(rep.violations)}
 
 
 def execute(spec_dict: dict) -> dict:
@@ -578,7 +619,9 @@ def execute(spec_dict: dict) -> dict:
                     v = getattr(spec, name)
                     if v is not None:
                         opts[name] = v
-                _fill_from_result(rec, _solve(inst, spec.method, seed=spec.seed, **opts))
+                result = _solve(inst, spec.method, seed=spec.seed, **opts)
+                _judge(result, inst)
+                _fill_from_result(rec, result)
     except Exception as exc:  # a failed run is a record, not a crash
         rec.status = "error"
         rec.message = f"{type(exc).__name__}: {exc}"[:2000]
