@@ -32,13 +32,23 @@ Three safeguards, each recorded in the round's log:
   trips alone; while some are stranded, the chosen cycle whose release
   strands the fewest goes back (``released``, ``stranded`` in the log). The
   kept cycles leave every remaining trip serviceable, so the next round's
-  pool covers all of them. If every cycle has to go back, the run fails
-  with a RuntimeError naming the trips (no complete plan was found).
+  pool covers all of them. If every cycle has to go back: in mode 1 the loop
+  switches to mode 2 at once (``switch: "stranded"``; the trip needs a
+  partner only an empty leg can reach); in mode 2 it takes the heaviest
+  cycle through the first stranded trip that strands nobody
+  (``fallback: "through-stranded"``). If there is none (each remaining trip
+  is serviceable, but two need the same partner), the rest is covered
+  exactly by set partitioning (HiGHS) over its mode-2 pool, releasing the
+  most recently chosen cycles one by one until an exact cover exists
+  (``fallback: "partitioning"``, ``backtracked``); the run fails with a
+  RuntimeError only when not even that finds one.
 - **Mode-2 explosion.** Mode-2 pools grow by about the number of stations per
   trip. The enumeration runs with budgets (``max_cycles``, ``max_seconds``);
   when a budget is exceeded, the round enumerates the first half of the
   unserviced trips (in departure order) instead, halving again until the
-  pool fits; the other trips stay unserviced for the next rounds. Every
+  pool fits; the other trips stay unserviced for the next rounds. Should a
+  halved batch leave a trip stranded with no way out, the next rounds put
+  that trip first into the batch (``retry: "stranded first"``). Every
   halving is logged (``batch``: trips enumerated, ``budget_hits``). This
   restricts which cycles exist in that round (they may combine only trips of
   the batch), so it can cost empty km; it never gives up a trip.
@@ -94,13 +104,14 @@ def _default_enumerate():
     return enumerate_cycles
 
 
-def _enumerate_round(tt_all, unserviced, params, mode, enumerate_fn, max_cycles, max_seconds):
+def _enumerate_round(tt_all, unserviced, params, mode, enumerate_fn, max_cycles, max_seconds, priority):
     """Enumerate over ``unserviced`` (halving on budget errors). Returns
     ``(pool, batch_trip_indices, budget_hits, seconds)``."""
     from ..formulations.enumerate import EnumerationBudgetError
 
     enum = enumerate_fn or _default_enumerate()
-    order = unserviced[np.argsort(tt_all.departure[unserviced], kind="stable")]
+    first = ~np.isin(unserviced, priority)  # False (priority trips) sorts first
+    order = unserviced[np.lexsort((tt_all.departure[unserviced], first))]
     batch = order
     hits = []
     t0 = time.perf_counter()
@@ -171,14 +182,16 @@ def outer_loop(
             raise InstanceError(f"{len(bad)} trip(s) cannot be serviced by any cycle: {shown}")
     unserviced = np.arange(tt_all.n_trips, dtype=np.int64)
     mode = 1
+    priority = np.zeros(0, dtype=np.int64)  # trips that go first into a halved batch
     cycles = []
+    cycle_trips: list[np.ndarray] = []  # global trip indices of each cycle of the plan
     rounds: list[dict] = []
     r = 0
     while unserviced.size:
         if mode == 1 and len(unserviced) < T:
             mode = 2
         pool, batch, hits, enum_s = _enumerate_round(
-            tt_all, unserviced, params, mode, enumerate_fn, max_cycles, max_seconds
+            tt_all, unserviced, params, mode, enumerate_fn, max_cycles, max_seconds, priority
         )
         entry = {
             "round": r,
@@ -209,14 +222,41 @@ def outer_loop(
         if len(np.unique(trips_local)) != len(trips_local):
             raise RuntimeError(f"round {r}: the MWIS solver returned cycles that share a trip")
         idx, released, stranded0 = _repair(instance, pool, batch, unserviced, idx, check)
+        if not idx.size and mode == 1:
+            # every mode-1 choice strands a trip that needs a mode-2 partner: switch now
+            entry.update({"cycles": 0, "serviced": 0, "weight": 0, "mwis_seconds": mwis_s})
+            entry.update({"released": released, "stranded": stranded0, "switch": "stranded"})
+            rounds.append(entry)
+            r += 1
+            mode = 2
+            continue
         if not idx.size:
-            raise RuntimeError(
-                f"round {r}: every choice of the MWIS leaves trips that no cycle can service "
-                f"({', '.join(stranded0[:10])}); no complete plan found"
+            idx = _through_stranded(instance, pool, batch, unserviced, stranded0)
+            fallback = "through-stranded"
+        if not idx.size:
+            want = np.array([tt_all.index_of(t) for t in stranded0], dtype=np.int64)
+            if len(batch) < len(unserviced) and not np.isin(want, priority).all():
+                # the halved batch lacked the stranded trips' partners: put them first next time
+                priority = np.union1d(priority, want)
+                entry.update({"cycles": 0, "serviced": 0, "weight": 0, "mwis_seconds": mwis_s})
+                entry.update({"released": released, "stranded": stranded0, "retry": "stranded first"})
+                rounds.append(entry)
+                r += 1
+                continue
+            # no cycle can be kept: finish exactly by set partitioning, backtracking if needed
+            tail, info_tail = _complete_by_partitioning(
+                instance, unserviced, cycles, cycle_trips, enumerate_fn, max_cycles, max_seconds
             )
+            entry.update({"cycles": 0, "serviced": 0, "weight": 0, "mwis_seconds": mwis_s})
+            entry.update({"released": released, "stranded": stranded0, "fallback": "partitioning", **info_tail})
+            rounds.append(entry)
+            cycles, cycle_trips = tail
+            unserviced = np.zeros(0, dtype=np.int64)
+            break
         trips_local = np.concatenate([pool.trips_of(int(i)) for i in idx])
         served = batch[trips_local]
         cycles.extend(pool.to_plan(idx).cycles)
+        cycle_trips.extend(batch[pool.trips_of(int(i))] for i in idx)
         unserviced = np.setdiff1d(unserviced, served)
         entry.update(
             {
@@ -277,6 +317,73 @@ def _repair(instance, pool, batch, unserviced, idx, check: bool):
     return np.asarray(keep, dtype=np.int64), released, first
 
 
+def _complete_by_partitioning(instance, unserviced, cycles, cycle_trips, enumerate_fn, max_cycles, max_seconds):
+    """Cover ``unserviced`` exactly: set partitioning over its mode-2 pool.
+
+    When the trips have no exact cover (each one is serviceable, but two
+    need the same partner), the most recently added cycles of the plan are
+    released one by one (their trips join the set) until a cover exists.
+    The enumeration here keeps the time budget but not the cycle budget
+    (an exact cover needs every cycle). Returns ``((cycles, cycle_trips),
+    info)``.
+    """
+    from ..formulations.enumerate import EnumerationBudgetError
+    from ..formulations.setpartition import solve_pool
+
+    enum = enumerate_fn or _default_enumerate()
+    cycles, cycle_trips = list(cycles), list(cycle_trips)
+    rest = np.sort(unserviced)
+    backtracked = 0
+    t0 = time.perf_counter()
+    while True:
+        tt = instance.timetable.subset(rest)
+        try:
+            pool = enum(tt, instance.params, 2, max_cycles=None, max_seconds=max_seconds)
+        except EnumerationBudgetError as exc:
+            raise RuntimeError(
+                f"completing {len(rest)} trips by set partitioning: the mode-2 enumeration exceeded "
+                f"its time budget ({exc.found} cycles found); no complete plan found"
+            ) from exc
+        res = solve_pool(pool, kind="partitioning", solver="highs")
+        if res.status.has_solution:
+            sel = np.asarray(res.raw["selected"], dtype=np.int64)
+            cycles.extend(pool.to_plan(sel).cycles)
+            cycle_trips.extend(rest[pool.trips_of(int(i))] for i in sel)
+            info = {
+                "partition_trips": int(len(rest)),
+                "partition_pool": int(len(pool)),
+                "partition_status": res.status.value,
+                "backtracked": backtracked,
+                "partition_seconds": time.perf_counter() - t0,
+            }
+            return (cycles, cycle_trips), info
+        if not cycles:
+            raise RuntimeError(f"no exact cover of the {len(rest)} remaining trips exists; no complete plan found")
+        cycles.pop()
+        rest = np.union1d(rest, cycle_trips.pop())
+        backtracked += 1
+
+
+def _through_stranded(instance, pool, batch, unserviced, stranded, max_tries: int = 500) -> np.ndarray:
+    """One cycle through the first stranded trip that strands nobody, or none.
+
+    Tried in the order of decreasing weight (then index), at most
+    ``max_tries`` cycles.
+    """
+    tid = instance.timetable.index_of(stranded[0])
+    local = int(np.flatnonzero(batch == tid)[0]) if np.any(batch == tid) else -1
+    if local < 0:
+        return np.zeros(0, dtype=np.int64)
+    ptr, cyc = pool.trip_to_cycles()
+    cands = cyc[ptr[local] : ptr[local + 1]]
+    cands = cands[np.lexsort((cands, -pool.weight[cands]))][:max_tries]
+    for c in cands.tolist():
+        rest = np.setdiff1d(unserviced, batch[pool.trips_of(c)])
+        if not _stranded(instance, rest):
+            return np.array([c], dtype=np.int64)
+    return np.zeros(0, dtype=np.int64)
+
+
 # --------------------------------------------------------------------------- methods
 def _versions() -> str:
     import networkx
@@ -287,8 +394,15 @@ def _versions() -> str:
     return f"rsbench {rs_version}; numba {numba.__version__}; networkx {networkx.__version__}"
 
 
-def _result(name: str, plan: Plan, rounds: list[dict], t0: float, c0: float, version: str, options: dict) -> Result:
-    empty_km = sum(r.get("empty_km", 0) for r in rounds)
+def _plan_empty_km(instance: Instance, plan: Plan) -> int:
+    net = instance.network
+    return sum(
+        int(net.km[net.index(e.origin), net.index(e.destination)]) for c in plan.cycles for e in c.empty_legs
+    )
+
+
+def _result(instance, name, plan: Plan, rounds: list[dict], t0: float, c0: float, version: str, options: dict) -> Result:
+    empty_km = _plan_empty_km(instance, plan)
     return Result(
         name,
         Status.FEASIBLE,
@@ -323,7 +437,7 @@ def run_greedy(
         return picks, {"picks": info["picks"]}
 
     plan, rounds = outer_loop(instance, mwis, seed=seed, enumerate_fn=enumerate_fn, **opts)
-    return _result("greedy", plan, rounds, t0, c0, _versions(), {"seed": seed, **opts})
+    return _result(instance, "greedy", plan, rounds, t0, c0, _versions(), {"seed": seed, **opts})
 
 
 def run_dnc(
@@ -381,7 +495,7 @@ def run_dnc(
         "solver_options": solver_options or {},
         **opts,
     }
-    res = _result("dnc", plan, rounds, t0, c0, _versions(), all_opts)
+    res = _result(instance, "dnc", plan, rounds, t0, c0, _versions(), all_opts)
     res.qpu_seconds = qpu[0]
     return res
 
@@ -441,7 +555,7 @@ def _run_ilp(
         "preset": preset,
         **opts,
     }
-    res = _result(name, plan, rounds, t0, c0, _versions(), all_opts)
+    res = _result(instance, name, plan, rounds, t0, c0, _versions(), all_opts)
     if any(s != Status.OPTIMAL for s in statuses):
         res.termination = "every trip serviced; some round's ILP stopped at a limit (not optimal)"
     return res

@@ -1,0 +1,123 @@
+"""The outer loop: complete, valid plans, also where empty trips are needed."""
+
+import numpy as np
+import pytest
+
+from rsbench.formulations.pool import CyclePool
+from rsbench.formulations.validate import validate
+from rsbench.instances.errors import InstanceError
+from rsbench.instances.generator import generate_sized
+from rsbench.instances.model import Instance, Params, Timetable, Trip
+from rsbench.instances.networks import hub_network
+from rsbench.solvers.pipeline import outer_loop, run_dnc, run_greedy, run_ilp_highs
+from tests.oracles.dfs import dfs_enumerate
+
+
+def unbalanced_instance() -> Instance:
+    """Trains only run away from Hamburg: no mode-1 cycle exists at all."""
+    net = hub_network(5)
+    trips = [
+        Trip("a", "HAM", "BER", 300, 405, 284),
+        Trip("b", "HAM", "BER", 500, 605, 284),
+        Trip("c", "BER", "MUC", 700, 974, 653),
+        Trip("d", "HAM", "FRA", 1700, 1923, 513),
+        Trip("e", "KOE", "FRA", 1600, 1672, 178),
+    ]
+    return Instance("unbalanced", Timetable.from_trips(net, trips, days=2), Params())
+
+
+def reference_enumerate(timetable, params, mode=1, *, max_cycles=None, max_seconds=None):
+    found = dfs_enumerate(timetable, params, mode)
+    return CyclePool.from_cycles(timetable, mode, [(s, legs, m) for (s, legs), m in sorted(found.items())])
+
+
+def assert_complete(res, inst):
+    rep = validate(res.plan, inst.timetable, inst.params)
+    assert rep.valid and rep.complete, rep.violations
+    assert res.objective == rep.empty_km
+    return rep
+
+
+@pytest.mark.parametrize("run", [run_greedy, run_dnc, run_ilp_highs])
+def test_unbalanced_timetable_gets_a_complete_plan_with_empty_trips(run):
+    inst = unbalanced_instance()
+    res = run(inst, seed=1, threshold=0)  # T = 0: start in mode 1 although there are few trips
+    rep = assert_complete(res, inst)
+    assert rep.empty_km > 0
+    modes = [r["mode"] for r in res.raw["rounds"]]
+    assert modes[0] == 1 and modes[-1] == 2  # mode 1 finds nothing, mode 2 finishes
+    assert res.raw["rounds"][0]["pool"] == 0
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_generated_timetables_with_the_reference_enumerator(seed):
+    inst = generate_sized(14, 4, seed=seed)
+    for run in (run_greedy, run_dnc):
+        res = run(inst, seed=seed, threshold=5, enumerate_fn=reference_enumerate)
+        assert_complete(res, inst)
+        served = sum(r["serviced"] for r in res.raw["rounds"])
+        assert served == inst.timetable.n_trips
+
+
+def test_threshold_switches_to_mode_2():
+    inst = generate_sized(30, 5, seed=4)
+    res = run_greedy(inst, threshold=1000)  # fewer than 1000 trips: mode 2 from the start
+    assert_complete(res, inst)
+    assert all(r["mode"] == 2 for r in res.raw["rounds"])
+    res = run_greedy(inst, threshold=0)
+    assert res.raw["rounds"][0]["mode"] == 1
+
+
+def test_same_seed_same_plan():
+    inst = generate_sized(40, 5, seed=2)
+    for run, kw in ((run_greedy, {}), (run_dnc, {"k": 5, "subgraph_solver": "random", "solver_options": {"shots": 300}})):
+        a = run(inst, seed=3, **kw)
+        b = run(inst, seed=3, **kw)
+        assert a.plan == b.plan
+        assert_complete(a, inst)
+
+
+def test_stall_fallback_takes_nonpositive_cycles():
+    inst = unbalanced_instance()
+
+    def nothing(pool, r):  # an MWIS that never picks anything
+        return np.zeros(0, dtype=np.int64), {}
+
+    plan, rounds = outer_loop(inst, nothing, threshold=0)
+    rep = validate(plan, inst.timetable, inst.params)
+    assert rep.complete
+    assert all(r["fallback"] == "greedy" for r in rounds if r["pool"])
+
+
+def test_mode2_budget_halves_the_batch():
+    inst = generate_sized(24, 5, seed=1)
+    res = run_greedy(inst, threshold=1000, max_cycles=40)
+    assert_complete(res, inst)
+    hits = [h for r in res.raw["rounds"] for h in r["budget_hits"]]
+    assert hits and all(h["found"] > 40 for h in hits)
+    assert any(r["batch"] < r["unserviced"] for r in res.raw["rounds"])
+    # with batches this small a trip gets stranded and the tail is finished by
+    # set partitioning with backtracking (this instance and budget exercise that path)
+    tail = [r for r in res.raw["rounds"] if r.get("fallback") == "partitioning"]
+    assert tail and tail[0]["backtracked"] >= 1
+
+
+def test_unserviceable_trips_are_named_before_any_work():
+    net = hub_network(5)
+    # "long" alone is longer than l_max; "ok" there and back fits
+    trips = [Trip("long", "MUC", "HAM", 700, 1040, 775), Trip("ok", "HAM", "BER", 300, 405, 284)]
+    inst = Instance("bad", Timetable.from_trips(net, trips, days=2), Params(l_max_km=700))
+    with pytest.raises(InstanceError, match="1 trip.*'?long'?"):
+        run_greedy(inst)
+
+
+def test_bad_options():
+    inst = unbalanced_instance()
+    with pytest.raises(ValueError, match="threshold"):
+        run_greedy(inst, threshold=-1)
+    with pytest.raises(ValueError, match="k: expected"):
+        run_dnc(inst, k=0)
+    with pytest.raises(ValueError, match="max_cycles"):
+        run_greedy(inst, max_cycles=0)
+    with pytest.raises(ValueError, match="time_limit"):
+        run_ilp_highs(inst, time_limit=-3)
