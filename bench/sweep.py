@@ -412,6 +412,11 @@ class ResultsFile:
             raise OSError(errno.ENOSPC, f"{self.path}: short write ({n} of {len(data)} bytes)")
         os.fsync(self._fd)
 
+    @property
+    def descriptors(self) -> tuple[int, ...]:
+        """The open descriptors (lock and results), for forked children to close."""
+        return tuple(fd for fd in (self._lock_fd, self._fd) if fd is not None)
+
     def read(self) -> tuple[list[Record], list[LineProblem]]:
         return read_records(self.path)
 
@@ -649,8 +654,17 @@ def _iter_serial(specs: list[RunSpec]):
         yield execute(s.to_dict())
 
 
-def _iter_pool(specs: list[RunSpec], workers: int):
-    with ProcessPoolExecutor(max_workers=workers) as ex:
+def _close_inherited(fds: tuple[int, ...]) -> None:
+    """Pool initializer: a forked worker must not keep the results file's lock alive."""
+    for fd in fds:
+        try:
+            os.close(fd)
+        except OSError:
+            pass
+
+
+def _iter_pool(specs: list[RunSpec], workers: int, inherited: tuple[int, ...] = ()):
+    with ProcessPoolExecutor(max_workers=workers, initializer=_close_inherited, initargs=(inherited,)) as ex:
         futures = [ex.submit(execute, s.to_dict()) for s in specs]
         try:
             for fut in as_completed(futures):
@@ -727,7 +741,7 @@ def run_sweep(
         if scheduler is not None or client is not None:
             stream = _iter_dask(pending, scheduler, client)
         elif workers > 1 and len(pending) > 1:
-            stream = _iter_pool(pending, workers)
+            stream = _iter_pool(pending, workers, rf.descriptors)
         else:
             stream = _iter_serial(pending)
         with _progress(len(pending), progress, config.name or "sweep") as bar:

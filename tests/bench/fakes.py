@@ -26,6 +26,11 @@ def fake_solve(instance, method, *, seed=0, **options):
         time.sleep(delay)
     if options.get("fail"):
         raise RuntimeError(f"planned failure for seed {seed}")
+    if "plan_only" in options:  # a plan without metrics: the harness must ask the validator
+        from rsbench.formulations.plan import Cycle, Plan
+
+        stop = options["plan_only"]  # 0 valid (maintenance at HAM), 1 invalid (at BER)
+        return Result(solver=method, status=Status.FEASIBLE, plan=Plan((Cycle("HAM", ("t1", "t2"), stop),)))
     k = options.get("k") or 20
     empty = 100 + 10 * (seed % 7) - k
     return Result(

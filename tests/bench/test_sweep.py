@@ -185,13 +185,20 @@ def test_sigkill_then_resume_loses_nothing_and_repeats_nothing(tmp_path, instanc
             if out.exists() and out.read_text().count("\n") >= 8:
                 break
             time.sleep(0.005)
-        os.killpg(proc.pid, signal.SIGKILL)  # the sweep and any pool workers it started
+        # serial: kill everything; pool: kill only the sweep, so its orphaned workers linger
+        (os.killpg if workers == 1 else os.kill)(proc.pid, signal.SIGKILL)
     finally:
         proc.wait(timeout=10)
     before, problems = read_records(out)
     assert not problems, problems
     assert 8 <= len(before) < 40, "the kill came too late to test anything"
-    s = run_sweep(parse_config(cfg_obj), out, progress=False)
+    try:  # orphaned pool workers must not hold the lock: resume at once
+        s = run_sweep(parse_config(cfg_obj), out, progress=False)
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
     assert s.skipped == len(before) and s.ran == 40 - len(before)
     after, problems = read_records(out)
     assert not problems
@@ -234,3 +241,13 @@ def test_record_lines_are_single_writes(tmp_path, instance_file, fake, monkeypat
     for c in calls:
         assert c.endswith(b"\n") and c.count(b"\n") == 1
         Record.from_json(c.decode())
+
+
+@pytest.mark.parametrize("stop, valid", [(0, True), (1, False)])
+def test_plan_figures_come_from_the_validator(tmp_path, instance_file, fake, stop, valid):
+    out = tmp_path / "r.jsonl"
+    run_sweep(parse_config(_config(instance_file, methods=["greedy"], seeds=[0], options={"plan_only": stop})), out,
+              progress=False)
+    rec = read_records(out)[0][0]
+    assert (rec.valid, rec.complete, rec.trains, rec.empty_km, rec.full_km) == (valid, valid, 1, 0, 580)
+    assert ("maintenance at 'BER'" in rec.message) == (not valid)
