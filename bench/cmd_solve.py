@@ -1,5 +1,207 @@
-"""Sub-commands (filled in by the issue that owns them)."""
+"""``rsbench solve``: plan an instance with one method, validate, write plan and record.
+
+Examples::
+
+    rsbench solve paper-190.json --method greedy --out plan.json
+    rsbench solve paper-190.json --method dnc --k 20 --subgraph-solver exact-clique --seed 1
+    rsbench solve paper-190.json --method ilp-highs --time-limit 60 --json
+
+The plan goes to ``--out`` (atomic write) and the run record next to it
+(``plan.json`` -> ``plan.record.json``): the Result summary with the
+validator's figures, the options, the instance name, the round log, package
+versions, machine and commit. Without ``--out`` nothing is written.
+
+Exit status: 0 a complete, valid plan; 1 the method returned no valid
+complete plan (error, limit without plan, unavailable); 2 bad input
+(unknown method or solver names list the valid ones; an option the method
+does not take; k < 1, a negative threshold, ...; a malformed instance or
+one with trips no cycle can service, named).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+__all__ = ["register", "run_solve", "record_path", "jsonable"]
+
+#: CLI flag -> method option
+_FLAG_OPTIONS = {
+    "subgraph_solver": "subgraph_solver",
+    "select": "select",
+    "k": "k",
+    "threshold": "threshold",
+    "time_limit": "time_limit",
+    "max_cycles": "max_cycles",
+}
+
+
+def record_path(plan_path: str | Path) -> Path:
+    """``plan.json`` -> ``plan.record.json`` (any other suffix: appended)."""
+    p = Path(plan_path)
+    stem = p.name[: -len(".json")] if p.name.endswith(".json") else p.name
+    return p.with_name(stem + ".record.json")
+
+
+def jsonable(obj):
+    """``obj`` with numpy scalars and arrays turned into plain JSON values."""
+    import numpy as np
+
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.floating):
+        return float(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    if isinstance(obj, float) and obj != obj:  # NaN
+        return None
+    if obj is None or isinstance(obj, (str, int, float, bool)):
+        return obj
+    return str(obj)
+
+
+def _options(args, method: str) -> dict:
+    from .cli import BadInput
+    from .solvers.api import method_options
+
+    valid = method_options(method)
+    opts = {}
+    for flag, name in _FLAG_OPTIONS.items():
+        value = getattr(args, flag)
+        if value is None:
+            continue
+        if name not in valid:
+            raise BadInput(
+                f"--{flag.replace('_', '-')}: method {method!r} takes no such option "
+                f"(its options: {', '.join(v for v in valid if v != 'enumerate_fn')})"
+            )
+        opts[name] = value
+    return opts
+
+
+def _summary_lines(res, inst) -> list[str]:
+    m = res.metrics
+    lines = [
+        f"instance   {inst.name} ({inst.timetable.n_trips} trips, {inst.network.n_stations} stations, "
+        f"{inst.timetable.days} days)",
+        f"method     {res.solver}  status {res.status.value}  ({res.termination})",
+    ]
+    if m:
+        lines.append(
+            f"plan       empty km {m['empty_km']}  trains {m['trains']}  full km {m['full_km']}  "
+            f"weight {m['weight']}  valid {m['valid']}  complete {m['complete']}"
+        )
+    if res.bound is not None:
+        lines.append(f"bound      {res.bound:g}  gap {res.gap if res.gap is None else f'{res.gap:.4%}'}")
+    lines.append(f"time       {res.seconds:.2f} s wall, {res.cpu_seconds:.2f} s CPU, {res.qpu_seconds:.2f} s QPU")
+    for r in res.raw.get("rounds", []):
+        extra = ""
+        if r.get("fallback"):
+            extra += f"  fallback {r['fallback']}"
+        if r.get("released"):
+            extra += f"  released {r['released']}"
+        if r.get("budget_hits"):
+            extra += f"  batch {r['batch']}/{r['unserviced']}"
+        lines.append(
+            f"  round {r['round']}: mode {r['mode']}  unserviced {r['unserviced']}  pool {r['pool']}  "
+            f"cycles {r.get('cycles', 0)}  serviced {r.get('serviced', 0)}  "
+            f"{r.get('enumerate_seconds', 0.0) + r.get('mwis_seconds', 0.0):.2f} s{extra}"
+        )
+    return lines
+
+
+def build_record(res, inst, args, options: dict) -> dict:
+    """The run record written next to the plan."""
+    from .records import git_commit, machine_info, package_versions
+
+    rounds = []
+    for r in res.raw.get("rounds", []):
+        r = dict(r)
+        subs = r.pop("subgraphs", None)
+        if subs is not None:
+            r["subgraphs"] = subs  # per-subgraph log of divide-and-conquer
+        rounds.append(r)
+    return jsonable(
+        {
+            "kind": "rsbench.solve",
+            "instance": {"name": inst.name, "file": str(args.file), "n_trips": inst.timetable.n_trips},
+            "method": args.method,
+            "seed": args.seed,
+            "options": options,
+            "result": res.summary(),
+            "violations": res.metrics.get("violations", []),
+            "rounds": rounds,
+            "raw": {k: v for k, v in res.raw.items() if k not in ("rounds", "selected")},
+            "versions": package_versions(),
+            "machine": machine_info(),
+            "commit": git_commit(),
+        }
+    )
+
+
+def run_solve(args: argparse.Namespace) -> int:
+    from .cli import BadInput
+    from .cmd_instances import load_checked_instance
+    from .solvers.api import solve
+    from .solvers.registry import get_method
+
+    get_method(args.method)  # unknown names -> exit 2 listing the valid ones
+    if args.seed < 0:
+        raise BadInput(f"--seed: expected a whole number >= 0, got {args.seed}")
+    opts = _options(args, args.method)
+    inst = load_checked_instance(args.file)
+    try:
+        res = solve(inst, args.method, seed=args.seed, **opts)
+    except ValueError as exc:  # option values (k < 1, negative threshold, ...)
+        raise BadInput(str(exc)) from None
+    ok = res.status.has_solution and res.metrics.get("complete", False) and res.metrics.get("valid", False)
+    record = build_record(res, inst, args, opts)
+    if args.out:
+        from .formulations.plan import write_json_atomic
+
+        if res.plan is not None:
+            res.plan.save(args.out, inst.name)
+        write_json_atomic(record_path(args.out), record)
+    if args.json:
+        out = {k: record[k] for k in ("instance", "method", "seed", "options", "result")}
+        out["rounds"] = [{k: v for k, v in r.items() if k != "subgraphs"} for r in record["rounds"]]
+        if args.out:
+            out["plan_file"] = str(args.out)
+            out["record_file"] = str(record_path(args.out))
+        json.dump(out, sys.stdout, indent=1)
+        sys.stdout.write("\n")
+    else:
+        print("\n".join(_summary_lines(res, inst)))
+        if args.out:
+            print(f"wrote      {args.out} and {record_path(args.out)}")
+    return 0 if ok else 1
 
 
 def register(subparsers) -> None:
-    pass
+    p = subparsers.add_parser(
+        "solve",
+        help="plan an instance with one method (greedy, dnc, ILP, colgen), validate, write plan and record",
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="\n\n".join(__doc__.split("\n\n")[1:]),
+    )
+    p.add_argument("file", help="instance JSON file")
+    p.add_argument("--method", required=True, help="greedy | dnc | ilp-highs | ilp-scip | colgen")
+    p.add_argument("--subgraph-solver", dest="subgraph_solver", help="dnc: exact-clique (default), exact-ilp, random, qaoa-p1, ...")
+    p.add_argument("--select", help="dnc: full-trips (default), random, top-weight, weight-degree")
+    p.add_argument("--k", type=int, help="dnc: subgraph size (default 20)")
+    p.add_argument("--threshold", type=int, help="mode-switch threshold T (default: the instance's, 40)")
+    p.add_argument("--time-limit", dest="time_limit", type=float, help="seconds (ILP: per round; colgen: total)")
+    p.add_argument("--max-cycles", dest="max_cycles", type=int, help="enumeration budget per round")
+    p.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
+    p.add_argument("--out", help="write the plan here and the run record next to it")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
+    p.set_defaults(func=run_solve)

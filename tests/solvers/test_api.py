@@ -87,3 +87,27 @@ def test_unavailable_method_is_reported_not_run(inst, monkeypatch):
     monkeypatch.setattr(api, "_fake_check", lambda: Availability(False, "no device"), raising=False)
     res = solve(inst, "fake")
     assert res.status == Status.UNAVAILABLE and res.termination == "no device"
+
+
+def test_cli_solve_writes_plan_and_record(tmp_path, inst):
+    import json
+
+    from rsbench.cli import main
+    from rsbench.formulations.plan import Plan
+    from rsbench.formulations.validate import validate
+    from rsbench.instances.io import save_instance
+
+    f = tmp_path / "inst.json"
+    save_instance(inst, f)
+    out = tmp_path / "plan.json"
+    assert main(["solve", str(f), "--method", "dnc", "--k", "5", "--out", str(out)]) == 0
+    rep = validate(Plan.load(out), inst.timetable, inst.params)
+    assert rep.complete
+    rec = json.loads((tmp_path / "plan.record.json").read_text())
+    assert rec["result"]["empty_km"] == rep.empty_km and rec["options"] == {"k": 5}
+    assert rec["rounds"] and "subgraphs" in rec["rounds"][0]
+    # bad input: exit 2, nothing written
+    out2 = tmp_path / "other.json"
+    assert main(["solve", str(f), "--method", "greedy", "--k", "3", "--out", str(out2)]) == 2
+    assert main(["solve", str(f), "--method", "dnc", "--threshold", "-1", "--out", str(out2)]) == 2
+    assert not out2.exists()
