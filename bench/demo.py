@@ -28,8 +28,42 @@ def sweep_and_report(root=None, workers: int = 2) -> int:
     return 0
 
 
+def side_by_side(preset: str = "paper-190", seed: int = 0) -> int:
+    """Solve ``preset`` with greedy and with divide-and-conquer (k = 20,
+    exact-clique) and print both validated results side by side."""
+    from .instances.generator import generate
+    from .solvers.api import solve
+
+    inst = generate(preset, seed=seed)
+    runs = [
+        ("greedy", {}),
+        ("dnc k=20 exact-clique", {"k": 20, "subgraph_solver": "exact-clique", "select": "full-trips"}),
+    ]
+    results = []
+    for label, opts in runs:
+        method = label.split()[0]
+        results.append((label, solve(inst, method, seed=seed, **opts)))
+    rows = [
+        ("status", lambda r: r.status.value),
+        ("empty km", lambda r: r.metrics.get("empty_km")),
+        ("trains", lambda r: r.metrics.get("trains")),
+        ("full km", lambda r: r.metrics.get("full_km")),
+        ("weight", lambda r: r.metrics.get("weight")),
+        ("valid, complete", lambda r: f"{r.metrics.get('valid')}, {r.metrics.get('complete')}"),
+        ("rounds", lambda r: len(r.raw.get("rounds", []))),
+        ("seconds", lambda r: f"{r.seconds:.1f}"),
+    ]
+    width = max(len(label) for label, _ in results) + 2
+    print(f"rsbench demo: {inst.name} ({inst.timetable.n_trips} trips), greedy vs divide-and-conquer, seed {seed}")
+    print(f"  {'':16}" + "".join(f"{label:>{width}}" for label, _ in results))
+    for name, get in rows:
+        print(f"  {name:16}" + "".join(f"{str(get(r)):>{width}}" for _, r in results))
+    return 0 if all(r.status.has_solution for _, r in results) else 1
+
+
 def main() -> int:
     print("rsbench demo: not assembled yet")
+    side_by_side()
     sweep_and_report()
     return 0
 
