@@ -1,5 +1,199 @@
-"""Sub-commands (filled in by the issue that owns them)."""
+"""``rsbench generate``, ``validate`` and ``convert``: make instances, judge plans.
+
+Examples::
+
+    rsbench generate --preset paper-190 --seed 0 --out paper-190.json
+    rsbench generate --trips 400 --stations 8 --seed 1 --days 2 --out sized.json
+    rsbench validate paper-190.json plan.json          # exit 0 valid, 1 invalid
+    rsbench validate paper-190.json plan.json --json   # one JSON object
+    rsbench convert paper-190.json --out trips.csv     # trips as CSV
+    rsbench convert trips.csv --stations KOE,MUC,BER,FRA,HAM --days 2 --out inst.json
+
+An instance FILE is JSON (the rsbench instance format) or, with a ``.csv``
+suffix, a trips CSV on the built-in hubs given by ``--stations`` over
+``--days`` days with paper-default parameters.
+
+Exit status 2 on bad input (bad arguments, unreadable or malformed files, an
+instance with a trip that no cycle can service); the message names the file,
+line or field, and nothing is written (``generate`` writes through a
+temporary file and a rename, so an existing output file stays untouched).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+__all__ = ["register", "run_generate", "run_validate", "run_convert", "load_checked_instance"]
+
+
+def _load(path: str, stations: str | None, days: int | None):
+    from pathlib import Path
+
+    from .cli import BadInput
+    from .instances.io import load_instance, read_trips_csv
+    from .instances.model import Instance, Params
+    from .instances.networks import hub_network
+
+    if Path(path).suffix.lower() == ".csv":
+        if not stations or days is None:
+            raise BadInput(f"{path}: a trips CSV needs --stations CODES and --days D")
+        if days < 1:
+            raise BadInput(f"--days: expected a whole number >= 1, got {days}")
+        codes = tuple(c.strip().upper() for c in stations.split(",") if c.strip())
+        try:
+            net = hub_network(codes)
+        except (ValueError, KeyError) as exc:
+            raise BadInput(f"--stations: {exc}") from None
+        tt = read_trips_csv(path, net, days)
+        params = Params(maintenance_station="HAM" if "HAM" in codes else codes[0])
+        return Instance(Path(path).stem, tt, params, {"source": str(path)})
+    if stations or days is not None:
+        raise BadInput("--stations/--days: only for a trips CSV (a JSON instance carries its network and days)")
+    return load_instance(path)
+
+
+def load_checked_instance(path: str, stations: str | None = None, days: int | None = None):
+    """Load an instance file and refuse it if a trip cannot be serviced.
+
+    Raises
+    ------
+    InstanceError
+        Malformed file (naming file, line or field), or the ids of the trips
+        that no feasible mode-2 cycle can contain.
+    """
+    from .instances.checks import unserviceable_trips
+    from .instances.errors import InstanceError
+
+    inst = _load(path, stations, days)
+    bad = unserviceable_trips(inst)
+    if bad:
+        raise InstanceError(
+            f"{path}: trips: {len(bad)} trip(s) that no feasible cycle can service: {', '.join(bad)}; "
+            f"expected every trip to fit in some cycle (period, maintenance and l_max_km)"
+        )
+    return inst
+
+
+def run_generate(args: argparse.Namespace) -> int:
+    from .cli import BadInput
+    from .instances.generator import PRESETS, generate, generate_sized
+    from .instances.io import save_instance
+
+    sized = args.trips is not None or args.stations is not None
+    if args.preset and sized:
+        raise BadInput("generate: give either --preset or --trips with --stations, not both")
+    if args.seed < 0:
+        raise BadInput(f"--seed: expected a whole number >= 0, got {args.seed}")
+    if sized:
+        if args.trips is None or args.stations is None:
+            raise BadInput("generate: --trips and --stations go together; expected both")
+        if args.trips < 2:
+            raise BadInput(f"--trips: expected a whole number >= 2, got {args.trips}")
+        if not 2 <= args.stations <= 13:
+            raise BadInput(f"--stations: expected 2..13, got {args.stations}")
+        days = 2 if args.days is None else args.days
+        if days < 1:
+            raise BadInput(f"--days: expected a whole number >= 1, got {days}")
+        inst = generate_sized(args.trips, args.stations, seed=args.seed, days=days)
+    else:
+        preset = args.preset or "paper-190"
+        if preset not in PRESETS:
+            raise BadInput(f"--preset: unknown preset {preset!r}; expected one of {', '.join(PRESETS)}")
+        if args.days is not None:
+            raise BadInput("--days: only with --trips/--stations (a preset fixes its days)")
+        inst = generate(preset, seed=args.seed)
+    save_instance(inst, args.out)
+    if not args.quiet:
+        g = inst.meta.get("generator", {})
+        tt = inst.timetable
+        print(
+            f"wrote {args.out}: {inst.name}, {tt.n_trips} trips, {tt.network.n_stations} stations, "
+            f"{tt.days} days, shortest trip {g.get('min_trip_hours')} h, mean {g.get('mean_trip_hours')} h",
+            file=sys.stderr,
+        )
+    return 0
+
+
+def run_validate(args: argparse.Namespace) -> int:
+    from .formulations.plan import Plan
+    from .formulations.validate import validate
+
+    inst = load_checked_instance(args.instance, args.stations, args.days)
+    plan = Plan.load(args.plan)
+    rep = validate(plan, inst.timetable, inst.params)
+    if args.json:
+        obj = {"instance": args.instance, "plan": args.plan, "n_trips": inst.timetable.n_trips}
+        obj.update(rep.to_json())
+        print(json.dumps(obj))
+    else:
+        status = "valid" if rep.valid else "INVALID"
+        if rep.complete:
+            cover = "complete"
+        elif rep.missing_trips:
+            cover = f"{len(rep.missing_trips)} of {inst.timetable.n_trips} trip(s) not covered"
+        else:
+            cover = "every trip covered"
+        print(
+            f"{status} ({cover}): trains {rep.trains}, full km {rep.full_km}, empty km {rep.empty_km}, "
+            f"weight {rep.weight}"
+        )
+        for v in rep.violations:
+            print(f"  {v}")
+    return 0 if rep.valid else 1
+
+
+def run_convert(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .instances.io import save_instance, write_trips_csv
+
+    inst = load_checked_instance(args.input, args.stations, args.days)
+    if Path(args.out).suffix.lower() == ".csv":
+        write_trips_csv(inst.timetable, args.out)
+    else:
+        save_instance(inst, args.out)
+    return 0
+
+
+def _add_csv_options(p) -> None:
+    p.add_argument("--stations", metavar="CODES", help="for a trips CSV: comma-separated built-in hub codes")
+    p.add_argument("--days", type=int, metavar="D", help="for a trips CSV: planning period in days")
 
 
 def register(subparsers) -> None:
-    pass
+    p = subparsers.add_parser(
+        "generate",
+        help="generate a seeded instance (a preset or a size)",
+        description="Generate a seeded instance: --preset NAME, or --trips N --stations K [--days D].",
+    )
+    p.add_argument("--preset", help="named preset (default paper-190 when no size is given)")
+    p.add_argument("--trips", type=int, metavar="N", help="number of trips (>= 2)")
+    p.add_argument("--stations", type=int, metavar="K", help="number of hubs, 2..13 (the first K of the 13 hubs)")
+    p.add_argument("--days", type=int, metavar="D", help="planning period in days for a sized instance (default 2)")
+    p.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
+    p.add_argument("--out", required=True, metavar="FILE", help="instance JSON to write (atomically)")
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+    p.set_defaults(func=run_generate)
+
+    v = subparsers.add_parser(
+        "validate",
+        help="check a plan against an instance (exit 0 valid, 1 invalid, 2 bad input)",
+        description="Check every cycle rule and the coverage of a plan; print the metrics or every violation.",
+    )
+    v.add_argument("instance", metavar="FILE", help="instance JSON")
+    v.add_argument("plan", metavar="PLAN", help="plan JSON (rsbench-plan)")
+    v.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_csv_options(v)
+    v.set_defaults(func=run_validate)
+
+    c = subparsers.add_parser(
+        "convert",
+        help="convert an instance between JSON and trips CSV (checked; exit 2 on bad input)",
+        description="Read an instance (JSON, or trips CSV with --stations/--days), check it, write JSON or CSV by suffix.",
+    )
+    c.add_argument("input", metavar="FILE", help="instance JSON or trips CSV")
+    c.add_argument("--out", required=True, metavar="FILE", help="output, .json or .csv (written atomically)")
+    _add_csv_options(c)
+    c.set_defaults(func=run_convert)

@@ -35,6 +35,7 @@ import csv
 import io
 import json
 import os
+import re
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -191,6 +192,9 @@ def _timetable(net: Network, trips: list[Trip], days: int, where: str, locate) -
         return Timetable.from_trips(net, trips, days)
     except InstanceError as exc:
         msg = str(exc)
+        found = re.match(r"trip .*? \(#(\d+)\)", msg)
+        if found and int(found.group(1)) < len(trips):
+            raise InstanceError(f"{locate(int(found.group(1)))}: {msg}") from None
         for i, t in enumerate(trips):
             if f"trip {t.id!r}" in msg:
                 raise InstanceError(f"{locate(i)}: {msg}") from None

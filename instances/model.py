@@ -248,12 +248,15 @@ class Timetable:
                 v = getattr(t, fld)
                 if not _is_int(v):
                     raise InstanceError(f"trip {t.id!r} (#{i}): {fld}: expected a whole number, got {v!r}")
-        try:
-            origin = [network.index(t.origin) for t in trips]
-            dest = [network.index(t.destination) for t in trips]
-        except InstanceError as exc:
-            bad = next(t for t in trips if t.origin not in network or t.destination not in network)
-            raise InstanceError(f"trip {bad.id!r}: {exc}") from None
+        origin, dest = [], []
+        for i, t in enumerate(trips):
+            for fld, out in (("origin", origin), ("destination", dest)):
+                code = getattr(t, fld)
+                if code not in network:
+                    raise InstanceError(
+                        f"trip {t.id!r} (#{i}): {fld}: unknown station {code!r}; expected one of {', '.join(network.codes)}"
+                    )
+                out.append(network.index(code))
         return cls(
             network,
             tuple(t.id for t in trips),

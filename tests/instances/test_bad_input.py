@@ -1,0 +1,90 @@
+"""Bad input: one file per case in tests/data/instances; each error names file, line or field.
+
+For every case: the library raises InstanceError with the expected location
+and words, `rsbench validate` exits 2, and `rsbench convert` exits 2 and
+writes nothing (an existing output file is left untouched).
+"""
+
+from pathlib import Path
+
+import pytest
+
+from rsbench.cli import main
+from rsbench.instances.errors import InstanceError
+from rsbench.instances.io import load_instance, read_trips_csv
+from rsbench.instances.networks import hub_network
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "instances"
+CSV_OPTS = ["--stations", "KOE,FRA,HAM", "--days", "1"]
+
+# file -> substrings the error message must contain (location first)
+CASES = {
+    "malformed.json": ["malformed.json:18:", "malformed JSON"],
+    "malformed.csv": ["malformed.csv:3:", "expected 6 fields, got 5"],
+    "missing_field.json": ["trips[1] (id 'b')", "missing field 'arrival'"],
+    "unknown_station.json": ["trips[2]", "destination", "unknown station 'XYZ'", "expected one of KOE, FRA, HAM"],
+    "arrival_before_departure.json": ["trips[1]", "trip 'b'", "arrival 650 is not after departure 700"],
+    "outside_period.json": ["trips[3]", "trip 'd'", "arrival 1472 outside the period 0..1440"],
+    "origin_equals_destination.json": ["trips[2]", "trip 'c'", "origin equals destination 'KOE'"],
+    "duplicate_ids.json": ["trips[3]", "trip 'a'", "duplicate trip id (first at #0)"],
+    "negative_km.json": ["trips[2] (id 'c').km", "expected a whole number >= 0, got -178"],
+    "non_integer_minutes.json": ["trips[0] (id 'a').departure", "expected a whole number, got 300.5"],
+    "non_integer_minutes.csv": ["non_integer_minutes.csv:4:", "arrival", "expected a whole number, got '10x2'"],
+    "unserviceable.json": ["unserviceable.json", "no feasible cycle can service: late"],
+    "empty_timetable.json": ["empty_timetable.json", "trips", "empty timetable"],
+    "empty_timetable.csv": ["empty_timetable.csv", "no trips"],
+}
+
+
+def _load(path: Path):
+    if path.suffix == ".csv":
+        return read_trips_csv(path, hub_network(("KOE", "FRA", "HAM")), 1)
+    return load_instance(path)
+
+
+def test_every_case_has_a_file_and_the_good_files_load():
+    assert sorted(CASES) == sorted(p.name for p in DATA.iterdir() if not p.name.startswith("good."))
+    assert _load(DATA / "good.json").timetable.n_trips == 4
+    assert _load(DATA / "good.csv") == _load(DATA / "good.json").timetable
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_library_error_names_the_place(name):
+    path = DATA / name
+    if name == "unserviceable.json":
+        from rsbench.cmd_instances import load_checked_instance
+
+        with pytest.raises(InstanceError) as exc:
+            load_checked_instance(str(path))
+    else:
+        with pytest.raises(InstanceError) as exc:
+            _load(path)
+    msg = str(exc.value)
+    assert str(path) in msg
+    for part in CASES[name]:
+        assert part in msg, (part, msg)
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_cli_exits_2_and_writes_nothing(name, tmp_path, capsys):
+    path = DATA / name
+    opts = CSV_OPTS if name.endswith(".csv") else []
+    plan = tmp_path / "plan.json"
+    plan.write_text('{"format": "rsbench-plan", "version": 1, "cycles": []}')
+    assert main(["validate", str(path), str(plan), *opts]) == 2
+    err = capsys.readouterr().err
+    assert CASES[name][-1] in err
+    # convert: nothing written, an existing output untouched
+    out_new = tmp_path / "new.json"
+    assert main(["convert", str(path), "--out", str(out_new), *opts]) == 2
+    assert not out_new.exists()
+    out_old = tmp_path / "old.csv"
+    out_old.write_text("keep me\n")
+    assert main(["convert", str(path), "--out", str(out_old), *opts]) == 2
+    assert out_old.read_text() == "keep me\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["old.csv", "plan.json"]
+
+
+def test_good_files_convert(tmp_path):
+    assert main(["convert", str(DATA / "good.csv"), *CSV_OPTS, "--out", str(tmp_path / "g.json")]) == 0
+    assert load_instance(tmp_path / "g.json").timetable == load_instance(DATA / "good.json").timetable
