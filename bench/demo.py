@@ -61,8 +61,40 @@ def side_by_side(preset: str = "paper-190", seed: int = 0) -> int:
     return 0 if all(r.status.has_solution for _, r in results) else 1
 
 
+def instance_and_cycles(preset: str = "paper-190", seed: int = 0) -> int:
+    """Generate ``preset``, check it, enumerate its mode-1 cycles and print the statistics."""
+    import time
+
+    import numpy as np
+
+    from .formulations.enumerate import enumerate_cycles
+    from .instances.checks import unserviceable_trips
+    from .instances.generator import generate
+
+    inst = generate(preset, seed=seed)
+    tt, g = inst.timetable, inst.meta["generator"]
+    bad = unserviceable_trips(inst)
+    print(
+        f"rsbench demo: {inst.name} seed {seed}: {tt.n_trips} trips, {tt.network.n_stations} stations "
+        f"({', '.join(tt.network.codes)}), {tt.days} days; shortest trip {g['min_trip_hours']} h, "
+        f"mean {g['mean_trip_hours']} h; unserviceable trips: {len(bad)}"
+    )
+    t0 = time.perf_counter()
+    pool = enumerate_cycles(tt, inst.params, mode=1)
+    secs = time.perf_counter() - t0
+    n_full = np.asarray(pool.n_full)
+    lengths = np.bincount(n_full)
+    starts = np.bincount(np.asarray(pool.start), minlength=tt.network.n_stations)
+    covered = np.unique(np.asarray(pool.trip_idx)).size
+    print(f"  mode-1 cycles: {pool.n_cycles} in {secs:.2f} s ({pool.nbytes / 1e6:.1f} MB); "
+          f"trips in some cycle: {covered} of {tt.n_trips}")
+    print("  by trips per cycle: " + ", ".join(f"{k}: {int(c)}" for k, c in enumerate(lengths) if c))
+    print("  by start station:   " + ", ".join(f"{code}: {int(c)}" for code, c in zip(tt.network.codes, starts)))
+    return 0
+
+
 def main() -> int:
-    print("rsbench demo: not assembled yet")
+    instance_and_cycles()
     side_by_side()
     sweep_and_report()
     return 0
