@@ -116,3 +116,16 @@ def test_unknown_preset():
     with pytest.raises(InstanceError, match="paper-190"):
         generate("nope")
     assert "paper-190" in PRESETS
+
+
+def test_calibrated_mode1_counts():
+    """The recorded calibration is what the enumerator counts, inside 30k..300k for seeds 0..4."""
+    enum = pytest.importorskip("rsbench.formulations.enumerate")
+    from rsbench.instances.generator import PAPER_190_MODE1_COUNTS
+
+    assert sorted(PAPER_190_MODE1_COUNTS) == [0, 1, 2, 3, 4]
+    for seed, expected in PAPER_190_MODE1_COUNTS.items():
+        inst = generate("paper-190", seed)
+        n = enum.enumerate_cycles(inst.timetable, inst.params, mode=1).n_cycles
+        assert n == expected
+        assert 30_000 <= n <= 300_000
