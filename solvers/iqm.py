@@ -38,6 +38,7 @@ physical qubits used, the attempts, and the seconds of each stage.
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import os
 import time
 from dataclasses import dataclass
@@ -81,9 +82,13 @@ class IqmUnavailableError(RuntimeError):
     """The requested IQM backend cannot be used here (the message says why)."""
 
 
-def _import_ok(module: str) -> str | None:
+def _import_ok(module: str, *, load: bool = True) -> str | None:
+    """None if ``module`` imports (or, with ``load=False``, is installed), else the reason."""
     try:
-        importlib.import_module(module)
+        if load:
+            importlib.import_module(module)
+        elif importlib.util.find_spec(module) is None:
+            raise ImportError("not installed")
     except ImportError as exc:
         return f"{module} cannot be imported ({exc}); install iqm-client[qiskit]"
     return None
@@ -94,7 +99,7 @@ def hardware_availability() -> Availability:
 
     Never reveals a token: only whether one is configured.
     """
-    err = _import_ok("iqm.qiskit_iqm")
+    err = _import_ok("iqm.qiskit_iqm", load=False)
     if err:
         return Availability(False, err)
     missing = []
@@ -111,12 +116,12 @@ def hardware_availability() -> Availability:
 
 
 def iqm_availability() -> Availability:
-    """Registry check for ``qaoa-iqm``: available when the fake backends import.
+    """Registry check for ``qaoa-iqm``: available when iqm-client's qiskit adapter is installed.
 
     The reason always says whether hardware is usable as well, since
     ``backend="iqm"`` needs credentials that ``backend="fake-*"`` does not.
     """
-    err = _import_ok("iqm.qiskit_iqm.fake_backends")
+    err = _import_ok("iqm.qiskit_iqm", load=False)  # cheap: the heavy import happens at first use
     if err:
         return Availability(False, err)
     hw = hardware_availability()

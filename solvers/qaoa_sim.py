@@ -78,17 +78,20 @@ def phase_tables(
     """Per-layer phase tables ``(A, P)`` for ``exp(-i gamma E)``, complex128.
 
     ``A[x1, v] = exp(-i gamma (L_0[v] + Q_01[x1, v]))`` (chunk 0 with chunk 1);
+    ``P[p, u, v] = exp(-i gamma Q_p[u, v])``;
     ``P[0..5]`` are ``exp(-i gamma Q_p)`` for the pairs of
     :func:`~rsbench.formulations.qubo.diagonal_tables` and ``P[6..9]`` hold
     ``exp(-i gamma L_c)`` in row 0. Only the entries that exist for ``n``
-    qubits are exponentiated; the rest stay 1. ``out`` is a (10, 256, 256)
-    buffer from an earlier call with the same ``n``, reused for ``P``.
+    qubits are exponentiated and stored (shape ``(10, r1, r0)`` with ``r0``
+    the chunk-0 values and ``r1`` the most values of a higher chunk); the
+    rest stay 1. ``out`` is a buffer from an earlier call with the same
+    ``n``, reused for ``P``.
     """
     w = [max(0, min(8, n - 8 * c)) for c in range(4)]
     size = [1 << x if x else 1 for x in w]
-    A = np.exp(-1j * gamma * (L[0][None, : size[0]] + Q[0][: size[1], : size[0]]))
-    A = np.pad(A, ((0, 256 - size[1]), (0, 256 - size[0])), constant_values=1.0)
-    P = np.ones((10, 256, 256), dtype=np.complex128) if out is None else out
+    r0, r1 = size[0], max(size[1:])  # columns: chunk-0 values; rows: values of the higher chunks
+    A = np.exp(-1j * gamma * (L[0][None, :r0] + Q[0][:r1, :r0]))
+    P = np.ones((10, r1, r0), dtype=np.complex128) if out is None or out.shape != (10, r1, r0) else out
     for p, (c, d) in enumerate(((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))):
         if w[c] and w[d]:
             P[p, : size[d], : size[c]] = np.exp(-1j * gamma * Q[p][: size[d], : size[c]])
