@@ -259,13 +259,16 @@ def fit_growth(
     c = np.asarray(cycles, dtype=float)
     keep = c > 0
     n, c = n[keep], c[keep]
-    if len(n) < 3:
-        raise ValueError(f"fit_growth: need at least 3 sizes with cycles, got {len(n)}")
+    if len(np.unique(n)) < 3:
+        raise ValueError(f"fit_growth: need at least 3 distinct sizes with cycles, got {len(np.unique(n))}")
     a, a_se, r2ll = _linfit(np.log(n), np.log(c))
     b, _, r2sl = _linfit(n, np.log(c))
-    local = tuple(float(v) for v in np.diff(np.log(c)) / np.diff(np.log(n)))
-    ests = [estimate(int(x), stations, active_hours, trip_hours).total_from_0 for x in n]
-    est_exp = _linfit(np.log(n), np.log(ests))[0] if min(ests) > 0 else None
+    # local exponents between consecutive distinct sizes (geometric mean of repeats at one size)
+    un = np.unique(n)
+    gm = np.array([np.exp(np.log(c[n == v]).mean()) for v in un])
+    local = tuple(float(v) for v in np.diff(np.log(gm)) / np.diff(np.log(un))) if un.size > 1 else ()
+    ests = [estimate(int(x), stations, active_hours, trip_hours).total_from_0 for x in un]
+    est_exp = _linfit(np.log(un), np.log(ests))[0] if min(ests) > 0 else None
     appendix = active_hours / trip_hours
     if r2ll >= r2sl:
         verdict = (f"polynomial fits better (R^2 {r2ll:.3f} vs {r2sl:.3f} for exponential): "
@@ -273,7 +276,7 @@ def fit_growth(
     else:
         verdict = (f"faster than polynomial over the measured range: exponential fits better "
                    f"(R^2 {r2sl:.3f} vs {r2ll:.3f}); the log-log slope is {a:.2f} and the local exponent "
-                   f"rises from {local[0]:.2f} to {local[-1]:.2f}, against the appendix's O(n^{appendix:g}), "
+                   f"goes from {local[0]:.2f} to {local[-1]:.2f}, against the appendix's O(n^{appendix:g}), "
                    f"which is only reached asymptotically")
     return GrowthFit(len(n), a, a_se, r2ll, b, r2sl, local, verdict, appendix, est_exp)
 

@@ -290,22 +290,27 @@ def _scaling(data: ReportData, out: Path) -> tuple[str | None, list[str]]:
         m = r.instance_info.get("stations")
         if n is None or r.cycles is None:
             continue
-        pts.append((int(n), int(m or 5), int(r.cycles), r.status == "optimal", r.extra.get("enumerate_seconds", r.wall_seconds),
+        secs = r.extra.get("enumerate_seconds", r.wall_seconds)
+        pts.append((int(n), int(m or 5), int(r.cycles), r.status == "optimal", secs,
                     instance_label(r.spec.instance), r.spec.options.get("mode", 1), r.termination))
     if not pts:
         return None, ["No `enumerate` runs in these records: no cycle-count scaling.", ""]
     pts.sort()
-    m0 = Counter(p[1] for p in pts).most_common(1)[0][0]
-    est_n = sorted({p[0] for p in pts})
+    # the scaling law: generated timetables (generate_sized) of the commonest stations and mode;
+    # other counts (presets, files, other modes) are listed in the table only
+    sized = [p for p in pts if p[5].startswith("n")] or pts
+    m0, mode0 = Counter((p[1], p[6]) for p in sized).most_common(1)[0][0]
+    series = [p for p in sized if p[1] == m0 and p[6] == mode0]
+    est_n = sorted({p[0] for p in series})
     est_c = [estimate(n, m0).total_from_0 for n in est_n]
-    done = [p for p in pts if p[3] and p[2] > 0 and p[1] == m0]
+    done = [p for p in series if p[3] and p[2] > 0]
     fit = None
     if len({p[0] for p in done}) >= 3:
         fit = fit_growth([p[0] for p in done], [p[2] for p in done], stations=m0)
     fig, ax = _new_axes()
-    plot_cycle_scaling([p[0] for p in pts], [p[2] for p in pts], complete=[p[3] for p in pts],
+    plot_cycle_scaling([p[0] for p in series], [p[2] for p in series], complete=[p[3] for p in series],
                        estimate=(est_n, est_c), exponent=fit.exponent if fit else None,
-                       title=f"Cycle count against trips (m = {m0} stations)", ax=ax)
+                       title=f"Cycle count against trips (m = {m0} stations, mode {mode0})", ax=ax)
     name = "cycle_scaling.png"
     fig.savefig(out / name, bbox_inches="tight")
     lines = []
@@ -316,16 +321,17 @@ def _scaling(data: ReportData, out: Path) -> tuple[str | None, list[str]]:
                   + (f"{fit.estimate_exponent:.2f}" if fit.estimate_exponent is not None else "-")
                   + f"; the appendix's asymptotic O(n^(T'/t')) = O(n^{fit.appendix_exponent:g}).", "",
                   f"Verdict: {fit.verdict}.", ""]
-    stops = [p for p in pts if not p[3]]
+    stops = [p for p in series if not p[3]]
     if stops:
         s = stops[0]
         lines += [f"Enumeration stops at n = {s[0]} ({s[7] or 'budget exceeded'}; {s[2]:,} cycles found before).", ""]
     ub = upper_bound(max(p[0] for p in pts))
     lines += [f"The appendix upper bound n^(T/t) (T = 48 h, t = 1.1 h) at n = {ub.trips}: 10^{ub.log10:.1f}, "
               f"far off this plot.", ""]
-    rows = [[str(p[0]), str(p[1]), str(p[6]), f"{p[2]:,}", "yes" if p[3] else "no (budget)", f"{p[4]:.2f}",
+    rows = [[p[5], str(p[0]), str(p[1]), str(p[6]), f"{p[2]:,}", "yes" if p[3] else "no (budget)", f"{p[4]:.2f}",
              f"{estimate(p[0], p[1]).total_from_0:,}"] for p in pts]
-    return name, lines + _table(["trips", "stations", "mode", "cycles", "complete", "seconds", "appendix estimate"],
+    return name, lines + _table(["instance", "trips", "stations", "mode", "cycles", "complete", "seconds",
+                                 "appendix estimate"],
                                 rows)
 
 

@@ -574,6 +574,13 @@ def _fill_from_result(rec: Record, result) -> None:
     if getattr(result, "cpu_seconds", 0.0):
         rec.cpu_seconds = _num(result.cpu_seconds)
     rec.extra.update(_scalar_extras(result.raw))
+    rounds = (result.raw or {}).get("rounds")
+    if isinstance(rounds, list) and rounds and all(isinstance(r, dict) for r in rounds):
+        # totals over the outer loop's rounds (subgraph iterations, pool sizes, seconds per stage)
+        for key in sorted({k for r in rounds for k, v in r.items() if isinstance(v, (int, float))} - {"round"}):
+            vals = [r[key] for r in rounds if isinstance(r.get(key), (int, float)) and not isinstance(r[key], bool)]
+            if vals:
+                rec.extra[f"total_{key}"] = _num(sum(vals))
     rec.extra["solver_seconds"] = _num(result.seconds)
     if result.version:
         rec.extra["solver_version"] = str(result.version)[:200]

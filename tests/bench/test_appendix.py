@@ -59,8 +59,11 @@ def test_growth_fit_recovers_polynomial_and_exponential():
     assert poly.verdict.startswith("polynomial") and all(v == pytest.approx(4.0) for v in poly.local_exponents)
     expo = fit_growth(n, [math.exp(0.05 * x) for x in n])
     assert expo.rate == pytest.approx(0.05) and expo.verdict.startswith("faster than polynomial")
-    with pytest.raises(ValueError, match="at least 3"):
-        fit_growth([10, 20], [1, 2])
+    with pytest.raises(ValueError, match="at least 3 distinct"):
+        fit_growth([10, 20, 20], [1, 2, 3])
+    # repeated sizes (several seeds): local exponents from geometric means per size
+    rep = fit_growth([10, 10, 20, 20, 40], [50, 200, 1600, 1600, 16000])
+    assert rep.local_exponents == pytest.approx((math.log2(1600 / 100), math.log2(10)))
 
 
 def test_growth_stops_at_the_budget():
