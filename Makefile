@@ -6,7 +6,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 PYTEST  := $(BIN)/python -m pytest
 
-.PHONY: venv demo test test-slow bench clean
+.PHONY: venv demo test test-slow bench report-reference clean
 
 venv: $(STAMP)
 
@@ -27,6 +27,11 @@ test-slow: $(STAMP)
 
 bench: $(STAMP)
 	$(PYTEST) --benchmark-only bench/
+
+# The committed reference report (resumable: rerun to finish an interrupted sweep).
+report-reference: $(STAMP)
+	$(BIN)/rsbench sweep reports/paper-190/sweep.toml --out reports/paper-190/results.jsonl --workers 2
+	$(BIN)/rsbench report reports/paper-190/results.jsonl --out reports/paper-190/ --title "rsbench reference report: paper-190"
 
 clean:
 	rm -rf $(VENV) .pytest_cache .benchmarks build *.egg-info
