@@ -17,8 +17,8 @@ For each trip ``i`` (``a -> b``, departing ``d``, arriving ``e``):
    stop between them); every maintenance stop index is tried. If one of them
    is feasible the trip is serviceable.
 2. *Exact* for the rest: a minimum-km dynamic programme over prefixes and
-   suffixes through the trips (``_exact_serviceable``), ``O(K n^2)`` numpy
-   work. It is exact because after a scheduled trip the train's place and
+   suffixes through the trips (``_exact_serviceable``), ``O(K n^2)`` time
+   in a numba kernel, ``O(K n)`` memory. It is exact because after a scheduled trip the train's place and
    time are fixed, so only the km used and whether maintenance has happened
    matter for what can follow.
 
@@ -28,6 +28,7 @@ Both parts re-derive feasibility from the README rules in this module (the
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from .model import Instance
@@ -126,6 +127,125 @@ def _single_trip_ok(inst: Instance, i: int) -> bool:
 INF = np.iinfo(np.int64).max // 4
 
 
+@numba.njit(cache=True)
+def _connection(x, t, y, dep2, h, mm, tau, ekm, emin):
+    """km of the cheapest connection from (station x, time t) to a trip from y at dep2.
+
+    Returns (without maintenance, with maintenance); INF when impossible.
+    """
+    c0 = INF
+    if y == x:
+        if dep2 >= t + tau:
+            c0 = 0
+    elif dep2 >= t + emin[x, y] + tau:
+        c0 = ekm[x, y]
+    c1 = INF
+    mt = max(mm, tau)
+    if x == h:
+        if y == h:
+            if dep2 >= t + mt:
+                c1 = 0
+        elif dep2 >= t + mm + emin[h, y] + tau:
+            c1 = ekm[h, y]
+    else:
+        if y == h:
+            if dep2 >= t + emin[x, h] + mt:
+                c1 = ekm[x, h]
+        elif dep2 >= t + emin[x, h] + mm + emin[h, y] + tau:
+            c1 = ekm[x, h] + ekm[h, y]
+    return c0, c1
+
+
+@numba.njit(cache=True)
+def _serviceable_core(o, d, dep, arr, tkm, ekm, emin, h, mm, tau, period, lmax):
+    n = o.shape[0]
+    k = ekm.shape[0]
+    pre = np.full((k, 2, n), INF, dtype=np.int64)
+    suf = np.full((k, 2, n), INF, dtype=np.int64)
+    # starts: (s, minute 0) -> first trip j
+    for j in range(n):
+        y = o[j]
+        pre[y, 0, j] = tkm[j]
+        if y == h and dep[j] >= mm:
+            pre[y, 1, j] = tkm[j]
+        if y != h and dep[j] >= mm + emin[h, y] + tau:
+            pre[h, 1, j] = min(pre[h, 1, j], ekm[h, y] + tkm[j])
+    # ends: after trip j -> back at s by the end of the period
+    for j in range(n):
+        x = d[j]
+        t = arr[j]
+        for s in range(k):
+            if x == s:
+                suf[s, 0, j] = 0
+                if s == h and period - t >= mm:
+                    suf[s, 1, j] = 0
+            else:
+                a2 = t + emin[x, s]
+                if a2 <= period:
+                    suf[s, 0, j] = min(suf[s, 0, j], ekm[x, s])
+                    if s == h and period - a2 >= mm:
+                        suf[s, 1, j] = min(suf[s, 1, j], ekm[x, s])
+            if s != h:
+                if x == h:
+                    if t + mm + emin[h, s] <= period:
+                        suf[s, 1, j] = min(suf[s, 1, j], ekm[h, s])
+                elif t + emin[x, h] + mm + emin[h, s] <= period:
+                    suf[s, 1, j] = min(suf[s, 1, j], ekm[x, h] + ekm[h, s])
+    # forward over trips in departure order (the arrays are sorted by departure)
+    for j in range(n):
+        for j2 in range(j + 1, n):
+            if dep[j2] < arr[j]:
+                continue
+            c0, c1 = _connection(d[j], arr[j], o[j2], dep[j2], h, mm, tau, ekm, emin)
+            if c0 >= INF and c1 >= INF:
+                continue
+            cm = min(c0, c1)
+            for s in range(k):
+                p0 = pre[s, 0, j]
+                p1 = pre[s, 1, j]
+                if p0 < INF:
+                    if c0 < INF:
+                        pre[s, 0, j2] = min(pre[s, 0, j2], p0 + c0 + tkm[j2])
+                    if c1 < INF:
+                        pre[s, 1, j2] = min(pre[s, 1, j2], p0 + c1 + tkm[j2])
+                if p1 < INF:
+                    pre[s, 1, j2] = min(pre[s, 1, j2], p1 + cm + tkm[j2])
+    # backward
+    for j in range(n - 1, -1, -1):
+        for j2 in range(j + 1, n):
+            if dep[j2] < arr[j]:
+                continue
+            c0, c1 = _connection(d[j], arr[j], o[j2], dep[j2], h, mm, tau, ekm, emin)
+            if c0 >= INF and c1 >= INF:
+                continue
+            for s in range(k):
+                q0 = suf[s, 0, j2]
+                q1 = suf[s, 1, j2]
+                if c0 < INF:
+                    if q0 < INF:
+                        suf[s, 0, j] = min(suf[s, 0, j], c0 + tkm[j2] + q0)
+                    if q1 < INF:
+                        suf[s, 1, j] = min(suf[s, 1, j], c0 + tkm[j2] + q1)
+                if c1 < INF:
+                    q = min(q0, q1)
+                    if q < INF:
+                        suf[s, 1, j] = min(suf[s, 1, j], c1 + tkm[j2] + q)
+    ok = np.zeros(n, dtype=np.bool_)
+    for j in range(n):
+        for s in range(k):
+            best = INF
+            if pre[s, 1, j] < INF:
+                q = min(suf[s, 0, j], suf[s, 1, j])
+                if q < INF:
+                    best = min(best, pre[s, 1, j] + q)
+            if pre[s, 0, j] < INF and suf[s, 1, j] < INF:
+                best = min(best, pre[s, 0, j] + suf[s, 1, j])
+            if best <= lmax:
+                ok[j] = True
+                break
+    return ok
+
+
 def _exact_serviceable(inst: Instance) -> np.ndarray:
     """Exact: for every trip, whether some feasible mode-2 cycle contains it.
 
@@ -138,92 +258,29 @@ def _exact_serviceable(inst: Instance) -> np.ndarray:
     wait, one empty leg, or (with maintenance) a wait at ``H`` with at most
     one empty leg before and one after. Trip ``i`` is serviceable iff for
     some ``s``: ``pre[s, f1, i] + suf[s, f2, i] <= l_max`` with ``f1 or f2``.
+    ``O(K n^2)`` time (numba), ``O(K n)`` memory.
     """
     tt = inst.timetable
     net = tt.network
     p = inst.params
-    h = inst.maintenance_index
-    mm, tau, period, lmax = p.maintenance_minutes, p.min_turnaround, tt.period, p.l_max_km
-    K, n = net.n_stations, tt.n_trips
-    o, d = tt.origin, tt.destination
-    dep, arr, tkm = tt.departure, tt.arrival, tt.km
-    ekm, emin = net.km, net.minutes
-    order = np.argsort(dep, kind="stable")
-
-    def connections(j):
-        """km of the cheapest connection j -> every trip, without / with maintenance."""
-        x, t = int(d[j]), int(arr[j])
-        y = o
-        no = np.full(n, INF, dtype=np.int64)
-        same = (y == x) & (dep >= t + tau)
-        no[same] = 0
-        ok = (y != x) & (dep >= t + emin[x, y] + tau)
-        no[ok] = np.minimum(no[ok], ekm[x, y][ok])
-        wm = np.full(n, INF, dtype=np.int64)
-        if x == h:
-            ok = (y == h) & (dep >= t + max(mm, tau))
-            wm[ok] = 0
-            ok = (y != h) & (dep >= t + mm + emin[h, y] + tau)
-            wm[ok] = np.minimum(wm[ok], ekm[h, y][ok])
-        else:
-            ok = (y == h) & (dep >= t + emin[x, h] + max(mm, tau))
-            wm[ok] = np.minimum(wm[ok], ekm[x, h])
-            ok = (y != h) & (dep >= t + emin[x, h] + mm + emin[h, y] + tau)
-            wm[ok] = np.minimum(wm[ok], ekm[x, h] + ekm[h, y][ok])
-        return no, wm
-
-    # pre[s, f, j]: min km from (s, 0) up to and including trip j, flag f
-    pre = np.full((K, 2, n), INF, dtype=np.int64)
-    for s in range(K):
-        first = o == s
-        pre[s, 0, first] = tkm[first]
-        if s == h:
-            pre[s, 1, first & (dep >= mm)] = tkm[first & (dep >= mm)]
-            ok = (o != h) & (dep >= mm + emin[h, o] + tau)
-            pre[s, 1, ok] = np.minimum(pre[s, 1, ok], ekm[h, o][ok] + tkm[ok])
-    # suf[s, f, j]: min km after trip j back to s by P, flag f
-    suf = np.full((K, 2, n), INF, dtype=np.int64)
-    for j in range(n):
-        x, t = int(d[j]), int(arr[j])
-        for s in range(K):
-            if x == s:
-                suf[s, 0, j] = 0
-                if s == h and period - t >= mm:
-                    suf[s, 1, j] = 0
-            else:
-                a2 = t + int(emin[x, s])
-                if a2 <= period:
-                    suf[s, 0, j] = min(suf[s, 0, j], int(ekm[x, s]))
-                    if s == h and period - a2 >= mm:
-                        suf[s, 1, j] = min(suf[s, 1, j], int(ekm[x, s]))
-            if s != h:
-                if x == h:
-                    if t + mm + int(emin[h, s]) <= period:
-                        suf[s, 1, j] = min(suf[s, 1, j], int(ekm[h, s]))
-                elif t + int(emin[x, h]) + mm + int(emin[h, s]) <= period:
-                    suf[s, 1, j] = min(suf[s, 1, j], int(ekm[x, h] + ekm[h, s]))
-    conns = {}
-    for j in order:
-        conns[j] = connections(j)
-    for j in order:  # forward
-        no, wm = conns[j]
-        for f in (0, 1):
-            base = pre[:, f, j][:, None]
-            if np.all(base >= INF):
-                continue
-            pre[:, f, :] = np.minimum(pre[:, f, :], np.minimum(base + no + tkm, INF))
-            pre[:, 1, :] = np.minimum(pre[:, 1, :], np.minimum(base + wm + tkm, INF))
-    for j in order[::-1]:  # backward
-        no, wm = conns[j]
-        for f in (0, 1):
-            nxt = suf[:, f, :] + tkm  # (K, n)
-            suf[:, f, j] = np.minimum(suf[:, f, j], np.min(np.minimum(nxt + no, INF), axis=1))
-            suf[:, 1, j] = np.minimum(suf[:, 1, j], np.min(np.minimum(nxt + wm, INF), axis=1))
-    best = np.minimum(
-        np.minimum(pre[:, 1, :] + suf[:, 0, :], pre[:, 1, :] + suf[:, 1, :]),
-        pre[:, 0, :] + suf[:, 1, :],
-    ).min(axis=0)
-    return best <= lmax
+    order = np.argsort(tt.departure, kind="stable")
+    ok_sorted = _serviceable_core(
+        np.ascontiguousarray(tt.origin[order]),
+        np.ascontiguousarray(tt.destination[order]),
+        np.ascontiguousarray(tt.departure[order]),
+        np.ascontiguousarray(tt.arrival[order]),
+        np.ascontiguousarray(tt.km[order]),
+        np.ascontiguousarray(net.km),
+        np.ascontiguousarray(net.minutes),
+        inst.maintenance_index,
+        p.maintenance_minutes,
+        p.min_turnaround,
+        tt.period,
+        p.l_max_km,
+    )
+    ok = np.empty(tt.n_trips, dtype=bool)
+    ok[order] = ok_sorted
+    return ok
 
 
 def unserviceable_trips(inst: Instance) -> list[str]:
