@@ -121,7 +121,7 @@ class ValidationReport:
         }
 
 
-def _check_cycle(ci, cyc, tt: Timetable, params: Params, h: str, stations: dict, seen: dict, unknown: list):
+def _check_cycle(ci, cyc, tt: Timetable, params: Params, h: str, stations: dict, trip_index: dict, seen: dict, unknown: list):
     """Violations of cycle ``ci``; returns (errors, full_km, empty_km)."""
     errs: list[str] = []
     pre = f"cycle {ci}"
@@ -161,13 +161,13 @@ def _check_cycle(ci, cyc, tt: Timetable, params: Params, h: str, stations: dict,
         if isinstance(leg, str):
             where = f"{pre}: leg {k} (trip {leg!r})"
             seen.setdefault(leg, []).append(ci)
-            if leg not in tt._id_index:
+            if leg not in trip_index:
                 errs.append(f"{where}: unknown trip id; expected a trip of the timetable")
                 if leg not in unknown:
                     unknown.append(leg)
                 cur, release, prev_kind = None, None, "T"
                 continue
-            i = tt._id_index[leg]
+            i = trip_index[leg]
             org = net.codes[int(tt.origin[i])]
             dep, arr = int(tt.departure[i]), int(tt.arrival[i])
             if cur is not None and org != cur:
@@ -272,13 +272,14 @@ def validate(plan: Plan, timetable: Timetable, params: Params) -> ValidationRepo
             f"params.maintenance_station: unknown station {h!r}; expected one of {', '.join(net.codes)}"
         )
     stations = {c: i for i, c in enumerate(net.codes)}
+    trip_index = {t: i for i, t in enumerate(timetable.ids)}
     seen: dict[str, list[int]] = {}
     unknown: list[str] = []
     cycle_errors: dict[int, list[str]] = {}
     violations: list[str] = []
     full_total = empty_total = 0
     for ci, cyc in enumerate(plan.cycles):
-        errs, fk, ek = _check_cycle(ci, cyc, timetable, params, h, stations, seen, unknown)
+        errs, fk, ek = _check_cycle(ci, cyc, timetable, params, h, stations, trip_index, seen, unknown)
         full_total += fk
         empty_total += ek
         if errs:

@@ -211,3 +211,38 @@ def test_every_enumerated_cycle_is_valid():
             r = validate(pool.to_plan([i]), inst.timetable, inst.params)
             assert r.valid, r.violations
             assert r.weight == int(pool.weight[i])
+
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.integers(4, 12), k=st.integers(2, 4), days=st.integers(1, 2),
+       lmax=st.integers(500, 4000), tau=st.integers(0, 40), mm=st.sampled_from([60, 120, 300]))
+def test_property_enumerated_cycles_validate_and_mutations_agree(seed, n, k, days, lmax, tau, mm):
+    """Every enumerated mode-2 cycle validates; a cycle with a leg dropped is judged
+    exactly as the independent checks.cycle_feasible judges it."""
+    enum = pytest.importorskip("rsbench.formulations.enumerate")
+    from rsbench.formulations.pool import decode_empty
+    from rsbench.instances.generator import generate_sized
+
+    if n % 2 and k == 2:
+        n += 1
+    inst = generate_sized(n, k, seed=seed, days=days)
+    inst = inst.replace(params=inst.params.replace(l_max_km=lmax, min_turnaround=tau, maintenance_minutes=mm))
+    tt, codes = inst.timetable, inst.network.codes
+    pool = enum.enumerate_cycles(tt, inst.params, mode=2, max_cycles=20_000)
+    for i in range(min(pool.n_cycles, 300)):
+        cyc = pool.cycle(i)
+        r = validate(Plan((cyc,)), tt, inst.params)
+        assert r.valid, r.violations
+        assert r.full_km == int(pool.full_km[i]) and r.empty_km == int(pool.empty_km[i])
+        legs = [("T", int(c)) if c >= 0 else ("E", *decode_empty(int(c), k)) for c in pool.legs_of(i)]
+        if len(legs) > 1:
+            j = i % len(legs)
+            cut = legs[:j] + legs[j + 1:]
+            plan_legs = tuple(tt.ids[x[1]] if x[0] == "T" else E(codes[x[1]], codes[x[2]]) for x in cut)
+            for m in range(len(cut) + 1):
+                ok = cycle_feasible(inst, int(pool.start[i]), cut, m)
+                assert validate(Plan((Cycle(codes[int(pool.start[i])], plan_legs, m),)), tt, inst.params).valid == ok
