@@ -577,7 +577,8 @@ def _fill_from_result(rec: Record, result) -> None:
     rounds = (result.raw or {}).get("rounds")
     if isinstance(rounds, list) and rounds and all(isinstance(r, dict) for r in rounds):
         # totals over the outer loop's rounds (subgraph iterations, pool sizes, seconds per stage)
-        for key in sorted({k for r in rounds for k, v in r.items() if isinstance(v, (int, float))} - {"round"}):
+        numeric = {k for r in rounds for k, v in r.items() if isinstance(v, (int, float))}
+        for key in sorted(numeric - {"round", "mode"}):
             vals = [r[key] for r in rounds if isinstance(r.get(key), (int, float)) and not isinstance(r[key], bool)]
             if vals:
                 rec.extra[f"total_{key}"] = _num(sum(vals))
