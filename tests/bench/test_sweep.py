@@ -251,3 +251,28 @@ def test_plan_figures_come_from_the_validator(tmp_path, instance_file, fake, sto
     rec = read_records(out)[0][0]
     assert (rec.valid, rec.complete, rec.trains, rec.empty_km, rec.full_km) == (valid, valid, 1, 0, 580)
     assert ("maintenance at 'BER'" in rec.message) == (not valid)
+
+
+def test_cli_sweep_and_report(tmp_path, instance_file, fake, capsys):
+    from rsbench.cli import main
+
+    cfg = tmp_path / "s.toml"
+    cfg.write_text(f'name = "cli"\n[[runs]]\ninstances = [{{file = "{instance_file.name}"}}]\n'
+                   'methods = ["greedy"]\nseeds = [0, 1]\n')
+    out = tmp_path / "r.jsonl"
+    assert main(["sweep", str(cfg), "--out", str(out), "--no-progress"]) == 0
+    assert "2 ran now (0 errors" in capsys.readouterr().out
+    assert main(["sweep", str(cfg), "--out", str(out), "--no-progress"]) == 0
+    assert "2 already done, 0 ran now" in capsys.readouterr().out
+    with ResultsFile(out):
+        assert main(["sweep", str(cfg), "--out", str(out), "--no-progress"]) == 2
+        assert "another sweep" in capsys.readouterr().err
+    bad = tmp_path / "bad.toml"
+    bad.write_text(cfg.read_text().replace('"greedy"', '"greedy", "nope"'))
+    assert main(["sweep", str(bad), "--out", str(tmp_path / "x.jsonl")]) == 2
+    assert "unknown name 'nope'; valid: greedy" in capsys.readouterr().err
+    assert not (tmp_path / "x.jsonl").exists()  # nothing ran, nothing written
+    assert main(["sweep", str(cfg), "--out", str(out), "--workers", "0"]) == 2
+    assert main(["report", str(out), "--out", str(tmp_path / "rep")]) == 0
+    assert (tmp_path / "rep" / "README.md").read_text().count("greedy") >= 2
+    assert main(["report", str(tmp_path / "none.jsonl"), "--out", str(tmp_path / "rep")]) == 2
