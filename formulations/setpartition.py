@@ -44,12 +44,19 @@ Three ways to build the same model:
 :class:`~rsbench.solvers.result.Result`; :func:`solve_mwis_highs` solves the
 MWIS of a small :class:`~rsbench.formulations.subgraph.Subgraph` exactly.
 
-HiGHS tuning (see ``HIGHS_PRESETS``): on paper-sized packing pools HiGHS's
-presolve *probing* dominated the run and, in earlier HiGHS versions, did not
-look at the time limit (issue 3). The preset ``"no-probing"`` switches that
-one presolve rule off (``presolve_rule_off`` bit 15 in HiGHS 1.16, checked by
-a test against HiGHS's own log) and keeps the other reductions;
-``"presolve-off"`` switches presolve off altogether.
+HiGHS tuning (see ``HIGHS_PRESETS``; measured on ``paper-190``, a mode-1
+pool of 74,442 columns, 190 rows, with HiGHS 1.16): presolve removes nothing
+from this model ("Not reduced"), but with presolve on, HiGHS then spends
+minutes in ``HighsObjectiveFunction::setupCliquePartition`` (the clique
+table that presolve filled from the set-packing rows, partitioned for
+objective propagation), where the time limit is not checked: a 60 s limit
+returned after 408 s with no incumbent and no bound, even with presolve
+probing off (``"no-probing"``: ``presolve_rule_off`` bit 15, checked by a
+test against HiGHS's own log). With presolve off (``"presolve-off"``) the
+clique table is built later, inside the limit, and the limit is honoured
+(30 s limit, 31.8 s). So the automatic preset (``preset="auto"``) is
+``"presolve-off"`` for HiGHS and ``"default"`` for SCIP; ``bench/bench_ilp.py``
+measures every preset, each in a child process killed when it overruns.
 """
 
 from __future__ import annotations
@@ -70,6 +77,8 @@ __all__ = [
     "SOLVERS",
     "VIAS",
     "HIGHS_PRESETS",
+    "SCIP_PRESETS",
+    "AUTO_PRESET",
     "HIGHS_PROBING_RULE_BIT",
     "IlpArrays",
     "ilp_arrays",
@@ -89,12 +98,15 @@ VIAS = ("direct", "pyomo")
 HIGHS_PROBING_RULE_BIT = 15
 
 #: Named HiGHS option sets. ``options`` given to :func:`solve_pool` are
-#: applied after (and override) the preset.
+#: applied after (and override) the preset. ``"auto"`` means ``AUTO_PRESET``.
 HIGHS_PRESETS: dict[str, dict[str, Any]] = {
     "default": {},
     "no-probing": {"presolve_rule_off": 1 << HIGHS_PROBING_RULE_BIT},
     "presolve-off": {"presolve": "off"},
 }
+
+#: The preset ``preset="auto"`` picks, per solver (see the module docstring).
+AUTO_PRESET = {"highs": "presolve-off", "scip": "default"}
 
 #: SCIP parameter sets, same role as ``HIGHS_PRESETS``.
 SCIP_PRESETS: dict[str, dict[str, Any]] = {
@@ -529,7 +541,11 @@ def _run_pyomo(pool, kind, solver, time_limit, mip_rel_gap, threads, native_opts
         )
     except InfeasibleConstraintException as exc:
         return _Raw(Status.INFEASIBLE, f"Pyomo: {exc}", None, None, None, 0, None, build, 0.0, {})
-    solve = time.perf_counter() - t0
+    wall = time.perf_counter() - t0
+    # split the interface's wall time into translation (model -> solver) and the solver's own run
+    native = res.timing_info.highs_time if solver == "highs" else res.timing_info.scip_time
+    solve = min(float(native), wall) if native is not None else wall
+    translate = wall - solve
     has_sol = res.solution_status in (SolutionStatus.feasible, SolutionStatus.optimal)
     x = None
     if has_sol:
@@ -547,9 +563,14 @@ def _run_pyomo(pool, kind, solver, time_limit, mip_rel_gap, threads, native_opts
         finite(res.objective_bound),
         None if nodes is None else int(nodes),
         None,
-        build,
+        build + translate,
         solve,
-        {"native_status": res.termination_condition.name, "options": dict(solver_options)},
+        {
+            "native_status": res.termination_condition.name,
+            "options": dict(solver_options),
+            "pyomo_model_seconds": build,
+            "pyomo_translate_seconds": translate,
+        },
     )
 
 
@@ -563,7 +584,7 @@ def solve_pool(
     mip_rel_gap: float | None = None,
     threads: int | None = None,
     seed: int = 0,
-    preset: str = "default",
+    preset: str = "auto",
     options: dict | None = None,
 ) -> Result:
     """Solve the packing or partitioning ILP over ``pool``.
@@ -585,7 +606,8 @@ def solve_pool(
     seed : int
         HiGHS ``random_seed`` / SCIP ``randomization/randomseedshift``.
     preset : str
-        A key of ``HIGHS_PRESETS`` or ``SCIP_PRESETS``.
+        A key of ``HIGHS_PRESETS`` or ``SCIP_PRESETS``, or ``"auto"``
+        (``AUTO_PRESET[solver]``).
     options : dict, optional
         Native solver options, applied last.
 
@@ -603,7 +625,10 @@ def solve_pool(
         ``selected``, ``nodes``, ``native_gap``, ``native_status``,
         ``build_seconds``, ``solve_seconds``, ``ilp_objective``, ``ilp_bound``
         (values of the ILP objective), ``options``, and for partitioning
-        ``trains``. Integral objectives round the bound to an integer
+        ``trains``. Via Pyomo, ``build_seconds`` is the model construction
+        (``pyomo_model_seconds``) plus the interface's translation into the
+        solver (``pyomo_translate_seconds``, its wall time minus the solver's
+        own run time), and ``solve_seconds`` the solver's own run time. Integral objectives round the bound to an integer
         (floor for max, ceil for min). ``seconds`` = build + solve.
     """
     _check_pool(pool)
@@ -626,6 +651,8 @@ def solve_pool(
     cpu0 = time.process_time()
     wall0 = time.perf_counter()
     make = _highs_options if solver == "highs" else _scip_options
+    if preset == "auto":
+        preset = AUTO_PRESET[solver]
     opts = make(time_limit, mip_rel_gap, threads, seed, preset, options)
 
     if kind == "partitioning" and (t := _uncovered_trip(pool)) is not None:
@@ -657,6 +684,7 @@ def solve_pool(
             cpu_seconds=time.process_time() - cpu0,
             raw={"selected": np.zeros(0, dtype=np.int64), "options": opts},
         )
+    raw.extra["preset"] = preset
     return _to_result(pool, kind, name, version, sense, raw, wall0, cpu0)
 
 
