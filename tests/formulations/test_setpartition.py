@@ -245,3 +245,21 @@ def test_plans_from_real_cycles_validate(solver, via):
             assert rep.weight == r.objective
         else:
             assert rep.complete and rep.empty_km == r.objective and rep.trains == r.raw["trains"]
+
+
+def test_mode2_partitioning_gives_a_complete_valid_plan():
+    """Mode-2 pool of 20 generated trips: both solvers, same (empty km, trains), plan judged."""
+    validate = pytest.importorskip("rsbench.formulations.validate").validate
+    gen = pytest.importorskip("rsbench.instances.generator")
+    enum = pytest.importorskip("rsbench.formulations.enumerate")
+    inst = gen.generate_sized(20, 5, seed=0)
+    pool = enum.enumerate_cycles(inst.timetable, inst.params, mode=2)
+    found = set()
+    for solver in ("highs", "scip"):
+        r = solve_pool(pool, "partitioning", solver, time_limit=30)
+        assert r.status == Status.OPTIMAL, r.termination
+        rep = validate(r.plan, inst.timetable, inst.params)
+        assert rep.valid and rep.complete, rep.violations
+        assert (rep.empty_km, rep.trains) == (r.objective, r.raw["trains"])
+        found.add((r.objective, r.raw["trains"]))
+    assert len(found) == 1
