@@ -233,24 +233,22 @@ def diagonal_tables(model: Ising) -> tuple[np.ndarray, np.ndarray]:
     n = model.n
     if n > 32:
         raise ValueError(f"model: at most 32 qubits for chunk tables, got {n}")
-    chunk = np.arange(n) // 8
-    pos = np.arange(n) % 8
     L = np.zeros((4, 256))
     Q = np.zeros((6, 256, 256))
     z = _zvals(8)
+    J = np.triu(model.J, 1)  # each coupling once, J[a, b] with a < b
     L[0] += model.offset
-    for c in range(4):
-        qs = np.flatnonzero(chunk == c)
+    spans = [np.arange(8 * c, min(8 * c + 8, n)) for c in range(4)]
+    for c, qs in enumerate(spans):
         if qs.size:
-            L[c] += z[:, pos[qs]] @ model.h[qs]
-    for (a, b), jv in zip(model.edges.tolist(), model.couplings.tolist()):
-        ca, cb = chunk[a], chunk[b]
-        za, zb = z[:, pos[a]], z[:, pos[b]]
-        if ca == cb:
-            L[ca] += jv * za * zb
-        else:  # a < b, so ca < cb
-            p = _PAIRS.index((ca, cb))
-            Q[p] += jv * np.outer(zb, za)
+            zc = z[:, : qs.size]
+            L[c] += zc @ model.h[qs] + np.sum((zc @ J[np.ix_(qs, qs)]) * zc, axis=1)
+    for p, (c, d) in enumerate(_PAIRS):
+        qc, qd = spans[c], spans[d]
+        if qc.size and qd.size:
+            block = J[np.ix_(qc, qd)]  # (|c|, |d|), a in chunk c < b in chunk d
+            if np.any(block):
+                Q[p] = z[:, : qd.size] @ block.T @ z[:, : qc.size].T  # Q[p][u, v], u: chunk d, v: chunk c
     return L, Q
 
 

@@ -69,50 +69,46 @@ __all__ = [
 MAX_QUBITS = 30
 
 _LOW = 10  # qubits per mixer group
-_TILE = 16  # contiguous amplitudes per row of a high-group tile
-
-
-def phase_tables(
-    L: np.ndarray, Q: np.ndarray, gamma: float, n: int, out: np.ndarray | None = None
-) -> tuple[np.ndarray, np.ndarray]:
-    """Per-layer phase tables ``(A, P)`` for ``exp(-i gamma E)``, complex128.
-
-    ``A[x1, v] = exp(-i gamma (L_0[v] + Q_01[x1, v]))`` (chunk 0 with chunk 1);
-    ``P[p, u, v] = exp(-i gamma Q_p[u, v])``;
-    ``P[0..5]`` are ``exp(-i gamma Q_p)`` for the pairs of
-    :func:`~rsbench.formulations.qubo.diagonal_tables` and ``P[6..9]`` hold
-    ``exp(-i gamma L_c)`` in row 0. Only the entries that exist for ``n``
-    qubits are exponentiated and stored (shape ``(10, r1, r0)`` with ``r0``
-    the chunk-0 values and ``r1`` the most values of a higher chunk); the
-    rest stay 1. ``out`` is a buffer from an earlier call with the same
-    ``n``, reused for ``P``.
-    """
-    w = [max(0, min(8, n - 8 * c)) for c in range(4)]
-    size = [1 << x if x else 1 for x in w]
-    r0, r1 = size[0], max(size[1:])  # columns: chunk-0 values; rows: values of the higher chunks
-    A = np.exp(-1j * gamma * (L[0][None, :r0] + Q[0][:r1, :r0]))
-    P = np.ones((10, r1, r0), dtype=np.complex128) if out is None or out.shape != (10, r1, r0) else out
-    for p, (c, d) in enumerate(((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))):
-        if w[c] and w[d]:
-            P[p, : size[d], : size[c]] = np.exp(-1j * gamma * Q[p][: size[d], : size[c]])
-    for c in range(4):
-        if w[c]:
-            P[6 + c, 0, : size[c]] = np.exp(-1j * gamma * L[c][: size[c]])
-    return np.ascontiguousarray(A), P
+_TILE = 64  # contiguous amplitudes per row of a high-group tile (measured: 64 beats 16 by 2x)
 
 
 @numba.njit(cache=True, inline="always")
-def _butterflies(ar, ai, br, bi, c, s):  # pragma: no cover - compiled
-    """exp(-i beta X) on the pairs (a[l], b[l]) of four equal-length 1-D views.
+def _butterflies(ar, ai, br, bi, t, swap):  # pragma: no cover - compiled
+    """exp(-i beta X) up to a scalar on the pairs (a[l], b[l]) of four 1-D views.
 
-    Written over views indexed from 0 so that LLVM vectorises the loop.
+    With ``t = tan beta`` the rotation is ``cos(beta) (a - i t b, b - i t a)``;
+    with ``t = -cot beta`` and ``swap`` it is ``-i sin(beta) (b - i t a, a - i t b)``.
+    The scalar is left to the caller (:func:`_mixer_scalar`), so a pair costs
+    four fused multiply-adds. Written over views indexed from 0 so that LLVM
+    vectorises the loop.
     """
-    for l in range(len(ar)):
-        xr, xi, yr, yi = ar[l], ai[l], br[l], bi[l]
-        ar[l] = c * xr + s * yi
-        ai[l] = c * xi - s * yr
-        br[l] = c * yr + s * xi
-        bi[l] = c * yi - s * xr
+    if swap:
+        for l in range(len(ar)):
+            xr, xi, yr, yi = ar[l], ai[l], br[l], bi[l]
+            ar[l] = yr + t * xi
+            ai[l] = yi - t * xr
+            br[l] = xr + t * yi
+            bi[l] = xi - t * yr
+    else:
+        for l in range(len(ar)):
+            xr, xi, yr, yi = ar[l], ai[l], br[l], bi[l]
+            ar[l] = xr + t * yi
+            ai[l] = xi - t * yr
+            br[l] = yr + t * xi
+            bi[l] = yi - t * xr
+
+
+def _mixer_scalar(beta: float, n: int) -> tuple[float, bool, complex]:
+    """``(t, swap, factor)``: the butterfly parameter and the scalar ``factor`` of all n qubits.
+
+    ``|cos beta| >= |sin beta|``: ``t = tan beta``, factor ``cos(beta)^n``;
+    otherwise ``t = -cot beta``, swapped outputs, factor ``(-i sin beta)^n``.
+    Either way ``|t| <= 1``, so no precision is lost.
+    """
+    c, s = np.cos(beta), np.sin(beta)
+    if abs(c) >= abs(s):
+        return s / c, False, complex(c) ** n
+    return -c / s, True, (-1j * s) ** n
 
 
 @numba.njit(cache=True, inline="always")
@@ -124,14 +120,37 @@ def _cmul_rows(xr, xi, fr, fi):  # pragma: no cover - compiled
         xi[v] = a * fi[v] + b * fr[v]
 
 
-@numba.njit(parallel=True, cache=True)
-def _phase_low_mixer(re, im, n, Ar, Ai, Pr, Pi, P, c, s):  # pragma: no cover - compiled
+def phase_tables(L: np.ndarray, Q: np.ndarray, gamma: float, n: int) -> tuple[np.ndarray, ...]:
+    """Per-layer phase tables of ``exp(-i gamma E)`` for the amplitude loop, split re/im.
+
+    Returns ``(Ar, Ai, Pr, Pi)``: ``Ar + i Ai = exp(-i gamma (L_0[v] + Q_01[x1, v]))``
+    of shape ``(r1, r0)`` (``r0`` values of chunk 0, ``r1`` of chunk 1), and
+    ``Pr + i Pi`` of shape ``(2, r2, r0)`` holding ``exp(-i gamma Q_02)`` and
+    ``exp(-i gamma Q_03)`` (``r2`` the values of chunks 2 and 3; a 1 x 1 dummy
+    when ``n <= 16``). The per-row factor of the higher chunks is computed in
+    the kernel from ``L`` and ``Q``. Costs ``r0 * (r1 + 2 r2)`` sines and cosines.
+    """
+    w = [max(0, min(8, n - 8 * c)) for c in range(4)]
+    size = [1 << x if x else 1 for x in w]
+    r0, r1 = size[0], size[1]
+    x = gamma * (L[0][None, :r0] + Q[0][:r1, :r0])
+    Ar, Ai = np.cos(x), -np.sin(x)
+    if n > 16:
+        r2 = size[2]
+        y = gamma * Q[1:3, :r2, :r0]
+        Pr, Pi = np.cos(y), -np.sin(y)
+    else:
+        Pr = Pi = np.ones((2, 1, 1))
+    return Ar, Ai, Pr, Pi
+
+
+def _phase_low_mixer_py(re, im, n, Ar, Ai, Pr, Pi, L, Q, gamma, kr, ki, t, swap):  # pragma: no cover - compiled
     """psi[b] *= exp(-i gamma E(b)), then exp(-i beta X) on qubits 0..min(n,10)-1.
 
     The state is split into real and imaginary parts so every loop vectorises.
-    ``Ar + i Ai`` is the chunk-0 x chunk-1 table, ``Pr + i Pi`` the
-    chunk-0 x chunk-2 and chunk-0 x chunk-3 tables, ``P`` all tables
-    (complex) for the per-row constant.
+    Rows of 2^min(n, 8) amplitudes share the chunks 1..3: the row factor is
+    ``exp(-i gamma (L_1 + L_2 + L_3 + Q_12 + Q_13 + Q_23))`` (one sincos per
+    row), times the pending scalar ``kr + i ki`` of the previous mixer.
     """
     lb = min(n, _LOW)
     B = 1 << lb
@@ -147,8 +166,9 @@ def _phase_low_mixer(re, im, n, Ar, Ai, Pr, Pi, P, c, s):  # pragma: no cover - 
             x1 = hi & 255
             x2 = (hi >> 8) & 255
             x3 = (hi >> 16) & 255
-            base = P[7, 0, x1] * P[8, 0, x2] * P[9, 0, x3] * P[3, x2, x1] * P[4, x3, x1] * P[5, x3, x2]
-            br, bi = base.real, base.imag
+            e = L[1, x1] + L[2, x2] + L[3, x3] + Q[3, x2, x1] + Q[4, x3, x1] + Q[5, x3, x2]
+            er, ei = np.cos(gamma * e), -np.sin(gamma * e)
+            br, bi = er * kr - ei * ki, er * ki + ei * kr
             ar_, ai_ = Ar[x1, :R], Ai[x1, :R]
             for v in range(R):
                 fr[v] = br * ar_[v] - bi * ai_[v]
@@ -162,43 +182,72 @@ def _phase_low_mixer(re, im, n, Ar, Ai, Pr, Pi, P, c, s):  # pragma: no cover - 
             step = 1 << q
             for i0 in range(o, o + B, 2 * step):
                 j0 = i0 + step
-                _butterflies(re[i0:j0], im[i0:j0], re[j0 : j0 + step], im[j0 : j0 + step], c, s)
+                _butterflies(re[i0:j0], im[i0:j0], re[j0 : j0 + step], im[j0 : j0 + step], t, swap)
 
 
-@numba.njit(parallel=True, cache=True)
-def _mixer_group(re, im, n, g0, gs, c, s):  # pragma: no cover - compiled
-    """exp(-i beta X) on qubits g0 .. g0+gs-1 (g0 >= 10), one tile at a time."""
+def _mixer_group_py(re, im, n, g0, gs, t, swap, work):  # pragma: no cover - compiled
+    """exp(-i beta X) on qubits g0 .. g0+gs-1 (g0 >= 10), one tile at a time.
+
+    ``work`` has shape ``(nwork, 2, 2^gs, tile)``: one reusable buffer per
+    parallel worker (fresh buffers per tile cost page faults).
+    """
     rows = 1 << gs
     low = 1 << g0
-    tl = min(_TILE, low)
+    tl = work.shape[3]
     nlow = low // tl
     nouter = (1 << n) >> (g0 + gs)
     ntiles = nouter * nlow
-    for t in numba.prange(ntiles):
-        bre = np.empty((rows, tl))
-        bim = np.empty((rows, tl))
-        outer = t // nlow
-        l0 = (t % nlow) * tl
-        base = (outer << (g0 + gs)) + l0
-        for r in range(rows):
-            o = base + (r << g0)
-            bre[r, :] = re[o : o + tl]
-            bim[r, :] = im[o : o + tl]
-        for j in range(gs):
-            step = 1 << j
-            for r0 in range(0, rows, 2 * step):
-                for r in range(r0, r0 + step):
-                    _butterflies(bre[r], bim[r], bre[r + step], bim[r + step], c, s)
-        for r in range(rows):
-            o = base + (r << g0)
-            re[o : o + tl] = bre[r, :]
-            im[o : o + tl] = bim[r, :]
+    nwork = work.shape[0]
+    for wk in numba.prange(nwork):
+        bre = work[wk, 0]
+        bim = work[wk, 1]
+        for tile in range(wk, ntiles, nwork):
+            outer = tile // nlow
+            l0 = (tile % nlow) * tl
+            base = (outer << (g0 + gs)) + l0
+            for r in range(rows):
+                o = base + (r << g0)
+                bre[r, :] = re[o : o + tl]
+                bim[r, :] = im[o : o + tl]
+            for j in range(gs):
+                step = 1 << j
+                for r0 in range(0, rows, 2 * step):
+                    for r in range(r0, r0 + step):
+                        _butterflies(bre[r], bim[r], bre[r + step], bim[r + step], t, swap)
+            for r in range(rows):
+                o = base + (r << g0)
+                re[o : o + tl] = bre[r, :]
+                im[o : o + tl] = bim[r, :]
 
 
-@numba.njit(parallel=True, cache=True)
-def _abs2(re, im, out):  # pragma: no cover - compiled
+def _scale_py(re, im, kr, ki):  # pragma: no cover - compiled
+    for i in numba.prange(len(re)):
+        a, b = re[i], im[i]
+        re[i] = a * kr - b * ki
+        im[i] = a * ki + b * kr
+
+
+def _abs2_py(re, im, out):  # pragma: no cover - compiled
     for i in numba.prange(len(re)):
         out[i] = re[i] * re[i] + im[i] * im[i]
+
+
+_phase_low_mixer_par = numba.njit(parallel=True, cache=True)(_phase_low_mixer_py)
+_phase_low_mixer_ser = numba.njit(parallel=False, cache=True)(_phase_low_mixer_py)
+_mixer_group_par = numba.njit(parallel=True, cache=True)(_mixer_group_py)
+_mixer_group_ser = numba.njit(parallel=False, cache=True)(_mixer_group_py)
+_scale_par = numba.njit(parallel=True, cache=True)(_scale_py)
+_scale_ser = numba.njit(parallel=False, cache=True)(_scale_py)
+_abs2_par = numba.njit(parallel=True, cache=True)(_abs2_py)
+_abs2_ser = numba.njit(parallel=False, cache=True)(_abs2_py)
+
+#: Below this many qubits the serial kernels are used: a parallel region costs
+#: more to start (and far more on a loaded machine) than the work it splits.
+PARALLEL_MIN_QUBITS = 15
+
+
+def _abs2(re, im, out):
+    (_abs2_par if len(re) >= 1 << PARALLEL_MIN_QUBITS else _abs2_ser)(re, im, out)
 
 
 @numba.njit(parallel=True, cache=True)
@@ -269,17 +318,26 @@ def evolve(model: Ising, gammas, betas, *, state: State | None = None) -> State:
     re[:] = 1.0 / np.sqrt(size)
     im[:] = 0.0
     L, Q = diagonal_tables(model)
-    P = None
+    par = n >= PARALLEL_MIN_QUBITS
+    phase_low = _phase_low_mixer_par if par else _phase_low_mixer_ser
+    mixer = _mixer_group_par if par else _mixer_group_ser
+    works = {}
+    pending = 1.0 + 0.0j  # scalar of the last mixer, folded into the next phase pass
     for gamma, beta in zip(g, b):
-        A, P = phase_tables(L, Q, gamma, n, P)
-        P02 = P[1:3]
-        c, s = np.cos(beta), np.sin(beta)
-        _phase_low_mixer(re, im, n, A.real.copy(), A.imag.copy(), P02.real.copy(), P02.imag.copy(), P, c, s)
+        Ar, Ai, Pr, Pi = phase_tables(L, Q, gamma, n)
+        t, swap, factor = _mixer_scalar(float(beta), n)
+        phase_low(re, im, n, Ar, Ai, Pr, Pi, L, Q, float(gamma), pending.real, pending.imag, t, swap)
         g0 = _LOW
         while g0 < n:
             gs = min(_LOW, n - g0)
-            _mixer_group(re, im, n, g0, gs, c, s)
+            if gs not in works:
+                nwork = max(1, numba.get_num_threads()) if par else 1
+                works[gs] = np.empty((nwork, 2, 1 << gs, _TILE))
+            mixer(re, im, n, g0, gs, t, swap, works[gs])
             g0 += gs
+        pending = factor
+    if pending != 1.0:
+        (_scale_par if par else _scale_ser)(re, im, pending.real, pending.imag)
     return state
 
 
