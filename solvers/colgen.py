@@ -57,6 +57,9 @@ from .result import Result, Status, relative_gap
 
 __all__ = ["ColgenOptions", "run_colgen", "ColumnGeneration"]
 
+#: HiGHS simplex strategy of the master LP (4: primal; added columns keep the basis primal feasible)
+SIMPLEX_STRATEGY = 4
+
 
 def _highs():
     import highspy
@@ -101,7 +104,7 @@ class ColgenOptions:
     time_limit: float = 60.0
     gap: float = 1e-3
     max_columns: int = 300
-    heuristic_labels: int = 12
+    heuristic_labels: int = 0
     dive: bool = True
     tie_break_trains: bool = True
 
@@ -130,7 +133,7 @@ class _Master:
         import highspy
 
         self.h = _highs()
-        self.h.setOptionValue("simplex_strategy", 4)  # primal simplex: added columns keep the basis primal feasible
+        self.h.setOptionValue("simplex_strategy", SIMPLEX_STRATEGY)
         n = self.n_trips
         ones = np.ones(n)
         self.h.addRows(n, ones, ones, 0, np.zeros(1, dtype=np.int32), np.zeros(0, dtype=np.int32), np.zeros(0))
@@ -165,8 +168,16 @@ class _Master:
         if str(status) not in ("HighsModelStatus.kOptimal",):
             raise RuntimeError(f"restricted master LP: HiGHS status {status}")
         sol = self.h.getSolution()
-        obj = float(self.h.getInfo().objective_function_value)
+        info = self.h.getInfo()
+        obj = float(info.objective_function_value)
+        self.iterations = int(info.simplex_iteration_count)
         return obj, np.array(sol.row_dual, dtype=np.float64), np.array(sol.col_value, dtype=np.float64)
+
+    def set_big(self, big: float) -> None:
+        """Change the cost of the artificial columns."""
+        self.big = float(big)
+        n = self.n_trips
+        self.h.changeColsCost(n, np.arange(n, dtype=np.int32), np.full(n, self.big))
 
     def fix(self, lp_cols: list[int]) -> None:
         for j in lp_cols:
@@ -221,8 +232,11 @@ class ColumnGeneration:
         self.net = PricingNetwork.from_instance(instance)
         n = instance.timetable.n_trips
         self.n = n
-        # artificial cost: above any real cycle's empty km share
-        self.master = _Master(n, big=float(2 * instance.params.l_max_km + 1))
+        # artificial cost: starts near the cost of one empty leg, so the duals
+        # stay on the scale of empty km; raised while artificials stay in the
+        # LP optimum (any cost keeps the bound valid: artificials only relax)
+        self.big_final = float(2 * instance.params.l_max_km + 1)
+        self.master = _Master(n, big=float(min(self.big_final, 2 * int(instance.network.km.max()))))
         self.log: list[dict] = []
         self.best_bound = -math.inf
         self.lp_obj = math.inf
@@ -236,6 +250,33 @@ class ColumnGeneration:
         return self.options.time_limit - self.elapsed()
 
     # ------------------------------------------------------------------
+    def initial_cover(self, deadline: float) -> np.ndarray | None:
+        """A greedy complete plan from the pricing; its columns start the master.
+
+        Repeatedly price with ``pi_t = 2 km_t`` on the uncovered trips (so the
+        reduced cost is minus the paper's weight ``2 full_km - empty_km``) and
+        take the returned columns, best first, that are disjoint from what is
+        covered. Returns the master column indices of the plan, or None when
+        some trip stayed uncovered (the artificial columns then cover it).
+        """
+        allowed = np.ones(self.n, dtype=bool)
+        pi = 2.0 * self.instance.timetable.km.astype(np.float64)
+        chosen: list[int] = []
+        while allowed.any() and self.elapsed() < deadline:
+            res = price(self.net, np.where(allowed, pi, 0.0), allowed=allowed, max_columns=self.options.max_columns)
+            if not res.columns:
+                break
+            base = len(self.master.columns)
+            self.master.add(res.columns)
+            keys = {(c.start, c.legs): base + i for i, c in enumerate(self.master.columns[base:])}
+            for c in res.columns:
+                if all(allowed[t] for t in c.trips) and (c.start, c.legs) in keys:
+                    chosen.append(keys[(c.start, c.legs)])
+                    allowed[list(c.trips)] = False
+            self.log.append({"phase": "greedy", "t": round(self.elapsed(), 3), "columns": len(self.master.columns),
+                             "uncovered": int(allowed.sum())})
+        return None if allowed.any() else np.array(chosen, dtype=np.int64)
+
     def generate(self, allowed: np.ndarray | None = None, deadline: float | None = None, phase: str = "root"):
         """Column generation to LP optimality (or the deadline); returns (obj, duals, x, proven)."""
         opt = self.options
@@ -258,13 +299,16 @@ class ColumnGeneration:
             entry = {"phase": phase, "t": round(self.elapsed(), 3), "lp": obj, "exact": exact,
                      "min_rc": res.min_rc, "added": added, "columns": len(self.master.columns),
                      "labels": res.n_labels,
-                     "lp_s": round(t_lp, 4), "price_s": round(t_pr, 4)}
+                     "lp_s": round(t_lp, 4), "iters": self.master.iterations, "price_s": round(t_pr, 4)}
             if exact and allowed is None:
                 lb = float(pi.sum()) + self.n * min(0.0, res.min_rc)
                 entry["lagrangian"] = lb
                 self.best_bound = max(self.best_bound, lb)
             self.log.append(entry)
             if added == 0:
+                if exact and allowed is None and np.any(x[: self.n] > 1e-6) and self.master.big < self.big_final:
+                    self.master.set_big(min(4 * self.master.big, self.big_final))
+                    continue
                 if exact:
                     return obj, pi, x, True
                 heuristic = False  # confirm with an exact round
@@ -318,7 +362,7 @@ def run_colgen(
     time_limit: float = 60.0,
     gap: float = 1e-3,
     max_columns: int = 300,
-    heuristic_labels: int = 12,
+    heuristic_labels: int = 0,
     dive: bool = True,
     tie_break_trains: bool = True,
 ) -> Result:
@@ -357,8 +401,9 @@ def run_colgen(
     cpu0 = time.process_time()
     cg = ColumnGeneration(instance, opts, seed)
     tt = instance.timetable
-    obj_lp, pi, x, proven = cg.generate()
     raw: dict = {"dived": False}
+    greedy = cg.initial_cover(deadline=0.2 * opts.time_limit)
+    obj_lp, pi, x, proven = cg.generate()
     if proven:
         cg.converged = True
         cg.lp_obj = obj_lp
@@ -385,8 +430,6 @@ def run_colgen(
         res.cpu_seconds = time.process_time() - cpu0
         return res
 
-    if proven and raw["artificial_in_lp"] > 1e-6 and obj_lp >= cg.master.big - 1e-6:
-        pass  # handled below via the MIP (no real cover)
     cols = cg.master.columns
     covered = np.zeros(cg.n, dtype=bool)
     for c in cols:
@@ -400,10 +443,14 @@ def run_colgen(
     cost = lambda sel: float(sum(cols[j].empty_km for j in sel))  # noqa: E731
     xr = x[cg.n :]
     sel, best, mip_status = None, None, ""
-    if proven and raw["artificial_in_lp"] <= 1e-6 and np.all((xr < 1e-6) | (xr > 1 - 1e-6)):
-        sel = np.flatnonzero(xr > 0.5)  # the LP optimum is integral
-        best = cost(sel)
-        raw["source"] = "lp"
+    if greedy is not None:
+        sel, best = greedy, cost(greedy)
+        raw["source"] = "greedy"
+    if raw["artificial_in_lp"] <= 1e-6 and np.all((xr < 1e-6) | (xr > 1 - 1e-6)):
+        lp_sel = np.flatnonzero(xr > 0.5)  # the LP solution is integral
+        if best is None or cost(lp_sel) < best:
+            sel, best = lp_sel, cost(lp_sel)
+            raw["source"] = "lp"
     if (best is None or relative_gap(best, bound) > opts.gap) and opts.dive and cg.left() > 1:
         raw["dived"] = True
         t_dive = time.perf_counter()
