@@ -256,8 +256,16 @@ class RunSpec:
 
     @property
     def key(self) -> str:
-        """Stable hash of the parameters (see :func:`run_key`)."""
-        return run_key(self.to_dict())
+        """Stable hash of the parameters (see :func:`run_key`).
+
+        A file instance is identified by its base name and sha256, not its
+        absolute path, so a results file stays resumable after the tree moves.
+        """
+        params = self.to_dict()
+        inst = params["instance"]
+        if "file" in inst and "sha256" in inst:
+            params["instance"] = {**inst, "file": os.path.basename(str(inst["file"]))}
+        return run_key(params)
 
     @property
     def label(self) -> str:

@@ -61,3 +61,10 @@ def test_tampered_key_and_bad_fields_are_refused():
         RunSpec(instance={"preset": "x"}, method="dnc", k=0)
     with pytest.raises(RecordError, match="plain JSON"):
         RunSpec(instance={"preset": "x"}, method="dnc", options={"x": float("nan")})
+
+
+def test_file_instance_key_survives_a_move():
+    a = RunSpec(instance={"file": "/old/place/x.json", "sha256": "ab" * 32}, method="greedy")
+    b = RunSpec(instance={"file": "/new/tree/x.json", "sha256": "ab" * 32}, method="greedy")
+    c = RunSpec(instance={"file": "/new/tree/x.json", "sha256": "cd" * 32}, method="greedy")
+    assert a.key == b.key != c.key
