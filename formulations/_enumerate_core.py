@@ -40,36 +40,35 @@ _A, _TS, _TE, _FLAG, _M = 0, 1, 2, 3, 4
 
 
 @njit(cache=True, inline="always")
-def _dominates(cfg, d, i, a, ts, te, flag, m):
-    """Whether stored configuration ``cfg[d, i]`` dominates ``(a, ts, te, flag, m)``."""
-    if cfg[d, i, _FLAG] < flag:
+def _dom(fa, sa, ea, ma, fb, sb, eb, mb, cross):
+    """Whether configuration A = (fa, sa, ea, ma) dominates B (see enumerate.py).
+
+    ``cross``: a maintained configuration may dominate an unmaintained one
+    (mode 1 only; in mode 2 a later maintenance allows an extra empty leg).
+    """
+    if fa < fb or (fa > fb and not cross):
         return False
-    if cfg[d, i, _TS] > ts or cfg[d, i, _TE] > te:
+    if sa > sb or ea > eb:
         return False
-    if flag == 1 and cfg[d, i, _M] > m:
+    if fb == 1 and ma > mb:
         return False
     return True
 
 
 @njit(cache=True)
-def _insert(cfg, cfg_n, d, a, ts, te, flag, m):
+def _insert(cfg, cfg_n, d, a, ts, te, flag, m, cross):
     """Add a configuration to level ``d`` unless dominated; drop those it dominates.
 
     Returns ``False`` only if the level would exceed ``N_CFG`` entries.
     """
     n = cfg_n[d]
     for i in range(n):
-        if _dominates(cfg, d, i, a, ts, te, flag, m):
+        if _dom(cfg[d, i, _FLAG], cfg[d, i, _TS], cfg[d, i, _TE], cfg[d, i, _M], flag, ts, te, m, cross):
             return True
-    # remove entries dominated by the new one (flag/m order as in _dominates)
+    # remove entries dominated by the new one
     k = 0
     for i in range(n):
-        dominated = (
-            flag >= cfg[d, i, _FLAG]
-            and ts <= cfg[d, i, _TS]
-            and te <= cfg[d, i, _TE]
-            and (cfg[d, i, _FLAG] == 0 or m <= cfg[d, i, _M])
-        )
+        dominated = _dom(flag, ts, te, m, cfg[d, i, _FLAG], cfg[d, i, _TS], cfg[d, i, _TE], cfg[d, i, _M], cross)
         if not dominated:
             if k != i:
                 for f in range(5):
@@ -113,9 +112,10 @@ def init_search(s, mode, K, H, M, succ_ptr, succ_dep, st, station, fkm, ekm, nfu
     ekm[0] = 0
     nfull[0] = 0
     cfg_n[0] = 0
-    _insert(cfg, cfg_n, 0, 0, 0, INF, 0, -1)
+    cross = mode == 1
+    _insert(cfg, cfg_n, 0, 0, 0, INF, 0, -1, cross)
     if s == H:
-        _insert(cfg, cfg_n, 0, 0, M, M, 1, 0)
+        _insert(cfg, cfg_n, 0, 0, M, M, 1, 0, cross)
     _open_level(0, mode, K, succ_ptr, succ_dep, station, pos, emp, cfg, cfg_n)
 
 
@@ -210,6 +210,7 @@ def run(
     rows_cap = out_end.shape[0]
     legs_cap = out_legs.shape[0]
     mt = M if M > turn else turn  # max(M, turn)
+    cross = mode == 1
     steps = 0
     while True:
         d = st[0]
@@ -235,10 +236,10 @@ def run(
             cfg_n[nd] = 0
             for i in range(cfg_n[d]):
                 if cfg[d, i, _TS] <= dep:
-                    if not _insert(cfg, cfg_n, nd, arr, arr + turn, arr, cfg[d, i, _FLAG], cfg[d, i, _M]):
+                    if not _insert(cfg, cfg_n, nd, arr, arr + turn, arr, cfg[d, i, _FLAG], cfg[d, i, _M], cross):
                         return CFG_OVERFLOW
                     if cfg[d, i, _FLAG] == 0 and b == H:
-                        if not _insert(cfg, cfg_n, nd, arr, arr + mt, arr + M, 1, nd):
+                        if not _insert(cfg, cfg_n, nd, arr, arr + mt, arr + M, 1, nd, cross):
                             return CFG_OVERFLOW
             leg = j
             back = R[j]
@@ -261,10 +262,10 @@ def run(
                 a2 = te + e_min[c, b]
                 if a2 > P:
                     continue
-                if not _insert(cfg, cfg_n, nd, a2, a2 + turn, INF, cfg[d, i, _FLAG], cfg[d, i, _M]):
+                if not _insert(cfg, cfg_n, nd, a2, a2 + turn, INF, cfg[d, i, _FLAG], cfg[d, i, _M], cross):
                     return CFG_OVERFLOW
                 if cfg[d, i, _FLAG] == 0 and b == H:
-                    if not _insert(cfg, cfg_n, nd, a2, a2 + mt, a2 + M, 1, nd):
+                    if not _insert(cfg, cfg_n, nd, a2, a2 + mt, a2 + M, 1, nd, cross):
                         return CFG_OVERFLOW
             if cfg_n[nd] == 0:
                 continue

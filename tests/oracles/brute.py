@@ -21,9 +21,32 @@ from __future__ import annotations
 
 import itertools
 
-from rsbench.formulations.pool import decode_empty, encode_empty
+import numpy as np
 
-__all__ = ["check_cycle", "brute_enumerate"]
+from rsbench.formulations.pool import decode_empty, encode_empty
+from rsbench.instances.model import Network, Params, Timetable
+
+__all__ = ["check_cycle", "brute_enumerate", "random_timetable"]
+
+
+class _Data:
+    """Plain Python lists of one timetable and its parameters (fast scalar access)."""
+
+    def __init__(self, timetable, params):
+        net = timetable.network
+        self.K = net.n_stations
+        self.H = net.index(params.maintenance_station)
+        self.M = params.maintenance_minutes
+        self.turn = params.min_turnaround
+        self.lmax = params.l_max_km
+        self.P = timetable.period
+        self.origin = [int(x) for x in timetable.origin]
+        self.dest = [int(x) for x in timetable.destination]
+        self.dep = [int(x) for x in timetable.departure]
+        self.arr = [int(x) for x in timetable.arrival]
+        self.tkm = [int(x) for x in timetable.km]
+        self.ekm = [[int(x) for x in row] for row in net.km]
+        self.emin = [[int(x) for x in row] for row in net.minutes]
 
 
 def check_cycle(timetable, params, start: int, legs, m: int) -> list[str]:
@@ -31,80 +54,81 @@ def check_cycle(timetable, params, start: int, legs, m: int) -> list[str]:
 
     ``legs`` are pool leg codes (trip index ``>= 0`` or an encoded empty leg).
     """
-    net = timetable.network
-    K = net.n_stations
-    H = net.index(params.maintenance_station)
-    M = params.maintenance_minutes
-    P = timetable.period
-    bad: list[str] = []
+    return list(_violations(_Data(timetable, params), start, legs, m))
+
+
+def _violations(D: _Data, start: int, legs, m: int):
+    """Yield every broken rule, cheap checks first (so the first one comes fast)."""
+    K, H, M, P = D.K, D.H, D.M, D.P
     L = len(legs)
     if L < 1:
-        return ["no legs"]
+        yield "no legs"
+        return
+    if not 0 <= m <= L:
+        yield f"m={m} outside 0..{L}"
+        return
     sched = [c >= 0 for c in legs]
     if not any(sched):
-        bad.append("no scheduled trip")
-    if not 0 <= m <= L:
-        return bad + [f"m={m} outside 0..{L}"]
-    # stations and times of every leg
-    o, d, dep, arr, km = [], [], [], [], 0
-    for k, c in enumerate(legs):
+        yield "no scheduled trip"
+    # stations and km of every leg
+    o, d, km = [], [], 0
+    for c in legs:
         if c >= 0:
-            o.append(int(timetable.origin[c]))
-            d.append(int(timetable.destination[c]))
-            km += int(timetable.km[c])
+            o.append(D.origin[c])
+            d.append(D.dest[c])
+            km += D.tkm[c]
         else:
             a, b = decode_empty(c, K)
             o.append(a)
             d.append(b)
-            km += int(net.km[a, b])
-            if a == b:
-                bad.append(f"leg {k}: empty leg from a station to itself")
-    # chaining
-    if o[0] != start:
-        bad.append("first leg does not depart from the start")
-    for k in range(1, L):
-        if o[k] != d[k - 1]:
-            bad.append(f"leg {k} does not depart where leg {k - 1} arrived")
-    if d[-1] != start:
-        bad.append("last leg does not arrive at the start")
-    # station of each stop
+            km += D.ekm[a][b]
+    # station of each stop (stop 0 at the start, stop k where leg k-1 arrived)
     stop_station = [start] + d
     if stop_station[m] != H:
-        bad.append(f"maintenance stop {m} is not at the maintenance station")
-    # times, stop by stop: stop k begins at begin[k]
+        yield f"maintenance stop {m} is not at the maintenance station"
+    if km > D.lmax:
+        yield f"{km} km over l_max"
+    for k in range(L):
+        if not sched[k] and o[k] == d[k]:
+            yield f"leg {k}: empty leg from a station to itself"
+    # chaining
+    if o[0] != start:
+        yield "first leg does not depart from the start"
+    for k in range(1, L):
+        if o[k] != d[k - 1]:
+            yield f"leg {k} does not depart where leg {k - 1} arrived"
+    if d[-1] != start:
+        yield "last leg does not arrive at the start"
+    # times, stop by stop: stop k begins at `begin`
     begin = 0
     for k, c in enumerate(legs):
         if c >= 0:
-            dep_k = int(timetable.departure[c])
-            arr_k = int(timetable.arrival[c])
+            dep_k, arr_k = D.dep[c], D.arr[c]
         else:
             if k == 0:
                 if m != 0:
-                    bad.append("empty leg at stop 0 without maintenance there")
+                    yield "empty leg at stop 0 without maintenance there"
                 dep_k = begin + M
             elif m == k:
                 dep_k = begin + M
             elif not sched[k - 1]:
-                bad.append(f"empty leg {k} follows an empty leg without maintenance between")
+                yield f"empty leg {k} follows an empty leg without maintenance between"
                 dep_k = begin
             else:
                 dep_k = begin
-            arr_k = dep_k + int(net.minutes[o[k], d[k]])
+            arr_k = dep_k + D.emin[o[k]][d[k]]
         duration = dep_k - begin
         if duration < 0:
-            bad.append(f"stop {k} has negative duration {duration}")
-        if c >= 0 and 1 <= k <= L - 1 and duration < params.min_turnaround:
-            bad.append(f"stop {k} shorter than the turnaround")
+            yield f"stop {k} has negative duration {duration}"
+        if c >= 0 and 1 <= k <= L - 1 and duration < D.turn:
+            yield f"stop {k} shorter than the turnaround"
         if m == k and duration < M:
-            bad.append(f"maintenance stop {k} shorter than M")
+            yield f"maintenance stop {k} shorter than M"
         begin = arr_k
     if begin > P:
-        bad.append("last arrival after the end of the period")
+        yield "last arrival after the end of the period"
     if m == L and P - begin < M:
-        bad.append("final maintenance stop shorter than M")
-    if km > params.l_max_km:
-        bad.append(f"{km} km over l_max")
-    return bad
+        yield "final maintenance stop shorter than M"
 
 
 def _gap_fillings(frm: int, to: int, K: int, max_empty: int):
@@ -121,13 +145,14 @@ def brute_enumerate(timetable, params, mode: int = 1, *, max_empty_per_gap: int 
     """All cycles as ``{(start, legs): smallest feasible m}``, by brute force."""
     if mode not in (1, 2):
         raise ValueError(f"mode: expected 1 or 2, got {mode!r}")
-    K = timetable.network.n_stations
+    data = _Data(timetable, params)
+    K = data.K
     n = timetable.n_trips
     found: dict[tuple[int, tuple[int, ...]], int] = {}
 
     def consider(s, legs):
         for m in range(len(legs) + 1):
-            if not check_cycle(timetable, params, s, legs, m):
+            if next(_violations(data, s, legs, m), None) is None:
                 found[(s, tuple(legs))] = m
                 return
 
@@ -140,8 +165,8 @@ def brute_enumerate(timetable, params, mode: int = 1, *, max_empty_per_gap: int 
                 # stations the gaps must connect: s -> origin(perm[0]), ...
                 ends = [s]
                 for t in perm:
-                    ends.append(int(timetable.origin[t]))
-                    ends.append(int(timetable.destination[t]))
+                    ends.append(data.origin[t])
+                    ends.append(data.dest[t])
                 ends.append(s)
                 gaps = [
                     list(_gap_fillings(ends[2 * g], ends[2 * g + 1], K, max_empty_per_gap))
@@ -157,3 +182,66 @@ def brute_enumerate(timetable, params, mode: int = 1, *, max_empty_per_gap: int 
                         legs.extend(fill)
                     consider(s, legs)
     return found
+
+
+def random_timetable(seed: int, n_trips: int, n_stations: int, *, days: int = 1) -> tuple[Timetable, Params]:
+    """A small random timetable with parameters that make cycles likely but not certain.
+
+    About two thirds of the trips come from random walks of a train that
+    starts somewhere, waits 0-180 min between trips and mostly comes home
+    again, so that real cycles exist; the rest are random trips. The network has random
+    (asymmetric) km 50-400 and minutes 30-240. Parameters vary with the
+    seed: the maintenance station is a random station (often one the walks
+    pass), ``M`` in {0, 60, 120, 300}, turnaround in {0, 0, 20, 60} and
+    ``l_max_km`` between about two and five average trips, so that the
+    distance limit binds. Same seed, same result.
+    """
+    rng = np.random.default_rng(seed)
+    K = n_stations
+    km = rng.integers(50, 401, size=(K, K))
+    mins = rng.integers(30, 241, size=(K, K))
+    np.fill_diagonal(km, 0)
+    np.fill_diagonal(mins, 0)
+    codes = tuple(f"S{i}" for i in range(K))
+    net = Network(codes, km, mins)
+    P = days * 1440
+    o, d, dep, arr, tkm = [], [], [], [], []
+
+    def add(a, b, t):
+        dur = int(mins[a, b]) + int(rng.integers(0, 31))
+        t = min(t, P - dur)
+        o.append(a)
+        d.append(b)
+        dep.append(t)
+        arr.append(t + dur)
+        tkm.append(int(km[a, b]) + int(rng.integers(-20, 21)))
+
+    n_walk = (2 * n_trips + 2) // 3
+    while len(o) < n_walk:
+        home = here = int(rng.integers(K))
+        t = int(rng.integers(0, P // 3))
+        for step in range(int(rng.integers(2, 5))):
+            if len(o) >= n_walk or t >= P - 60:
+                break
+            last = step > 0 and (rng.random() < 0.5 or len(o) + 1 >= n_walk)
+            if last and here != home:
+                nxt = home
+            else:
+                nxt = int(rng.choice([x for x in range(K) if x != here]))
+            add(here, nxt, t)
+            t = arr[-1] + int(rng.integers(0, 181))
+            here = nxt
+            if nxt == home:
+                break
+    while len(o) < n_trips:
+        a, b = rng.choice(K, size=2, replace=False)
+        add(int(a), int(b), int(rng.integers(0, P - 60)))
+    tt = Timetable(net, tuple(f"t{i}" for i in range(n_trips)), o, d, dep, arr, tkm, days)
+    mean_km = float(np.mean(tkm))
+    params = Params(
+        maintenance_station=codes[int(rng.choice(o + d))],
+        maintenance_minutes=int(rng.choice([0, 60, 120, 300])),
+        l_max_km=max(1, int(mean_km * rng.uniform(2.0, 5.0))),
+        min_turnaround=int(rng.choice([0, 0, 20, 60])),
+    )
+    return tt, params

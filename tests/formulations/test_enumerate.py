@@ -1,0 +1,332 @@
+"""Cycle enumeration: exact against brute force and the DFS reference, budgets, properties."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from rsbench.formulations.enumerate import EnumerationBudgetError, enumerate_cycles
+from rsbench.formulations.plan import Cycle, EmptyLeg, Plan
+from rsbench.formulations.pool import encode_empty
+from rsbench.formulations.validate import validate
+from rsbench.instances.model import Network, Params, Timetable, Trip
+from tests.oracles.brute import brute_enumerate, check_cycle, random_timetable
+from tests.oracles.dfs import dfs_enumerate
+
+
+def as_dict(pool):
+    """``{(start, legs): m}`` of a pool, asserting that no key repeats."""
+    out = {pool.key(i): int(pool.maint_stop[i]) for i in range(len(pool))}
+    assert len(out) == len(pool), "a cycle was emitted twice"
+    return out
+
+
+# --- hand-made cases -------------------------------------------------------------------
+
+NET = Network(("A", "B", "H"), [[0, 100, 200], [100, 0, 150], [200, 150, 0]], [[0, 60, 120], [60, 0, 90], [120, 90, 0]])
+
+
+def tt_of(*trips, days=1):
+    return Timetable.from_trips(NET, [Trip(f"t{i}", *t) for i, t in enumerate(trips)], days=days)
+
+
+def cycles_of(tt, params, mode=1):
+    pool = enumerate_cycles(tt, params, mode)
+    return {pool.cycle(i) for i in range(len(pool))}
+
+
+def test_start_maintenance_and_non_maximal_cycles():
+    # H -> A -> H -> A -> H: the 2-trip prefixes are cycles too (not only maximal ones)
+    tt = tt_of(("H", "A", 200, 320, 200), ("A", "H", 400, 520, 200), ("H", "A", 600, 720, 200), ("A", "H", 800, 920, 200))
+    got = cycles_of(tt, Params(maintenance_station="H", l_max_km=10_000))
+    assert got == {
+        Cycle("H", ("t0", "t1"), 0),
+        Cycle("H", ("t0", "t1", "t2", "t3"), 0),
+        Cycle("H", ("t2", "t3"), 0),
+        Cycle("H", ("t0", "t3"), 0),  # waits at A from 320 to 800
+    }
+
+
+def test_maintenance_in_the_final_stop_needs_M_minutes():
+    P = 1440
+    for arrival, expected in ((P - 120, {Cycle("H", ("t0", "t1"), 2)}), (P - 119, set())):
+        tt = tt_of(("H", "A", 0, 60, 200), ("A", "H", arrival - 120, arrival, 200))
+        assert cycles_of(tt, Params(maintenance_station="H")) == expected
+
+
+def test_smallest_feasible_stop_is_reported():
+    # A -> H -> A -> H -> A: maintenance possible at stop 1 only if the wait is long enough
+    trips = [("A", "H", 0, 120, 200), ("H", "A", 200, 320, 200), ("A", "H", 400, 520, 200), ("H", "A", 700, 820, 200)]
+    got = cycles_of(tt_of(*trips), Params(maintenance_station="H", maintenance_minutes=100, l_max_km=10_000))
+    assert Cycle("A", ("t0", "t1", "t2", "t3"), 3) in got  # stop 1 lasts 80 < 100, stop 3 lasts 180
+    got = cycles_of(tt_of(*trips), Params(maintenance_station="H", maintenance_minutes=80, l_max_km=10_000))
+    assert Cycle("A", ("t0", "t1", "t2", "t3"), 1) in got
+
+
+def test_turnaround_applies_between_scheduled_legs_only():
+    tt = tt_of(("H", "A", 100, 160, 200), ("A", "H", 170, 230, 200))
+    assert cycles_of(tt, Params(maintenance_station="H", maintenance_minutes=100, min_turnaround=10)) == {
+        Cycle("H", ("t0", "t1"), 0)
+    }
+    assert cycles_of(tt, Params(maintenance_station="H", maintenance_minutes=100, min_turnaround=11)) == set()
+    # no turnaround at stop 0 (maintenance 0..100, departure at 100 although turnaround is 150)
+    # nor at the final stop (arrival 1390, 50 minutes before the end)
+    tt0 = tt_of(("H", "A", 100, 160, 200), ("A", "H", 1330, 1390, 200))
+    assert cycles_of(tt0, Params(maintenance_station="H", maintenance_minutes=100, min_turnaround=150)) == {
+        Cycle("H", ("t0", "t1"), 0)
+    }
+
+
+def test_l_max_binds():
+    tt = tt_of(("H", "A", 200, 320, 200), ("A", "H", 400, 520, 200))
+    assert len(cycles_of(tt, Params(maintenance_station="H", l_max_km=400))) == 1
+    assert len(cycles_of(tt, Params(maintenance_station="H", l_max_km=399))) == 0
+
+
+def test_mode2_empty_leg_at_stop_0_after_start_maintenance():
+    tt = tt_of(("A", "H", 500, 620, 200))
+    params = Params(maintenance_station="H", maintenance_minutes=120)
+    assert cycles_of(tt, params, 1) == set()
+    # H: maintenance 0..120, empty H->A 120..240, trip A->H
+    assert cycles_of(tt, params, 2) == {
+        Cycle("H", (EmptyLeg("H", "A"), "t0"), 0),
+        Cycle("A", ("t0", EmptyLeg("H", "A")), 1),  # maintenance at H after the trip, then home empty
+    }
+    # too late for the empty leg after maintenance at the start
+    late = params.replace(maintenance_minutes=400)
+    assert Cycle("H", (EmptyLeg("H", "A"), "t0"), 0) not in cycles_of(tt, late, 2)
+
+
+def test_mode2_empty_maintenance_empty():
+    # A -> B scheduled, empty B -> H, maintenance at H, empty H -> A
+    tt = tt_of(("A", "B", 100, 160, 100))
+    got = cycles_of(tt, Params(maintenance_station="H", maintenance_minutes=120), 2)
+    # t0 then B -> A empty never passes H; H at start: the empty leg after maintenance arrives too late
+    assert got == {Cycle("A", ("t0", EmptyLeg("B", "H"), EmptyLeg("H", "A")), 2)}
+
+
+def test_pool_fields_are_consistent():
+    for mode in (1, 2):
+        tt, params = random_timetable(7, 20 if mode == 1 else 10, 3)
+        pool = enumerate_cycles(tt, params, mode)
+        assert len(pool) > 0
+        km = tt.network.km
+        K = tt.network.n_stations
+        for i in range(len(pool)):
+            legs = pool.legs_of(i)
+            trips = legs[legs >= 0]
+            assert np.array_equal(pool.trips_of(i), trips)
+            assert pool.n_full[i] == len(trips)
+            assert pool.full_km[i] == int(tt.km[trips].sum())
+            empty = [(-1 - int(c)) for c in legs if c < 0]
+            assert pool.empty_km[i] == sum(int(km[v // K, v % K]) for v in empty)
+            assert pool.weight[i] == 2 * pool.full_km[i] - pool.empty_km[i]
+            assert not check_cycle(tt, params, int(pool.start[i]), [int(c) for c in legs], int(pool.maint_stop[i]))
+
+
+# --- exactness: enumerator == DFS reference == brute force ------------------------------
+
+
+@lru_cache(maxsize=None)
+def brute_case(seed: int, n: int, k: int, mode: int):
+    tt, params = random_timetable(seed, n, k)
+    return tt, params, brute_enumerate(tt, params, mode)
+
+
+def mode1_case(seed):
+    n, k = (4, 2) if seed % 3 == 0 else (5, 3)
+    return brute_case(seed, n, k, 1)
+
+
+def mode2_case(seed):
+    return brute_case(100 + seed, 2 if seed % 2 else 3, 3, 2)
+
+
+@pytest.mark.parametrize("seed", range(24))
+def test_mode1_equals_brute_force_and_dfs(seed):
+    tt, params, brute = mode1_case(seed)
+    assert as_dict(enumerate_cycles(tt, params, 1)) == brute
+    assert dfs_enumerate(tt, params, 1) == brute
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_mode2_equals_brute_force_and_dfs(seed):
+    tt, params, brute = mode2_case(seed)
+    assert as_dict(enumerate_cycles(tt, params, 2)) == brute
+    assert dfs_enumerate(tt, params, 2) == brute
+
+
+def test_brute_force_cases_are_not_trivial():
+    """The random tiny cases above do contain cycles, with and without empty legs."""
+    m1 = [mode1_case(s)[2] for s in range(24)]
+    m2 = [mode2_case(s)[2] for s in range(8)]
+    assert sum(len(m) for m in m1) >= 20 and sum(bool(m) for m in m1) >= 10
+    assert sum(len(m) for m in m2) >= 20
+    assert any(any(c < 0 for c in legs) for m in m2 for (_, legs) in m)
+    assert any(any(mm > 0 for mm in m.values()) for m in m1)  # maintenance not only at stop 0
+
+
+@pytest.mark.parametrize("seed", range(12))
+@pytest.mark.parametrize("mode", [1, 2])
+def test_equals_dfs_on_larger_random_timetables(seed, mode):
+    n = 16 if mode == 1 else 9
+    tt, params = random_timetable(1000 + seed, n, 3 + seed % 3)
+    got = as_dict(enumerate_cycles(tt, params, mode))
+    assert got == dfs_enumerate(tt, params, mode)
+
+
+def test_equals_dfs_on_generated_instances():
+    from rsbench.instances.generator import generate_sized
+
+    inst = generate_sized(40, 4, seed=3)
+    for mode in (1, 2):
+        got = as_dict(enumerate_cycles(inst.timetable, inst.params, mode))
+        assert len(got) > 0
+        assert got == dfs_enumerate(inst.timetable, inst.params, mode)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(40))
+def test_slow_brute_force_sweep_mode1(seed):
+    tt, params = random_timetable(5000 + seed, 6 + (seed % 4 == 0), 3 + seed % 2)
+    assert as_dict(enumerate_cycles(tt, params, 1)) == brute_enumerate(tt, params, 1)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(40))
+def test_slow_brute_force_sweep_mode2(seed):
+    tt, params = random_timetable(6000 + seed, 3 + (seed % 8 == 0), 3)
+    assert as_dict(enumerate_cycles(tt, params, 2)) == brute_enumerate(tt, params, 2)
+
+
+@pytest.mark.slow
+def test_slow_paper_190_mode1_equals_dfs():
+    from rsbench.instances.generator import generate
+
+    inst = generate("paper-190", seed=0)
+    got = as_dict(enumerate_cycles(inst.timetable, inst.params, 1))
+    assert got == dfs_enumerate(inst.timetable, inst.params, 1)
+
+
+# --- the validator agrees, and the reported stop is the smallest -------------------------
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("mode", [1, 2])
+def test_every_cycle_is_valid_and_m_is_smallest(mode, seed):
+    tt, params = random_timetable(seed, 20 if mode == 1 else 10, 3)
+    pool = enumerate_cycles(tt, params, mode)
+    assert len(pool) > 0
+    report = validate(pool.to_plan(range(len(pool))), tt, params)
+    assert report.cycle_errors == {}
+    for i in range(len(pool)):
+        c = pool.cycle(i)
+        for m in range(c.maintenance_stop):
+            r = validate(Plan((Cycle(c.start, c.legs, m),)), tt, params)
+            assert not r.valid, f"cycle {i}: stop {m} is feasible too, smaller than {c.maintenance_stop}"
+
+
+# --- properties (hypothesis) ---------------------------------------------------------------
+
+_settings = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@_settings
+@given(
+    seed=st.integers(0, 10_000),
+    mode=st.sampled_from([1, 2]),
+    perm_seed=st.integers(0, 10_000),
+)
+def test_reordering_and_renaming_trips_changes_nothing(seed, mode, perm_seed):
+    tt, params = random_timetable(seed, 12 if mode == 1 else 7, 3)
+    rng = np.random.default_rng(perm_seed)
+    perm = rng.permutation(tt.n_trips)
+    new_ids = tuple(f"x{rng.integers(10**6)}-{j}" for j in range(tt.n_trips))
+    tt2 = Timetable(
+        tt.network, new_ids, tt.origin[perm], tt.destination[perm], tt.departure[perm], tt.arrival[perm], tt.km[perm], tt.days
+    )
+    rename = {tt.ids[perm[j]]: new_ids[j] for j in range(tt.n_trips)}
+
+    def canon(pool, mapping):
+        return {
+            (c.start, tuple(mapping.get(leg, leg) if isinstance(leg, str) else leg for leg in c.legs), c.maintenance_stop)
+            for c in (pool.cycle(i) for i in range(len(pool)))
+        }
+
+    p1, p2 = enumerate_cycles(tt, params, mode), enumerate_cycles(tt2, params, mode)
+    assert len(p1) == len(p2)
+    assert canon(p1, rename) == canon(p2, {})
+
+
+@_settings
+@given(seed=st.integers(0, 10_000), mode=st.sampled_from([1, 2]))
+def test_every_enumerated_cycle_passes_the_validator(seed, mode):
+    tt, params = random_timetable(seed, 12 if mode == 1 else 7, 4)
+    pool = enumerate_cycles(tt, params, mode)
+    report = validate(pool.to_plan(range(len(pool))), tt, params)
+    assert report.cycle_errors == {}
+
+
+# --- budgets, progress, bad input -------------------------------------------------------------
+
+
+def test_cycle_budget():
+    from rsbench.instances.generator import generate_sized
+
+    inst = generate_sized(40, 4, seed=3)
+    tt, params = inst.timetable, inst.params
+    n = len(enumerate_cycles(tt, params, 1))
+    assert n > 5
+    assert len(enumerate_cycles(tt, params, 1, max_cycles=n)) == n
+    with pytest.raises(EnumerationBudgetError, match=rf"budget of 5 cycles exceeded after 6 cycles found") as exc:
+        enumerate_cycles(tt, params, 1, max_cycles=5)
+    assert exc.value.found == 6
+
+
+def test_time_budget():
+    from rsbench.instances.generator import generate_sized
+
+    inst = generate_sized(40, 4, seed=3)
+    with pytest.raises(EnumerationBudgetError, match=r"budget of 1e-09 s exceeded after \d+ cycles found") as exc:
+        enumerate_cycles(inst.timetable, inst.params, 2, max_seconds=1e-9)
+    assert exc.value.found < len(enumerate_cycles(inst.timetable, inst.params, 2))
+
+
+def test_progress_bar_goes_to_stderr(capsys):
+    tt, params = random_timetable(7, 10, 3)
+    enumerate_cycles(tt, params, 2, progress=True)
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert "cycles (mode 2)" in captured.err
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"mode": 0}, "mode: expected 1 or 2"),
+        ({"mode": True}, "mode: expected 1 or 2"),
+        ({"max_cycles": 0}, "max_cycles: expected a positive whole number"),
+        ({"max_cycles": 2.5}, "max_cycles: expected a positive whole number"),
+        ({"max_seconds": -1}, "max_seconds: expected a positive number"),
+        ({"max_seconds": float("inf")}, "max_seconds: expected a finite number"),
+    ],
+)
+def test_bad_arguments(kwargs, message):
+    tt, params = random_timetable(1, 4, 3)
+    with pytest.raises(ValueError, match=message):
+        enumerate_cycles(tt, params, **kwargs)
+
+
+def test_unknown_maintenance_station():
+    tt, _ = random_timetable(1, 4, 3)
+    with pytest.raises(ValueError, match="params.maintenance_station: unknown station 'XX'"):
+        enumerate_cycles(tt, Params(maintenance_station="XX"))
+
+
+def test_encode_matches_pool_codes():
+    # the oracles and the enumerator speak the same leg codes
+    assert encode_empty(2, 1, 3) == -1 - 7
