@@ -99,6 +99,8 @@ class ColgenOptions:
         Dive when the MIP over the generated columns leaves a gap.
     tie_break_trains : bool
         Prefer fewer trains among plans of equal empty km (generated columns).
+    smoothing : float
+        Wentges dual smoothing weight ``alpha`` of the stability center (0: off).
     """
 
     time_limit: float = 60.0
@@ -107,8 +109,11 @@ class ColgenOptions:
     heuristic_labels: int = 0
     dive: bool = True
     tie_break_trains: bool = True
+    smoothing: float = 0.5
 
     def __post_init__(self):
+        if not (isinstance(self.smoothing, (int, float)) and 0 <= self.smoothing < 1):
+            raise ValueError(f"smoothing: expected 0 <= alpha < 1, got {self.smoothing!r}")
         if not (isinstance(self.time_limit, (int, float)) and self.time_limit > 0):
             raise ValueError(f"time_limit: expected seconds > 0, got {self.time_limit!r}")
         if not (isinstance(self.gap, (int, float)) and 0 <= self.gap < 1):
@@ -278,10 +283,18 @@ class ColumnGeneration:
         return None if allowed.any() else np.array(chosen, dtype=np.int64)
 
     def generate(self, allowed: np.ndarray | None = None, deadline: float | None = None, phase: str = "root"):
-        """Column generation to LP optimality (or the deadline); returns (obj, duals, x, proven)."""
+        """Column generation to LP optimality (or the deadline); returns (obj, duals, x, proven).
+
+        Dual smoothing (Wentges): pricing runs at ``alpha * center + (1 -
+        alpha) * pi``, the center being the duals of the best Lagrangian bound
+        so far; columns negative at the LP duals ``pi`` are added. When none
+        is (a mis-price), the round is repeated at ``pi`` itself, so the run
+        only stops after an exact round at the LP duals finds nothing.
+        """
         opt = self.options
         deadline = self.options.time_limit if deadline is None else deadline
         heuristic = opt.heuristic_labels > 0
+        center, center_lb = None, -math.inf
         while True:
             t_lp = time.perf_counter()
             obj, pi, x = self.master.solve()
@@ -291,23 +304,35 @@ class ColumnGeneration:
             if self.elapsed() > deadline:
                 return obj, pi, x, False
             exact = not heuristic
+            alpha = opt.smoothing if (center is not None and exact) else 0.0
             t_pr = time.perf_counter()
-            res = price(self.net, pi, allowed=allowed, max_labels=0 if exact else opt.heuristic_labels,
-                        max_columns=opt.max_columns)
+            while True:
+                pis = pi if alpha == 0 else alpha * center + (1 - alpha) * pi
+                res = price(self.net, pis, allowed=allowed, max_labels=0 if exact else opt.heuristic_labels,
+                            max_columns=opt.max_columns)
+                lb = float(pis.sum()) + self.n * min(0.0, res.min_rc)
+                if exact:
+                    if allowed is None:
+                        self.best_bound = max(self.best_bound, lb)
+                    if lb > center_lb:
+                        center, center_lb = pis.copy(), lb
+                cols = [c for c in res.columns if c.empty_km - float(pi[list(c.trips)].sum()) < -1e-6]
+                if cols or alpha == 0:
+                    break
+                alpha = 0.0  # mis-price: retry at the LP duals
             t_pr = time.perf_counter() - t_pr
-            added = self.master.add(res.columns)
-            entry = {"phase": phase, "t": round(self.elapsed(), 3), "lp": obj, "exact": exact,
+            added = self.master.add(cols)
+            entry = {"phase": phase, "t": round(self.elapsed(), 3), "lp": obj, "exact": exact, "alpha": alpha,
                      "min_rc": res.min_rc, "added": added, "columns": len(self.master.columns),
-                     "labels": res.n_labels,
-                     "lp_s": round(t_lp, 4), "iters": self.master.iterations, "price_s": round(t_pr, 4)}
-            if exact and allowed is None:
-                lb = float(pi.sum()) + self.n * min(0.0, res.min_rc)
+                     "labels": res.n_labels, "lp_s": round(t_lp, 4), "iters": self.master.iterations,
+                     "price_s": round(t_pr, 4)}
+            if exact:
                 entry["lagrangian"] = lb
-                self.best_bound = max(self.best_bound, lb)
             self.log.append(entry)
             if added == 0:
                 if exact and allowed is None and np.any(x[: self.n] > 1e-6) and self.master.big < self.big_final:
                     self.master.set_big(min(4 * self.master.big, self.big_final))
+                    center, center_lb = None, -math.inf
                     continue
                 if exact:
                     return obj, pi, x, True
@@ -365,6 +390,7 @@ def run_colgen(
     heuristic_labels: int = 0,
     dive: bool = True,
     tie_break_trains: bool = True,
+    smoothing: float = 0.5,
 ) -> Result:
     """Minimum-empty-km complete plan by column generation and price-and-branch.
 
@@ -379,7 +405,7 @@ def run_colgen(
     gap : float
         Target relative gap; the run stops once ``(objective - bound) /
         objective <= gap``.
-    max_columns, heuristic_labels, dive, tie_break_trains
+    max_columns, heuristic_labels, dive, tie_break_trains, smoothing
         See :class:`ColgenOptions`.
 
     Returns
@@ -396,7 +422,7 @@ def run_colgen(
     if not isinstance(instance, Instance):
         raise TypeError(f"instance: expected an Instance, got {type(instance).__name__}")
     opts = ColgenOptions(time_limit=time_limit, gap=gap, max_columns=max_columns,
-                         heuristic_labels=heuristic_labels, dive=dive, tie_break_trains=tie_break_trains)
+                         heuristic_labels=heuristic_labels, dive=dive, tie_break_trains=tie_break_trains, smoothing=smoothing)
     wall0 = time.perf_counter()
     cpu0 = time.process_time()
     cg = ColumnGeneration(instance, opts, seed)
