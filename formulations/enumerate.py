@@ -37,23 +37,35 @@ station:
   ``P - a >= M`` (maintenance in the final stop, ``m = L``). The reported
   ``m`` is the smallest such value.
 
-A configuration ``A`` *dominates* ``B`` when ``f_A >= f_B``,
-``t_s(A) <= t_s(B)``, ``t_e(A) <= t_e(B)`` and, if ``B`` is maintained,
-``m_A <= m_B``. Every continuation feasible from ``B`` is feasible from
-``A`` (all later constraints are "at or after" bounds, monotone in the
-times), with a maintenance stop no later: either ``A`` is maintained at an
-earlier or equal stop, or ``B`` is unmaintained and any stop it could still
-maintain at comes after every stop already in ``A``. Dropping dominated
-configurations therefore loses neither a cycle nor its smallest ``m``, and
-the reported ``m`` is exactly the smallest feasible one. At most three
-configurations survive per prefix (the unmaintained one, one maintained
-earlier, one maintained at this stop).
+A configuration ``A`` *dominates* ``B`` when ``t_s(A) <= t_s(B)``,
+``t_e(A) <= t_e(B)``, ``f_A = f_B`` or (mode 1 only) ``f_A > f_B``, and, if
+``B`` is maintained, ``m_A <= m_B``. Every continuation feasible from ``B``
+is then feasible from ``A`` (all later constraints are "at or after"
+bounds, monotone in the times) with a maintenance stop no later: either both
+are maintained and ``A`` at an earlier or equal stop, or ``B`` is
+unmaintained and any stop it could still maintain at comes after every stop
+already in ``A``. In mode 2 a maintained configuration must not dominate an
+unmaintained one: maintaining *later* allows an empty leg right after
+another one (empty, maintenance, empty), which the maintained one cannot
+do. Dropping dominated configurations therefore loses neither a cycle nor
+its smallest ``m``, and the reported ``m`` is exactly the smallest feasible
+one (README: "with the smallest feasible ``m``"). At most three
+configurations survive per prefix: the unmaintained one, one maintained at
+an earlier stop (those all share their times after one more leg, so only
+the smallest ``m`` is kept) and one maintained at this stop.
 
 Each leg sequence is a distinct path of the search, so every cycle is found
-once, without a duplicate check. Prefixes are cut when their km plus a lower
-bound on the km back to ``s`` (through ``H`` while unmaintained and
-``s != H``) exceeds ``l_max_km``; the bound is a shortest path over, per
-station pair, the fewest km of any leg between them, so no cycle is lost.
+once, without a duplicate check. A child is cut when its km plus a lower
+bound on the km still needed to get back to ``s`` (through ``H`` while no
+configuration is maintained and ``s != H``) exceeds ``l_max_km``. After a
+scheduled trip ``j`` the bound is ``R_s[j]``, the fewest km of any chain of
+trips after ``j`` (departing at or after ``a_j + T``) that ends at ``s``, in
+mode 2 also allowing an empty leg followed by the station bound; it comes
+from a dynamic programme over the trips by decreasing departure (see
+``return_bounds``). After an empty leg it is the station bound, a shortest
+path over the fewest km of any leg per station pair. Both ignore the
+maintenance times, so they are relaxations and no cycle is lost; the bound
+also cuts prefixes that can no longer get home in time.
 
 The compiled loop is in :mod:`rsbench.formulations._enumerate_core` (numba,
 ``cache=True``: the first call in a fresh environment compiles for a few
@@ -91,7 +103,7 @@ from ..instances.model import Params, Timetable
 from . import _enumerate_core as core
 from .pool import CyclePool
 
-__all__ = ["enumerate_cycles", "EnumerationBudgetError", "STEP_SLICE"]
+__all__ = ["enumerate_cycles", "EnumerationBudgetError", "STEP_SLICE", "warm_up"]
 
 #: successor examinations per call of the compiled loop (about 10-50 ms)
 STEP_SLICE = 1 << 20
@@ -122,6 +134,23 @@ class EnumerationBudgetError(Exception):
             f"budget of {' / '.join(parts)} exceeded after {self.found} cycles found "
             f"({self.seconds:.2f} s)"
         )
+
+
+def warm_up() -> float:
+    """Compile (or load from numba's cache) the enumeration kernels; returns the seconds taken.
+
+    The first enumeration in a process pays this once (about a second from
+    the cache, several seconds to compile); call it first to time the
+    enumeration alone.
+    """
+    from ..instances.model import Network, Trip
+
+    t0 = time.perf_counter()
+    net = Network(("A", "B"), [[0, 1], [1, 0]], [[0, 1], [1, 0]])
+    tt = Timetable.from_trips(net, [Trip("a", "A", "B", 0, 1, 1), Trip("b", "B", "A", 2, 3, 1)], days=1)
+    for mode in (1, 2):
+        enumerate_cycles(tt, Params(maintenance_station="A"), mode)
+    return time.perf_counter() - t0
 
 
 def _check_budget(name: str, value, kind):

@@ -330,3 +330,67 @@ def test_unknown_maintenance_station():
 def test_encode_matches_pool_codes():
     # the oracles and the enumerator speak the same leg codes
     assert encode_empty(2, 1, 3) == -1 - 7
+
+
+# --- rsbench cycles ---------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def instance_file(tmp_path_factory):
+    from rsbench.instances.generator import generate_sized
+    from rsbench.instances.io import save_instance
+
+    path = tmp_path_factory.mktemp("cycles") / "sized.json"
+    save_instance(generate_sized(40, 4, seed=3), path)
+    return path
+
+
+def test_cli_cycles_json(instance_file, capsys):
+    import json
+
+    from rsbench.cli import main
+    from rsbench.instances.io import load_instance
+
+    assert main(["cycles", str(instance_file), "--mode", "2", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    inst = load_instance(instance_file)
+    pool = enumerate_cycles(inst.timetable, inst.params, 2)
+    assert out["cycles"] == len(pool)
+    assert sum(out["by_trips"].values()) == len(pool) == sum(out["by_start"].values())
+    assert out["by_trips"] == {str(k): int(v) for k, v in enumerate(np.bincount(pool.n_full)) if v}
+    assert set(out["by_start"]) == set(inst.network.codes)
+    assert out["pool_mb"] == round(pool.nbytes / 1e6, 3)
+    assert out["seconds"] >= 0 and out["mode"] == 2
+
+
+def test_cli_cycles_text_and_budget(instance_file, capsys):
+    from rsbench.cli import main
+
+    assert main(["cycles", str(instance_file)]) == 0
+    text = capsys.readouterr().out
+    assert "cycles in mode 1" in text and "by start station" in text and "MB" in text
+    assert main(["cycles", str(instance_file), "--max-cycles", "3"]) == 1
+    assert "budget of 3 cycles exceeded after 4 cycles found" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "content, args, message",
+    [
+        ("{", [], "malformed JSON"),
+        (None, [], "cannot read"),
+        ("ok", ["--max-cycles", "0"], "--max-cycles: expected a whole number >= 1"),
+        ("ok", ["--max-seconds", "-2"], "--max-seconds: expected a positive number"),
+    ],
+)
+def test_cli_cycles_bad_input_exits_2(tmp_path, instance_file, capsys, content, args, message):
+    from rsbench.cli import main
+
+    if content == "ok":
+        path = instance_file
+    else:
+        path = tmp_path / "inst.json"
+        if content is not None:
+            path.write_text(content)
+    assert main(["cycles", str(path), *args]) == 2
+    captured = capsys.readouterr()
+    assert message in captured.err and captured.out == ""
