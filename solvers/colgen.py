@@ -101,6 +101,10 @@ class ColgenOptions:
         Prefer fewer trains among plans of equal empty km (generated columns).
     smoothing : float
         Wentges dual smoothing weight ``alpha`` of the stability center (0: off).
+    max_lp_columns : int
+        When the master LP holds more columns, the nonbasic ones of largest
+        reduced cost are dropped from the LP down to 2/3 of it (0: never);
+        the final MIP still sees every generated column.
     """
 
     time_limit: float = 60.0
@@ -110,6 +114,7 @@ class ColgenOptions:
     dive: bool = True
     tie_break_trains: bool = True
     smoothing: float = 0.5
+    max_lp_columns: int = 6000
 
     def __post_init__(self):
         if not (isinstance(self.smoothing, (int, float)) and 0 <= self.smoothing < 1):
@@ -118,7 +123,7 @@ class ColgenOptions:
             raise ValueError(f"time_limit: expected seconds > 0, got {self.time_limit!r}")
         if not (isinstance(self.gap, (int, float)) and 0 <= self.gap < 1):
             raise ValueError(f"gap: expected 0 <= gap < 1, got {self.gap!r}")
-        for name, lo in (("max_columns", 1), ("heuristic_labels", 0)):
+        for name, lo in (("max_columns", 1), ("heuristic_labels", 0), ("max_lp_columns", 0)):
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < lo:
                 raise ValueError(f"{name}: expected a whole number >= {lo}, got {v!r}")
@@ -130,9 +135,14 @@ class _Master:
 
     n_trips: int
     big: float
+    max_lp_columns: int = 0  #: purge nonbasic columns beyond this many (0: never)
     h: object = None
-    columns: list = field(default_factory=list)  #: PricedColumn, LP column n_trips + i
-    keys: set = field(default_factory=set)
+    columns: list = field(default_factory=list)  #: every PricedColumn generated (ids = positions)
+    key_id: dict = field(default_factory=dict)  #: (start, legs) -> column id
+    lp_set: set = field(default_factory=set)  #: ids in the LP
+    in_lp: list = field(default_factory=list)  #: column id at LP position n_trips + i
+    fixed: set = field(default_factory=set)
+    purged: int = 0
 
     def __post_init__(self):
         import highspy
@@ -149,25 +159,37 @@ class _Master:
         )
 
     def add(self, cols: list[PricedColumn]) -> int:
+        """Append columns not in the LP (new ones, or purged ones priced again); returns how many."""
         import highspy
 
-        new = [c for c in cols if (c.start, c.legs) not in self.keys]
-        if not new:
+        ids: list[int] = []
+        for c in cols:
+            key = (c.start, c.legs)
+            j = self.key_id.get(key)
+            if j is None:
+                j = self.key_id[key] = len(self.columns)
+                self.columns.append(c)
+            elif j in self.lp_set:
+                continue
+            self.lp_set.add(j)
+            ids.append(j)
+        if not ids:
             return 0
         starts, idx = [], []
-        for c in new:
-            self.keys.add((c.start, c.legs))
+        for j in ids:
             starts.append(len(idx))
-            idx += sorted(c.trips)
-        m = len(new)
+            idx += sorted(self.columns[j].trips)
+        m = len(ids)
         self.h.addCols(
-            m, np.array([c.empty_km for c in new], dtype=np.float64), np.zeros(m), np.full(m, highspy.kHighsInf),
-            len(idx), np.array(starts, dtype=np.int32), np.array(idx, dtype=np.int32), np.ones(len(idx)),
+            m, np.array([self.columns[j].empty_km for j in ids], dtype=np.float64), np.zeros(m),
+            np.full(m, highspy.kHighsInf), len(idx), np.array(starts, dtype=np.int32),
+            np.array(idx, dtype=np.int32), np.ones(len(idx)),
         )
-        self.columns += new
+        self.in_lp += ids
         return m
 
     def solve(self) -> tuple[float, np.ndarray, np.ndarray]:
+        """LP optimum: (objective, row duals, x) with ``x[:N]`` the artificials, ``x[N + id]`` column ``id``."""
         self.h.run()
         status = self.h.getModelStatus()
         if str(status) not in ("HighsModelStatus.kOptimal",):
@@ -176,7 +198,35 @@ class _Master:
         info = self.h.getInfo()
         obj = float(info.objective_function_value)
         self.iterations = int(info.simplex_iteration_count)
-        return obj, np.array(sol.row_dual, dtype=np.float64), np.array(sol.col_value, dtype=np.float64)
+        n = self.n_trips
+        val = np.array(sol.col_value, dtype=np.float64)
+        x = np.zeros(n + len(self.columns))
+        x[:n] = val[:n]
+        x[n + np.array(self.in_lp, dtype=np.int64)] = val[n:]
+        if self.max_lp_columns and len(self.in_lp) > self.max_lp_columns:
+            self._purge(val, np.array(sol.col_dual, dtype=np.float64))
+        return obj, np.array(sol.row_dual, dtype=np.float64), x
+
+    def _purge(self, val: np.ndarray, dual: np.ndarray) -> None:
+        """Drop the nonbasic columns of largest reduced cost down to 2/3 of the cap.
+
+        They stay in :attr:`columns` (the final MIP sees them) and may come
+        back if priced again; the basis stays valid (only nonbasic columns at 0 go).
+        """
+        n = self.n_trips
+        pos = np.arange(len(self.in_lp))
+        ids = np.array(self.in_lp, dtype=np.int64)
+        cand = pos[(val[n:] <= 1e-9) & (dual[n:] > 1e-6) & ~np.isin(ids, list(self.fixed))]
+        n_drop = min(len(cand), len(self.in_lp) - (2 * self.max_lp_columns) // 3)
+        if n_drop <= 0:
+            return
+        drop = np.sort(cand[np.argsort(-dual[n:][cand], kind="stable")[:n_drop]])
+        self.h.deleteCols(len(drop), (n + drop).astype(np.int32))
+        keep = np.ones(len(self.in_lp), dtype=bool)
+        keep[drop] = False
+        self.lp_set.difference_update(int(j) for j in ids[drop])
+        self.in_lp = [int(j) for j in ids[keep]]
+        self.purged += int(n_drop)
 
     def set_big(self, big: float) -> None:
         """Change the cost of the artificial columns."""
@@ -184,9 +234,20 @@ class _Master:
         n = self.n_trips
         self.h.changeColsCost(n, np.arange(n, dtype=np.int32), np.full(n, self.big))
 
-    def fix(self, lp_cols: list[int]) -> None:
-        for j in lp_cols:
-            self.h.changeColBounds(int(j), 1.0, 1.0)
+    def _position(self, col_id: int) -> int:
+        return self.n_trips + self.in_lp.index(int(col_id))
+
+    def fix(self, col_ids) -> None:
+        """Fix columns (by id) at 1."""
+        for j in col_ids:
+            self.fixed.add(int(j))
+            self.h.changeColBounds(self._position(j), 1.0, 1.0)
+
+    def release(self) -> None:
+        """Undo :meth:`fix`."""
+        for j in self.fixed:
+            self.h.changeColBounds(self._position(j), 0.0, math.inf)
+        self.fixed.clear()
 
 
 def _mip(columns: list[PricedColumn], n_trips: int, time_limit: float, seed: int,
@@ -241,7 +302,8 @@ class ColumnGeneration:
         # stay on the scale of empty km; raised while artificials stay in the
         # LP optimum (any cost keeps the bound valid: artificials only relax)
         self.big_final = float(2 * instance.params.l_max_km + 1)
-        self.master = _Master(n, big=float(min(self.big_final, 2 * int(instance.network.km.max()))))
+        self.master = _Master(n, big=float(min(self.big_final, 2 * int(instance.network.km.max()))),
+                              max_lp_columns=options.max_lp_columns)
         self.log: list[dict] = []
         self.best_bound = -math.inf
         self.lp_obj = math.inf
@@ -271,12 +333,10 @@ class ColumnGeneration:
             res = price(self.net, np.where(allowed, pi, 0.0), allowed=allowed, max_columns=self.options.max_columns)
             if not res.columns:
                 break
-            base = len(self.master.columns)
             self.master.add(res.columns)
-            keys = {(c.start, c.legs): base + i for i, c in enumerate(self.master.columns[base:])}
             for c in res.columns:
-                if all(allowed[t] for t in c.trips) and (c.start, c.legs) in keys:
-                    chosen.append(keys[(c.start, c.legs)])
+                if all(allowed[t] for t in c.trips):
+                    chosen.append(self.master.key_id[(c.start, c.legs)])
                     allowed[list(c.trips)] = False
             self.log.append({"phase": "greedy", "t": round(self.elapsed(), 3), "columns": len(self.master.columns),
                              "uncovered": int(allowed.sum())})
@@ -371,12 +431,11 @@ class ColumnGeneration:
                 break
             fix = [int(j) for j in np.flatnonzero(xr >= 1 - 1e-6) if j not in fixed]
             fix.append(int(frac[np.argmax(xr[frac])]))
-            self.master.fix([n_art + j for j in fix])
+            self.master.fix(fix)
             fixed += fix
             for j in fix:
                 allowed[list(self.master.columns[j].trips)] = False
-        for j in fixed:  # release the fixings
-            self.master.h.changeColBounds(n_art + j, 0.0, math.inf)
+        self.master.release()
         return plan
 
 
@@ -391,6 +450,7 @@ def run_colgen(
     dive: bool = True,
     tie_break_trains: bool = True,
     smoothing: float = 0.5,
+    max_lp_columns: int = 6000,
 ) -> Result:
     """Minimum-empty-km complete plan by column generation and price-and-branch.
 
@@ -405,7 +465,7 @@ def run_colgen(
     gap : float
         Target relative gap; the run stops once ``(objective - bound) /
         objective <= gap``.
-    max_columns, heuristic_labels, dive, tie_break_trains, smoothing
+    max_columns, heuristic_labels, dive, tie_break_trains, smoothing, max_lp_columns
         See :class:`ColgenOptions`.
 
     Returns
@@ -422,7 +482,8 @@ def run_colgen(
     if not isinstance(instance, Instance):
         raise TypeError(f"instance: expected an Instance, got {type(instance).__name__}")
     opts = ColgenOptions(time_limit=time_limit, gap=gap, max_columns=max_columns,
-                         heuristic_labels=heuristic_labels, dive=dive, tie_break_trains=tie_break_trains, smoothing=smoothing)
+                         heuristic_labels=heuristic_labels, dive=dive, tie_break_trains=tie_break_trains, smoothing=smoothing,
+                         max_lp_columns=max_lp_columns)
     wall0 = time.perf_counter()
     cpu0 = time.process_time()
     cg = ColumnGeneration(instance, opts, seed)
@@ -443,7 +504,7 @@ def run_colgen(
         res.raw = raw
         raw.update(
             log=cg.log, lp_bound=cg.lp_obj if cg.converged else None, lagrangian_bound=cg.best_bound,
-            n_columns=len(cg.master.columns), mip_status=mip_status,
+            n_columns=len(cg.master.columns), purged=cg.master.purged, mip_status=mip_status,
         )
         if sel is not None:
             cols = [cg.master.columns[j] for j in sel]

@@ -95,3 +95,12 @@ def test_result_carries_bound_gap_and_round_log():
     log = res.raw["log"]
     assert log and log[-1]["exact"] and log[-1]["added"] == 0  # the last round proves the LP optimum
     assert np.isfinite(res.raw["lagrangian_bound"])
+
+
+def test_purging_the_master_keeps_the_optimum():
+    inst = generate_sized(20, 4, seed=5)
+    want = _ilp_optimum(inst)
+    res = run_colgen(inst, time_limit=60, gap=0.0, max_lp_columns=30, smoothing=0.0)
+    assert res.raw["purged"] > 0
+    assert res.status == Status.OPTIMAL and res.objective == want
+    assert res.raw["lp_bound"] <= want + 1e-6
