@@ -9,13 +9,18 @@ The model (README "Problem semantics", mode 2) is
 
 over *every* feasible mode-2 cycle ``j`` (``e_j`` its empty km), which is
 never enumerated. The restricted master LP runs in HiGHS (highspy, columns
-added incrementally and re-solved warm from the previous basis); it starts
-from one artificial column per trip with a large cost, so it is feasible from
-the first round. Duals ``pi_t`` of the rows drive the pricing
+added incrementally and re-solved warm from the previous basis by the primal
+simplex); it starts from one artificial column per trip, so it is feasible
+from the first round, and from the columns of a greedy cover built by the
+pricing (:meth:`ColumnGeneration.initial_cover`). The artificial cost starts
+near the cost of one empty leg and is raised only while artificials stay in
+the LP optimum. Duals ``pi_t`` of the rows drive the pricing
 (:mod:`rsbench.solvers.pricing`), a resource-constrained shortest path per
-start station that returns many columns of negative reduced cost per round.
-Early rounds price heuristically (a cap on labels per node); once the
-heuristic finds nothing, an exact round decides.
+start station that returns many columns of negative reduced cost per round;
+by default every round is exact. Wentges dual smoothing prices at a convex
+combination of the LP duals and the best-bound duals, falling back to the LP
+duals on a mis-price. Beyond ``max_lp_columns`` the nonbasic columns of
+largest reduced cost leave the LP (they stay available to the MIP).
 
 The bound
 ---------
