@@ -121,7 +121,7 @@ def init_search(s, mode, K, H, M, succ_ptr, succ_dep, st, station, fkm, ekm, nfu
 
 @njit(cache=True)
 def return_bounds(
-    s, mode, K, H, turn, succ_ptr, succ_trip, succ_dep, t_origin, t_dest, t_arr, t_km, e_km, lb, R, RH
+    s, mode, K, H, turn, succ_ptr, succ_trip, succ_dep, t_origin, t_dest, t_arr, t_km, e_km, lb, R, RH, SM, SMH
 ):
     """Lower bounds on the km still needed after a scheduled trip, to finish at ``s``.
 
@@ -138,8 +138,6 @@ def return_bounds(
     pos_of = np.empty(n, dtype=np.int64)
     for q in range(succ_trip.shape[0]):
         pos_of[succ_trip[q]] = q
-    SM = np.empty(n, dtype=np.int64)
-    SMH = np.empty(n, dtype=np.int64)
     # global order by decreasing (departure, index) = reverse of a sort by departure
     deps = np.empty(n, dtype=np.int64)
     for q in range(n):
@@ -194,7 +192,7 @@ def return_bounds(
 def run(
     s, mode, K, H, M, turn, lmax, P,
     succ_ptr, succ_trip, succ_dep,
-    t_dest, t_dep, t_arr, t_km, e_km, e_min, lb, R, RH,
+    t_dest, t_dep, t_arr, t_km, e_km, e_min, lb, R, RH, SM, SMH,
     st, station, fkm, ekm, nfull, pos, emp, path, cfg, cfg_n,
     out_end, out_start, out_m, out_fkm, out_ekm, out_nfull, out_legs,
     max_rows, step_limit,
@@ -211,6 +209,11 @@ def run(
     legs_cap = out_legs.shape[0]
     mt = M if M > turn else turn  # max(M, turn)
     cross = mode == 1
+    # after maintenance at H another empty leg may follow: its bound back to s
+    h_empty_back = INF
+    for y in range(K):
+        if y != H and e_km[H, y] + lb[y, s] < h_empty_back:
+            h_empty_back = e_km[H, y] + lb[y, s]
     steps = 0
     while True:
         d = st[0]
@@ -270,8 +273,25 @@ def run(
             if cfg_n[nd] == 0:
                 continue
             leg = -1 - (c * K + b)
-            back = lb[b, s]
-            back_h = lb[b, H] + lb[H, s]
+            # next comes a scheduled trip from b (or, after maintenance at H, an empty leg)
+            min_ts = INF
+            for i in range(cfg_n[nd]):
+                if cfg[nd, i, _TS] < min_ts:
+                    min_ts = cfg[nd, i, _TS]
+            lo = succ_ptr[b]
+            hi = succ_ptr[b + 1]
+            p = lo + np.searchsorted(succ_dep[lo:hi], min_ts)
+            back = INF
+            back_h = INF
+            if p < hi:
+                back = SM[p]
+                back_h = SMH[p]
+            if b == s:
+                back = 0
+            if b == H:
+                if h_empty_back < back:
+                    back = h_empty_back
+                back_h = back
             nf = nfull[d]
             f_km = fkm[d]
             e_km_ = ekm[d] + e_km[c, b]
