@@ -276,3 +276,15 @@ def test_cli_sweep_and_report(tmp_path, instance_file, fake, capsys):
     assert main(["report", str(out), "--out", str(tmp_path / "rep")]) == 0
     assert (tmp_path / "rep" / "README.md").read_text().count("greedy") >= 2
     assert main(["report", str(tmp_path / "none.jsonl"), "--out", str(tmp_path / "rep")]) == 2
+
+
+@pytest.mark.parametrize("name", ["demo", "paper-190"])
+def test_committed_sweep_configs_parse(name):
+    cfg = load_config(ROOT / "reports" / name / "sweep.toml")
+    labels = {r.label for r in cfg.runs}
+    assert {"greedy", "dnc/exact-clique", "dnc/qaoa-p1", "enumerate"} <= labels
+    if name == "paper-190":
+        for lab in ("greedy", "dnc/random", "dnc/exact-clique", "dnc/qaoa-p1", "dnc/qaoa-p5", "dnc/qaoa-iqm"):
+            seeds = {r.seed for r in cfg.runs if r.label == lab and r.k in (None, 20, 12)}
+            assert seeds >= set(range(20)), lab
+        assert "colgen" in labels and len({r.k for r in cfg.runs if r.label == "dnc/exact-clique"}) >= 5
