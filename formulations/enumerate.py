@@ -232,6 +232,8 @@ def enumerate_cycles(
 
     Raises
     ------
+    TypeError
+        ``timetable`` or ``params`` of the wrong type.
     ValueError
         Bad ``mode``, budgets, or a maintenance station not in the network.
     EnumerationBudgetError

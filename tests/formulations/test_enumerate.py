@@ -11,7 +11,6 @@ from hypothesis import strategies as st
 
 from rsbench.formulations.enumerate import EnumerationBudgetError, enumerate_cycles
 from rsbench.formulations.plan import Cycle, EmptyLeg, Plan
-from rsbench.formulations.pool import encode_empty
 from rsbench.formulations.validate import validate
 from rsbench.instances.model import Network, Params, Timetable, Trip
 from tests.oracles.brute import brute_enumerate, check_cycle, random_timetable
@@ -230,6 +229,30 @@ def test_every_cycle_is_valid_and_m_is_smallest(mode, seed):
             assert not r.valid, f"cycle {i}: stop {m} is feasible too, smaller than {c.maintenance_stop}"
 
 
+@pytest.mark.parametrize("seed", range(3))
+def test_brute_force_checker_agrees_with_the_validator(seed):
+    """The oracle's checker and the validator are independent readings of the same rules."""
+    import itertools
+
+    tt, params = random_timetable(300 + seed, 4, 3)
+    K = tt.network.n_stations
+    codes = tt.network.codes
+    empties = [-1 - (a * K + b) for a in range(K) for b in range(K) if a != b]
+    accepted = 0
+    for r in range(1, 4):
+        for legs in itertools.product(list(range(tt.n_trips)) + empties[:4], repeat=r):
+            for start in range(K):
+                for m in range(r + 1):
+                    ok = not check_cycle(tt, params, start, list(legs), m)
+                    plan_legs = tuple(
+                        tt.ids[c] if c >= 0 else EmptyLeg(codes[(-1 - c) // K], codes[(-1 - c) % K]) for c in legs
+                    )
+                    report = validate(Plan((Cycle(codes[start], plan_legs, m),)), tt, params)
+                    assert ok == (report.cycle_errors == {}), (start, legs, m, report.violations)
+                    accepted += ok
+    assert accepted > 0
+
+
 # --- properties (hypothesis) ---------------------------------------------------------------
 
 _settings = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -325,11 +348,6 @@ def test_unknown_maintenance_station():
     tt, _ = random_timetable(1, 4, 3)
     with pytest.raises(ValueError, match="params.maintenance_station: unknown station 'XX'"):
         enumerate_cycles(tt, Params(maintenance_station="XX"))
-
-
-def test_encode_matches_pool_codes():
-    # the oracles and the enumerator speak the same leg codes
-    assert encode_empty(2, 1, 3) == -1 - 7
 
 
 # --- rsbench cycles ---------------------------------------------------------------------------
