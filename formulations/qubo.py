@@ -236,19 +236,21 @@ def diagonal_tables(model: Ising) -> tuple[np.ndarray, np.ndarray]:
     L = np.zeros((4, 256))
     Q = np.zeros((6, 256, 256))
     z = _zvals(8)
-    J = np.triu(model.J, 1)  # each coupling once, J[a, b] with a < b
+    # each coupling once, J[a, b] with a < b; einsum (no BLAS: tiny products, and
+    # BLAS thread pools stall on a loaded machine)
+    J = np.triu(model.J, 1)
     L[0] += model.offset
     spans = [np.arange(8 * c, min(8 * c + 8, n)) for c in range(4)]
     for c, qs in enumerate(spans):
         if qs.size:
             zc = z[:, : qs.size]
-            L[c] += zc @ model.h[qs] + np.sum((zc @ J[np.ix_(qs, qs)]) * zc, axis=1)
+            L[c] += np.einsum("vi,i->v", zc, model.h[qs]) + np.einsum("vi,ij,vj->v", zc, J[np.ix_(qs, qs)], zc)
     for p, (c, d) in enumerate(_PAIRS):
         qc, qd = spans[c], spans[d]
         if qc.size and qd.size:
             block = J[np.ix_(qc, qd)]  # (|c|, |d|), a in chunk c < b in chunk d
             if np.any(block):
-                Q[p] = z[:, : qd.size] @ block.T @ z[:, : qc.size].T  # Q[p][u, v], u: chunk d, v: chunk c
+                Q[p] = np.einsum("ub,ab,va->uv", z[:, : qd.size], block, z[:, : qc.size])  # u: chunk d, v: chunk c
     return L, Q
 
 

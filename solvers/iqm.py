@@ -23,9 +23,11 @@ Backends
     have 20 qubits; the 54-qubit Aphrodite is the **stand-in for Emerald**
     (same size and lattice family, not Emerald's calibration), and every
     record of it says so. Noisy simulation runs each shot as a trajectory,
-    so time grows with ``shots x 2^k``: the defaults (``shots=1000``,
-    at most ``max_qubits=12`` nodes) keep one subgraph under about 10 s
-    here (README, "QAOA and IQM"). For reproducibility the fake backends
+    so time grows with ``shots x 2^k`` and with the circuit's CZ count:
+    measured with 1000 shots on fake Garnet (README, "QAOA and IQM"), a
+    5-node subgraph took 3.5 s, 8 nodes 4.8 s, 10 nodes 18 s and 12 nodes
+    62 s. The defaults are ``shots=1000`` and at most ``max_qubits=10``
+    nodes; ``k = 8`` is the recommended subgraph size for sweeps. For reproducibility the fake backends
     are run through the same Aer noisy simulator that
     ``IQMFakeBackend.run`` builds, but with ``seed_simulator`` taken from
     the solver's generator (``IQMFakeBackend.run`` does not pass a seed).
@@ -210,7 +212,7 @@ class IqmConfig:
     retries : int
         Extra attempts after a failed run.
     max_qubits : int or None
-        Larger subgraphs are refused; default 12 for fake backends (noisy
+        Larger subgraphs are refused; default 10 for fake backends (noisy
         simulation time) and the device size for hardware.
     """
 
@@ -261,7 +263,7 @@ class IqmQaoaSolver:
     def _max_qubits(self) -> int:
         if self.config.max_qubits is not None:
             return int(self.config.max_qubits)
-        return 12 if self.config.backend in FAKE_BACKENDS else int(self.backend.num_qubits)
+        return 10 if self.config.backend in FAKE_BACKENDS else int(self.backend.num_qubits)
 
     def _run(self, tc, shots: int, seed: int):
         cfg = self.config

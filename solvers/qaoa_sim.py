@@ -98,6 +98,28 @@ def _butterflies(ar, ai, br, bi, t, swap):  # pragma: no cover - compiled
             bi[l] = yi - t * xr
 
 
+@numba.njit(cache=True, inline="always")
+def _butterflies_strided(re, im, lo, hi, step, t, swap):  # pragma: no cover - compiled
+    """:func:`_butterflies` on the pairs ``(i, i + step)`` of ``re/im[lo:hi]`` for small ``step``."""
+    xre = re[lo:hi]
+    xim = im[lo:hi]
+    for i0 in range(0, hi - lo, 2 * step):
+        for k in range(step):
+            i = i0 + k
+            j = i + step
+            xr, xi, yr, yi = xre[i], xim[i], xre[j], xim[j]
+            if swap:
+                xre[i] = yr + t * xi
+                xim[i] = yi - t * xr
+                xre[j] = xr + t * yi
+                xim[j] = xi - t * yr
+            else:
+                xre[i] = xr + t * yi
+                xim[i] = xi - t * yr
+                xre[j] = yr + t * xi
+                xim[j] = yi - t * xr
+
+
 def _mixer_scalar(beta: float, n: int) -> tuple[float, bool, complex]:
     """``(t, swap, factor)``: the butterfly parameter and the scalar ``factor`` of all n qubits.
 
@@ -180,9 +202,12 @@ def _phase_low_mixer_py(re, im, n, Ar, Ai, Pr, Pi, L, Q, gamma, kr, ki, t, swap)
             _cmul_rows(re[r0 : r0 + R], im[r0 : r0 + R], fr, fi)
         for q in range(lb):
             step = 1 << q
-            for i0 in range(o, o + B, 2 * step):
-                j0 = i0 + step
-                _butterflies(re[i0:j0], im[i0:j0], re[j0 : j0 + step], im[j0 : j0 + step], t, swap)
+            if step < 16:  # short runs: index directly, views would cost more than the work
+                _butterflies_strided(re, im, o, o + B, step, t, swap)
+            else:
+                for i0 in range(o, o + B, 2 * step):
+                    j0 = i0 + step
+                    _butterflies(re[i0:j0], im[i0:j0], re[j0 : j0 + step], im[j0 : j0 + step], t, swap)
 
 
 def _mixer_group_py(re, im, n, g0, gs, t, swap, work):  # pragma: no cover - compiled
@@ -220,13 +245,6 @@ def _mixer_group_py(re, im, n, g0, gs, t, swap, work):  # pragma: no cover - com
                 im[o : o + tl] = bim[r, :]
 
 
-def _scale_py(re, im, kr, ki):  # pragma: no cover - compiled
-    for i in numba.prange(len(re)):
-        a, b = re[i], im[i]
-        re[i] = a * kr - b * ki
-        im[i] = a * ki + b * kr
-
-
 def _abs2_py(re, im, out):  # pragma: no cover - compiled
     for i in numba.prange(len(re)):
         out[i] = re[i] * re[i] + im[i] * im[i]
@@ -236,8 +254,6 @@ _phase_low_mixer_par = numba.njit(parallel=True, cache=True)(_phase_low_mixer_py
 _phase_low_mixer_ser = numba.njit(parallel=False, cache=True)(_phase_low_mixer_py)
 _mixer_group_par = numba.njit(parallel=True, cache=True)(_mixer_group_py)
 _mixer_group_ser = numba.njit(parallel=False, cache=True)(_mixer_group_py)
-_scale_par = numba.njit(parallel=True, cache=True)(_scale_py)
-_scale_ser = numba.njit(parallel=False, cache=True)(_scale_py)
 _abs2_par = numba.njit(parallel=True, cache=True)(_abs2_py)
 _abs2_ser = numba.njit(parallel=False, cache=True)(_abs2_py)
 
@@ -278,10 +294,11 @@ class State:
     Use :meth:`probabilities` (no complex copy) or :meth:`amplitudes`.
     """
 
-    __slots__ = ("re", "im")
+    __slots__ = ("re", "im", "factor")
 
-    def __init__(self, re: np.ndarray, im: np.ndarray):
+    def __init__(self, re: np.ndarray, im: np.ndarray, factor: complex = 1.0):
         self.re, self.im = re, im
+        self.factor = complex(factor)  #: the amplitudes are factor * (re + i im)
 
     @property
     def n(self) -> int:
@@ -291,12 +308,16 @@ class State:
         """``|psi|^2`` as float64 (parallel)."""
         out = np.empty(len(self.re))
         _abs2(self.re, self.im, out)
+        if self.factor != 1.0:
+            out *= abs(self.factor) ** 2
         return out
 
     def amplitudes(self) -> np.ndarray:
         """The state as one complex128 array (a copy)."""
         out = np.empty(len(self.re), dtype=np.complex128)
         _combine(self.re, self.im, out)
+        if self.factor != 1.0:
+            out *= self.factor
         return out
 
 
@@ -314,6 +335,7 @@ def evolve(model: Ising, gammas, betas, *, state: State | None = None) -> State:
     size = 1 << n
     if state is None or len(state.re) != size:
         state = State(np.empty(size), np.empty(size))
+    state.factor = 1.0 + 0.0j
     re, im = state.re, state.im
     re[:] = 1.0 / np.sqrt(size)
     im[:] = 0.0
@@ -336,8 +358,7 @@ def evolve(model: Ising, gammas, betas, *, state: State | None = None) -> State:
             mixer(re, im, n, g0, gs, t, swap, works[gs])
             g0 += gs
         pending = factor
-    if pending != 1.0:
-        (_scale_par if par else _scale_ser)(re, im, pending.real, pending.imag)
+    state.factor = pending  # applied lazily by probabilities() / amplitudes()
     return state
 
 
