@@ -96,19 +96,22 @@ class ReportData:
         """Per instance: the best proven lower bound on empty km and where it came from.
 
         The ``colgen`` bound is preferred; otherwise the largest bound any
-        method proved.
+        method proved. A bound is kept even from a run that ended without a
+        plan (column generation stopped by its limit still proved its LP
+        bound); the source then names the status.
         """
         out: dict[str, tuple[float, str]] = {}
         for r in self.solves:
-            if r.bound is None or r.status not in OK_STATUSES:
+            if r.bound is None or r.status in ("unavailable", "infeasible"):
                 continue
             inst = instance_label(r.spec.instance)
             cur = out.get(inst)
             is_cg = r.spec.method == "colgen"
-            better = cur is None or (is_cg and cur[1] != "colgen") or (
-                (is_cg or cur[1] != "colgen") and r.bound > cur[0])
+            cur_cg = cur is not None and cur[1].startswith("colgen")
+            better = cur is None or (is_cg and not cur_cg) or (is_cg == cur_cg and r.bound > cur[0])
             if better:
-                out[inst] = (float(r.bound), r.spec.method)
+                src = r.spec.method if r.status in OK_STATUSES else f"{r.spec.method} ({r.status}: {r.termination})"
+                out[inst] = (float(r.bound), src)
         return out
 
 

@@ -119,3 +119,17 @@ def test_linear_fit_on_known_data():
     assert (got.slope, got.p_value, got.r2) == pytest.approx((ref.slope, ref.pvalue, ref.rvalue**2))
     with pytest.raises(ValueError, match="two distinct x"):
         linear_fit([1, 1], [2, 3])
+
+
+def test_best_bound_prefers_colgen_even_without_a_plan(tmp_path):
+    res = tmp_path / "r.jsonl"
+    recs = [_rec("ilp-highs", 0, 700, 30, bound=500.0), _rec("greedy", 0, 900, 31),
+            _rec("colgen", 0, None, None, status="error", bound=450.0)]
+    recs[2].termination = "status limit without a plan"
+    res.write_text("".join(r.to_json() + "\n" for r in recs))
+    data = load_report_data(res)
+    bound, src = data.best_bounds()["paper-190/s0"]
+    assert bound == 450.0 and src == "colgen (error: status limit without a plan)"
+    recs[2].status = "unavailable"
+    res.write_text("".join(r.to_json() + "\n" for r in recs))
+    assert load_report_data(res).best_bounds()["paper-190/s0"] == (500.0, "ilp-highs")
