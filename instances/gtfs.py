@@ -559,6 +559,15 @@ def import_gtfs(
     if dup.any():
         i = dup.idxmax()
         raise InstanceError(f"{feed / 'trips.txt'}:{i + 2}: trip_id: duplicate trip id {trips['trip_id'][i]!r}")
+    dup = stops["stop_id"].duplicated()
+    if dup.any():
+        i = dup.idxmax()
+        raise InstanceError(f"{feed / 'stops.txt'}:{i + 2}: stop_id: duplicate stop id {stops['stop_id'][i]!r}")
+    for col, known, where in (("trip_id", trips["trip_id"], "trips.txt"), ("stop_id", stops["stop_id"], "stops.txt")):
+        unknown = ~st[col].isin(known)
+        if unknown.any():
+            i = unknown.idxmax()
+            raise InstanceError(f"{st_path}:{i + 2}: {col}: {st[col][i]!r} is not in {where}")
 
     # service days (plus the previous day for after-midnight legs)
     prev = days[0] - dt.timedelta(days=1)

@@ -218,6 +218,17 @@ def test_more_bad_input(tmp_path):
     )
     with pytest.raises(InstanceError, match=r"stop_times\.txt:4: stop_sequence: trip 'T1' has stop_sequence 1 twice"):
         import_gtfs(feed, HUBS, DATES)
+    (feed / "stop_times.txt").write_text((MINI / "stop_times.txt").read_text() + "T99,10:00:00,10:00:00,KHBF,0\n")
+    with pytest.raises(InstanceError, match=r"stop_times\.txt:26: trip_id: 'T99' is not in trips\.txt"):
+        import_gtfs(feed, HUBS, DATES)
+    (feed / "stop_times.txt").write_text((MINI / "stop_times.txt").read_text() + "T1,10:00:00,10:00:00,NOWHERE,9\n")
+    with pytest.raises(InstanceError, match=r"stop_times\.txt:26: stop_id: 'NOWHERE' is not in stops\.txt"):
+        import_gtfs(feed, HUBS, DATES)
+    (feed / "stops.txt").write_text((MINI / "stops.txt").read_text() + "KHBF,Koeln again,0,0,\n")
+    with pytest.raises(InstanceError, match=r"stops\.txt:12: stop_id: duplicate stop id 'KHBF'"):
+        import_gtfs(feed, HUBS, DATES)
+    shutil.copy(MINI / "stops.txt", feed / "stops.txt")
+    shutil.copy(MINI / "stop_times.txt", feed / "stop_times.txt")
     (feed / "calendar.txt").write_text("service_id,monday\nwd,1\n")
     with pytest.raises(InstanceError, match=r"calendar\.txt:1: missing column 'tuesday'"):
         import_gtfs(feed, HUBS, DATES)
