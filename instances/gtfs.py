@@ -68,6 +68,8 @@ __all__ = [
     "DROP_REASONS",
     "ImportReport",
     "import_gtfs",
+    "import_gtfs_entry",
+    "ENTRY_KEYS",
     "map_stops",
     "normalize_station_name",
     "parse_dates",
@@ -734,3 +736,61 @@ def import_gtfs(
     }
     inst = Instance(name, tt, params, meta)
     return inst, report
+
+
+#: keys of a ``{gtfs = {...}}`` instance entry (see :func:`import_gtfs_entry`)
+ENTRY_KEYS = ("feed", "hubs", "dates", "name", "include_previous_day", "stop_map", "maintenance_station")
+
+
+def import_gtfs_entry(entry: Mapping, base=".") -> tuple[Instance, ImportReport]:
+    """Import from a config entry such as a sweep's ``{gtfs = {...}}`` table.
+
+    Parameters
+    ----------
+    entry : mapping
+        ``feed`` (a path, relative to ``base``) and ``dates`` are required;
+        ``hubs`` (default the paper's 5), ``name``, ``include_previous_day``,
+        ``stop_map`` and ``maintenance_station`` are optional. ``hubs`` and
+        ``dates`` may be lists or comma-separated strings.
+    base : path
+        Folder that a relative ``feed`` is resolved against (a config's folder).
+
+    Raises
+    ------
+    InstanceError
+        For an unknown or missing key (named as ``gtfs.<key>``), or whatever
+        :func:`import_gtfs` raises.
+
+    Examples
+    --------
+    >>> import_gtfs_entry({"feed": "x", "date": "2019-05-14"})
+    Traceback (most recent call last):
+    ...
+    rsbench.instances.errors.InstanceError: gtfs.date: unknown key; valid: feed, hubs, dates, name, include_previous_day, stop_map, maintenance_station
+    """
+    if not isinstance(entry, Mapping):
+        raise InstanceError(f"gtfs: expected a table of {', '.join(ENTRY_KEYS)}, got {entry!r}")
+    for key in entry:
+        if key not in ENTRY_KEYS:
+            raise InstanceError(f"gtfs.{key}: unknown key; valid: {', '.join(ENTRY_KEYS)}")
+    for key in ("feed", "dates"):
+        if key not in entry:
+            raise InstanceError(f"gtfs.{key}: missing key")
+    feed = Path(base) / str(entry["feed"])
+    prev = entry.get("include_previous_day", True)
+    if not isinstance(prev, bool):
+        raise InstanceError(f"gtfs.include_previous_day: expected true or false, got {prev!r}")
+    stop_map = entry.get("stop_map", {})
+    if not isinstance(stop_map, Mapping):
+        raise InstanceError(f"gtfs.stop_map: expected a table stop_id = hub code, got {stop_map!r}")
+    ms = entry.get("maintenance_station")
+    params = Params(maintenance_station=ms) if ms is not None else None
+    return import_gtfs(
+        feed,
+        entry.get("hubs", ",".join(HUBS_13[:5])),
+        entry["dates"],
+        params=params,
+        name=entry.get("name"),
+        stop_map={str(k): str(v) for k, v in stop_map.items()},
+        include_previous_day=prev,
+    )

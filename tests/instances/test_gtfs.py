@@ -15,6 +15,7 @@ from rsbench.instances.errors import InstanceError
 from rsbench.instances.gtfs import (
     HUB_EVA,
     import_gtfs,
+    import_gtfs_entry,
     map_stops,
     normalize_station_name,
     parse_dates,
@@ -170,6 +171,26 @@ def test_params_and_name():
     assert inst.name == "gtfs-mini-20190514-2d"
     with pytest.raises(InstanceError, match="maintenance_station"):
         import_gtfs(MINI, "KOE,FRA", DATES)  # HAM is not a hub of this network
+
+
+def test_config_entry():
+    inst, rep = import_gtfs_entry({"feed": "mini", "dates": ["2019-05-14", "2019-05-15"], "name": "m"}, base=FIX)
+    ref, _ = import_gtfs(MINI, HUBS, DATES, name="m")
+    assert inst == ref and inst.timetable == ref.timetable
+    inst, _ = import_gtfs_entry(
+        {"feed": "mini", "dates": DATES, "hubs": "KOE,FRA", "maintenance_station": "FRA",
+         "include_previous_day": False, "stop_map": {"DEUTZ": "KOE"}},
+        base=FIX,
+    )
+    assert inst.network.codes == ("KOE", "FRA") and inst.params.maintenance_station == "FRA"
+    assert ("0514-ICE1-KOE-FRA", "KOE", "FRA", 486, 550) in _legs(inst)
+    for bad, msg in (
+        ({"dates": DATES}, "gtfs.feed: missing key"),
+        ({"feed": "mini", "dates": DATES, "days": 2}, "gtfs.days: unknown key"),
+        ({"feed": "mini", "dates": DATES, "include_previous_day": "yes"}, "gtfs.include_previous_day: expected true or false"),
+    ):
+        with pytest.raises(InstanceError, match=msg):
+            import_gtfs_entry(bad, base=FIX)
 
 
 # bad input ---------------------------------------------------------------------
