@@ -178,6 +178,7 @@ class GrowthPoint:
     complete: bool
     estimate: int
     reason: str = ""
+    seed: int = 0
 
 
 @dataclass(frozen=True)
@@ -209,6 +210,7 @@ def enumerate_growth(
     stations: int = 5,
     *,
     seed: int = 0,
+    n_seeds: int = 1,
     mode: int = 1,
     days: int = 2,
     max_seconds: float | None = 30.0,
@@ -216,31 +218,41 @@ def enumerate_growth(
     active_hours: float = 30.0,
     trip_hours: float = 3.0,
 ) -> list[GrowthPoint]:
-    """Enumerate the cycle pool of ``generate_sized(n, stations, seed)`` for growing ``n``.
+    """Enumerate the cycle pools of ``generate_sized(n, stations, s)`` for growing ``n``.
 
-    Stops at the first size whose enumeration exceeds ``max_seconds`` or
-    ``max_cycles`` (that point is kept with ``complete=False`` and the count
-    found so far): larger sizes would only blow up further.
+    ``s`` runs over ``seed .. seed + n_seeds - 1`` (several timetables per
+    size even out the noise of a single draw). Stops after the first size at
+    which an enumeration exceeds ``max_seconds`` or ``max_cycles`` (that
+    point is kept with ``complete=False`` and the count found so far):
+    larger sizes would only blow up further.
     """
     from .formulations.enumerate import EnumerationBudgetError, enumerate_cycles
     from .instances.generator import generate_sized
 
     m = _whole(stations, "stations", 2)
+    k = _whole(n_seeds, "n_seeds", 1)
     out: list[GrowthPoint] = []
     warm = generate_sized(2 * m, m, seed=seed, days=days)  # compile any JIT kernels outside the timings
     enumerate_cycles(warm.timetable, warm.params, mode, max_seconds=max_seconds)
     for n in sorted({_whole(s, "sizes", 2) for s in sizes}):
-        inst = generate_sized(n, m, seed=seed, days=days)
         est = estimate(n, m, active_hours, trip_hours).total_from_0
-        t0 = time.perf_counter()
-        try:
-            pool = enumerate_cycles(inst.timetable, inst.params, mode, max_cycles=max_cycles, max_seconds=max_seconds)
-        except EnumerationBudgetError as exc:
-            found = getattr(exc, "found", None)
-            count = int(found if isinstance(found, (int, np.integer)) else len(found)) if found is not None else 0
-            out.append(GrowthPoint(n, m, count, time.perf_counter() - t0, False, est, f"budget exceeded: {exc}"))
+        stop = False
+        for s in range(seed, seed + k):
+            inst = generate_sized(n, m, seed=s, days=days)
+            t0 = time.perf_counter()
+            try:
+                pool = enumerate_cycles(inst.timetable, inst.params, mode, max_cycles=max_cycles,
+                                        max_seconds=max_seconds)
+            except EnumerationBudgetError as exc:
+                found = getattr(exc, "found", None)
+                count = int(found if isinstance(found, (int, np.integer)) else len(found)) if found is not None else 0
+                out.append(GrowthPoint(n, m, count, time.perf_counter() - t0, False, est,
+                                       f"budget exceeded: {exc}", s))
+                stop = True
+                break
+            out.append(GrowthPoint(n, m, int(len(pool)), time.perf_counter() - t0, True, est, "", s))
+        if stop:
             break
-        out.append(GrowthPoint(n, m, int(len(pool)), time.perf_counter() - t0, True, est))
     return out
 
 
@@ -320,15 +332,15 @@ class AppendixReport:
         ]
         if self.growth:
             lines.append("Enumerated cycle counts on generated timetables (generate_sized):")
-            lines.append(f"  {'trips':>6} {'cycles':>12} {'estimate':>14} {'seconds':>9}")
+            lines.append(f"  {'trips':>6} {'seed':>4} {'cycles':>12} {'estimate':>14} {'seconds':>9}")
             for p in self.growth:
                 flag = "" if p.complete else f"  stopped: {p.reason}"
-                lines.append(f"  {p.trips:>6} {p.cycles:>12,} {p.estimate:>14,} {p.seconds:>9.2f}{flag}")
+                lines.append(f"  {p.trips:>6} {p.seed:>4} {p.cycles:>12,} {p.estimate:>14,} {p.seconds:>9.2f}{flag}")
         if self.stopped_at is not None:
             lines.append(f"  enumeration stopped at n = {self.stopped_at} (budget exceeded)")
         if self.fit:
             f = self.fit
-            lines.append(f"Fit over {f.n_points} complete sizes: exponent {f.exponent:.2f} +- {f.exponent_stderr:.2f} "
+            lines.append(f"Fit over {f.n_points} complete counts: exponent {f.exponent:.2f} +- {f.exponent_stderr:.2f} "
                          f"(R^2 {f.r2_loglog:.3f}); estimate's own exponent over the same sizes "
                          + (f"{f.estimate_exponent:.2f}" if f.estimate_exponent is not None else "n/a"))
             lines.append(f"  local exponents: " + ", ".join(f"{v:.2f}" for v in f.local_exponents))
@@ -348,6 +360,7 @@ def appendix_report(
     *,
     sizes=None,
     seed: int = 0,
+    n_seeds: int = 1,
     mode: int = 1,
     max_seconds: float | None = 30.0,
     max_cycles: int | None = 5_000_000,
@@ -357,7 +370,8 @@ def appendix_report(
                          upper_bound(trips, horizon_hours, min_trip_hours))
     if sizes:
         try:
-            rep.growth = enumerate_growth(sizes, stations, seed=seed, mode=mode, max_seconds=max_seconds,
+            rep.growth = enumerate_growth(sizes, stations, seed=seed, n_seeds=n_seeds, mode=mode,
+                                          max_seconds=max_seconds,
                                           max_cycles=max_cycles, active_hours=active_hours, trip_hours=trip_hours)
         except ImportError as exc:
             rep.note = f"enumeration not available here: {exc}"
@@ -365,9 +379,9 @@ def appendix_report(
         if rep.growth and not rep.growth[-1].complete:
             rep.stopped_at = rep.growth[-1].trips
         done = [p for p in rep.growth if p.complete and p.cycles > 0]
-        if len(done) >= 3:
+        if len({p.trips for p in done}) >= 3:
             rep.fit = fit_growth([p.trips for p in done], [p.cycles for p in done], stations=stations,
                                  active_hours=active_hours, trip_hours=trip_hours)
         else:
-            rep.note = f"only {len(done)} complete sizes with cycles: too few to fit a growth law"
+            rep.note = f"only {len({p.trips for p in done})} complete sizes with cycles: too few to fit a growth law"
     return rep

@@ -76,7 +76,7 @@ def _appendix(args) -> int:
     sizes = [] if args.no_enumerate else _sizes(args.sizes)
     try:
         rep = appendix_report(args.trips, args.stations, args.active_hours, args.trip_hours, args.horizon_hours,
-                              args.min_trip_hours, sizes=sizes, seed=args.seed, mode=args.mode,
+                              args.min_trip_hours, sizes=sizes, seed=args.seed, n_seeds=args.seeds, mode=args.mode,
                               max_seconds=args.max_seconds, max_cycles=args.max_cycles)
     except ValueError as exc:
         raise BadInput(str(exc)) from None
@@ -110,7 +110,8 @@ def register(subparsers) -> None:
     p.add_argument("--min-trip-hours", type=float, default=1.1, help="t, shortest trip hours of the bound (default 1.1)")
     p.add_argument("--sizes", default="10,20,30,40,60,80,100,130,160,190,250,320,400,500",
                    help="trip counts to enumerate on generate_sized timetables (comma-separated)")
-    p.add_argument("--seed", type=int, default=0, help="generator seed (default 0)")
+    p.add_argument("--seed", type=int, default=0, help="first generator seed (default 0)")
+    p.add_argument("--seeds", type=int, default=1, help="timetables per size: seeds seed..seed+N-1 (default 1)")
     p.add_argument("--mode", type=int, default=1, choices=(1, 2), help="enumeration mode (default 1)")
     p.add_argument("--max-seconds", type=float, default=30.0, help="enumeration budget per size (default 30)")
     p.add_argument("--max-cycles", type=int, default=5_000_000, help="enumeration budget per size (default 5e6)")

@@ -86,3 +86,10 @@ def test_cli(capsys):
     assert main(["appendix", "--stations", "0", "--no-enumerate"]) == 2
     assert "stations: expected a whole number >= 1" in capsys.readouterr().err
     assert main(["appendix", "--sizes", "10,x"]) == 2
+
+
+def test_growth_with_several_timetables_per_size():
+    pytest.importorskip("rsbench.formulations.enumerate")
+    rep = appendix_report(sizes=[20, 40, 60], n_seeds=2, max_seconds=20)
+    assert [(p.trips, p.seed) for p in rep.growth] == [(20, 0), (20, 1), (40, 0), (40, 1), (60, 0), (60, 1)]
+    assert rep.fit is not None and rep.fit.n_points == 6 and len(rep.fit.local_exponents) == 2
