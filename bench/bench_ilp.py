@@ -9,7 +9,8 @@ and options, and for Pyomo the build-time ratio to the direct builder timed
 in the same process (``pyomo_build_ratio``).
 
 Paper-sized runs go to a child process that is killed ``KILL_GRACE`` seconds
-after the time limit, because some HiGHS option sets do not honour the limit
+(``KILL_GRACE_PYOMO`` via Pyomo, whose model translation is slow) after the
+time limit, because some HiGHS option sets do not honour the limit
 on this pool (see :mod:`rsbench.formulations.setpartition`); a killed run is
 recorded with ``status="killed"`` and ``seconds_over_limit``.
 
@@ -45,7 +46,8 @@ from rsbench.formulations.setpartition import (
 )
 
 TIME_LIMIT = float(os.environ.get("RSBENCH_ILP_TIME_LIMIT", "60"))
-KILL_GRACE = 60.0
+KILL_GRACE = 60.0  # seconds after the limit before a direct run is killed
+KILL_GRACE_PYOMO = 300.0  # Pyomo's translation of 74k columns alone takes minutes here
 SMALL = ["40", "80", "120"]
 PAPER = "paper-190"
 
@@ -129,7 +131,7 @@ def run_case(size: str, kind: str, solver: str, via: str, preset: str, time_limi
 def _run_isolated(*args) -> dict:
     """``run_case`` in a child process, killed KILL_GRACE s after the limit."""
     size, kind, solver, via, preset, time_limit = args
-    kill_after = time_limit + KILL_GRACE
+    kill_after = time_limit + (KILL_GRACE_PYOMO if via == "pyomo" else KILL_GRACE)
     cmd = [sys.executable, os.path.abspath(__file__), "--child", json.dumps(list(args))]
     t0 = time.perf_counter()
     try:

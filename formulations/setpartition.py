@@ -111,8 +111,8 @@ AUTO_PRESET = {"highs": "presolve-off", "scip": "default"}
 #: SCIP parameter sets, same role as ``HIGHS_PRESETS``.
 SCIP_PRESETS: dict[str, dict[str, Any]] = {
     "default": {},
-    # SCIP's aggressive heuristics emphasis: more primal effort, same proof.
-    "heuristics-aggressive": {"heuristics/emphasis": "aggressive"},
+    # no presolving rounds: SCIP starts on the root LP at once
+    "presolve-off": {"presolving/maxrounds": 0},
 }
 
 
