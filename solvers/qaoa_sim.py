@@ -48,6 +48,8 @@ Examples
 
 from __future__ import annotations
 
+import types
+
 import numba
 import numpy as np
 
@@ -250,12 +252,26 @@ def _abs2_py(re, im, out):  # pragma: no cover - compiled
         out[i] = re[i] * re[i] + im[i] * im[i]
 
 
-_phase_low_mixer_par = numba.njit(parallel=True, cache=True)(_phase_low_mixer_py)
-_phase_low_mixer_ser = numba.njit(parallel=False, cache=True)(_phase_low_mixer_py)
-_mixer_group_par = numba.njit(parallel=True, cache=True)(_mixer_group_py)
-_mixer_group_ser = numba.njit(parallel=False, cache=True)(_mixer_group_py)
-_abs2_par = numba.njit(parallel=True, cache=True)(_abs2_py)
-_abs2_ser = numba.njit(parallel=False, cache=True)(_abs2_py)
+def _compile(func, parallel: bool):
+    """njit ``func`` under its own name per variant.
+
+    numba's on-disk cache is keyed by the function's qualified name and line,
+    not by ``parallel``: two variants of one function would load each
+    other's code (the serial one then launched threads, ~20 ms per call on a
+    loaded machine). A renamed copy gets its own cache entry.
+    """
+    name = func.__name__.replace("_py", "_par" if parallel else "_ser")
+    copy = types.FunctionType(func.__code__, func.__globals__, name, func.__defaults__, func.__closure__)
+    copy.__qualname__ = name
+    return numba.njit(parallel=parallel, cache=True)(copy)
+
+
+_phase_low_mixer_par = _compile(_phase_low_mixer_py, True)
+_phase_low_mixer_ser = _compile(_phase_low_mixer_py, False)
+_mixer_group_par = _compile(_mixer_group_py, True)
+_mixer_group_ser = _compile(_mixer_group_py, False)
+_abs2_par = _compile(_abs2_py, True)
+_abs2_ser = _compile(_abs2_py, False)
 
 #: Below this many qubits the serial kernels are used: a parallel region costs
 #: more to start (and far more on a loaded machine) than the work it splits.
