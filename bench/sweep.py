@@ -67,6 +67,7 @@ __all__ = [
     "parse_config",
     "read_records",
     "ResultsFile",
+    "build_instance",
     "execute",
     "run_sweep",
     "SUBGRAPH_METHODS",
@@ -430,17 +431,9 @@ class ResultsFile:
 
 
 def _solve(instance, method: str, *, seed: int = 0, **options):
-    """Indirection to :func:`rsbench.solvers.api.solve` (tests replace it).
+    """Indirection to :func:`rsbench.solvers.api.solve` (tests replace it)."""
+    from .solvers.api import solve
 
-    Falls back to the registry's method function when ``solvers.api`` is
-    not installed (the method functions validate their own plans).
-    """
-    try:
-        from .solvers.api import solve
-    except ImportError:
-        from .solvers.registry import get_method
-
-        return get_method(method).load()(instance, seed=seed, **options)
     return solve(instance, method, seed=seed, **options)
 
 
