@@ -664,6 +664,10 @@ def solve_pool(
             version=version,
             raw={"selected": np.zeros(0, dtype=np.int64), "options": opts},
         )
+    if kind == "packing" and len(pool) == 0:  # nothing to choose: the empty plan is optimal
+        raw = _Raw(Status.OPTIMAL, "empty pool", np.zeros(0), 0.0, 0.0, 0, 0.0, 0.0, 0.0, {"options": opts})
+        raw.extra["preset"] = preset
+        return _to_result(pool, kind, name, version, sense, raw, wall0, cpu0)
     try:
         if via == "pyomo":
             raw = _run_pyomo(pool, kind, solver, time_limit, mip_rel_gap, threads, opts)

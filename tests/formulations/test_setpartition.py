@@ -104,6 +104,14 @@ def test_partitioning_without_exact_cover_is_infeasible(solver, via):
     assert solve_pool(pool, "packing", solver, via).raw["selected"].size == 1
 
 
+@pytest.mark.parametrize("solver,via", BACKENDS)
+def test_empty_pool(solver, via):
+    pool = random_pool(5, 6, seed=0).select([])
+    r = solve_pool(pool, "packing", solver, via)
+    assert r.status == Status.OPTIMAL and r.objective == 0 and r.bound == 0 and r.plan.cycles == ()
+    assert solve_pool(pool, "partitioning", solver, via).status == Status.INFEASIBLE
+
+
 def test_partitioning_with_an_uncovered_trip_names_it():
     pool = _hand_pool([[0, 1]])
     r = solve_pool(pool, "partitioning")
