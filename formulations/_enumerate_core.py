@@ -121,7 +121,7 @@ def init_search(s, mode, K, H, M, succ_ptr, succ_dep, st, station, fkm, ekm, nfu
 
 @njit(cache=True)
 def return_bounds(
-    s, mode, K, H, turn, succ_ptr, succ_trip, succ_dep, t_origin, t_dest, t_arr, t_km, e_km, lb, R, RH, SM, SMH
+    s, mode, K, H, turn, succ_ptr, succ_trip, succ_dep, t_origin, t_dest, t_arr, t_km, e_km, lb, R, RH, SM, SMH, KR
 ):
     """Lower bounds on the km still needed after a scheduled trip, to finish at ``s``.
 
@@ -186,13 +186,14 @@ def return_bounds(
                 vh = SMH[q + 1]
         SM[q] = v
         SMH[q] = vh
+        KR[q] = t_km[j] + best
 
 
 @njit(cache=True)
 def run(
     s, mode, K, H, M, turn, lmax, P,
     succ_ptr, succ_trip, succ_dep,
-    t_dest, t_dep, t_arr, t_km, e_km, e_min, lb, R, RH, SM, SMH,
+    t_dest, t_dep, t_arr, t_km, e_km, e_min, lb, R, RH, SM, SMH, KR,
     st, station, fkm, ekm, nfull, pos, emp, path, cfg, cfg_n,
     out_end, out_start, out_m, out_fkm, out_ekm, out_nfull, out_legs,
     max_rows, step_limit,
@@ -228,11 +229,16 @@ def run(
         c = station[d]
         nd = d + 1
         # --- choose the next leg ---------------------------------------------
-        if pos[d] < succ_ptr[c + 1]:
-            j = succ_trip[pos[d]]
-            pos[d] += 1
-            if fkm[d] + ekm[d] + t_km[j] + R[j] > lmax:
-                continue
+        # skip the departures that cannot get home within l_max (a tight inner loop)
+        q = pos[d]
+        hi = succ_ptr[c + 1]
+        room = lmax - fkm[d] - ekm[d]
+        while q < hi and KR[q] > room:
+            q += 1
+        pos[d] = q
+        if q < hi:
+            j = succ_trip[q]
+            pos[d] = q + 1
             dep = t_dep[j]
             b = t_dest[j]
             arr = t_arr[j]

@@ -279,6 +279,7 @@ def enumerate_cycles(
     RH = np.zeros(timetable.n_trips, dtype=i64)
     SM = np.zeros(timetable.n_trips, dtype=i64)
     SMH = np.zeros(timetable.n_trips, dtype=i64)
+    KR = np.zeros(timetable.n_trips, dtype=i64)
 
     D = _max_depth(timetable, params, mode)
     st = np.zeros(4, dtype=i64)
@@ -299,7 +300,7 @@ def enumerate_cycles(
     try:
         for s in range(K):
             core.return_bounds(
-                s, mode, K, H, turn, succ_ptr, succ_trip, succ_dep, origin, t_dest, t_arr, t_km, e_km, lb, R, RH, SM, SMH
+                s, mode, K, H, turn, succ_ptr, succ_trip, succ_dep, origin, t_dest, t_arr, t_km, e_km, lb, R, RH, SM, SMH, KR
             )
             core.init_search(s, mode, K, H, M, succ_ptr, succ_dep, st, station, fkm, ekm, nfull, pos, emp, cfg, cfg_n)
             shown = 0
@@ -307,7 +308,7 @@ def enumerate_cycles(
                 status = core.run(
                     s, mode, K, H, M, turn, lmax, P,
                     succ_ptr, succ_trip, succ_dep,
-                    t_dest, t_dep, t_arr, t_km, e_km, e_min, lb, R, RH, SM, SMH,
+                    t_dest, t_dep, t_arr, t_km, e_km, e_min, lb, R, RH, SM, SMH, KR,
                     st, station, fkm, ekm, nfull, pos, emp, path, cfg, cfg_n,
                     *out, no_limit if max_cycles is None else max_cycles, STEP_SLICE,
                 )
