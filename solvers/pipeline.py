@@ -568,7 +568,7 @@ def run_ilp_highs(
     time_limit: float | None = 120.0,
     mip_rel_gap: float | None = None,
     threads: int | None = None,
-    preset: str = "default",
+    preset: str = "auto",
     threshold: int | None = None,
     max_cycles: int | None = DEFAULT_MAX_CYCLES,
     max_seconds: float | None = DEFAULT_MAX_SECONDS,
@@ -577,7 +577,13 @@ def run_ilp_highs(
     """Outer loop with the exact packing ILP (MWIS) per round in HiGHS.
 
     ``time_limit`` is per round; ``preset`` a key of
-    :data:`rsbench.formulations.setpartition.HIGHS_PRESETS`.
+    :data:`rsbench.formulations.setpartition.HIGHS_PRESETS` or ``"auto"``
+    (presolve off for HiGHS). Measured on the paper-190 mode-1 pool (74,442
+    columns) with a 30 s limit: the default preset ran 382 s and the
+    ``no-probing`` one 153 s, both ending with the empty incumbent, while
+    ``presolve-off`` stopped after 30.5 s with weight 22,818 (bound 143,334;
+    greedy reaches 125,324). A round whose ILP returns the empty set is
+    finished by greedy (``fallback: "greedy"`` in the log).
     """
     return _run_ilp(
         "ilp-highs",
@@ -602,13 +608,17 @@ def run_ilp_scip(
     time_limit: float | None = 120.0,
     mip_rel_gap: float | None = None,
     threads: int | None = None,
-    preset: str = "default",
+    preset: str = "auto",
     threshold: int | None = None,
     max_cycles: int | None = DEFAULT_MAX_CYCLES,
     max_seconds: float | None = DEFAULT_MAX_SECONDS,
     enumerate_fn: Callable | None = None,
 ) -> Result:
-    """Outer loop with the exact packing ILP (MWIS) per round in SCIP."""
+    """Outer loop with the exact packing ILP (MWIS) per round in SCIP.
+
+    Measured on the paper-190 mode-1 pool with a 30 s limit: SCIP had no
+    incumbent yet (the round then falls back to greedy); give it 120 s or more.
+    """
     return _run_ilp(
         "ilp-scip",
         "scip",
