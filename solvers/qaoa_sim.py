@@ -274,8 +274,9 @@ _abs2_par = _compile(_abs2_py, True)
 _abs2_ser = _compile(_abs2_py, False)
 
 #: Below this many qubits the serial kernels are used: a parallel region costs
-#: more to start (and far more on a loaded machine) than the work it splits.
-PARALLEL_MIN_QUBITS = 15
+#: more to start (and far more on a loaded machine) than the work it splits
+#: (measured at 16 qubits, p = 5, under load: serial 33 ms, parallel 98 ms).
+PARALLEL_MIN_QUBITS = 18
 
 
 def _abs2(re, im, out):
