@@ -261,7 +261,7 @@ def run(
             emp[d] += 1
             if b == c:
                 continue
-            if fkm[d] + ekm[d] + e_km[c, b] > lmax:
+            if fkm[d] + ekm[d] + e_km[c, b] + lb[b, s] > lmax:
                 continue
             cfg_n[nd] = 0
             for i in range(cfg_n[d]):
