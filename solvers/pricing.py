@@ -83,7 +83,6 @@ DIRECT, MAINT_DIRECT, EMPTY, EMPTY_MAINT, MAINT_EMPTY, EMPTY_MAINT_EMPTY = 3, 4,
 # how a cycle is closed after its last trip
 END_HOME, END_EMPTY, END_MAINT_EMPTY, END_EMPTY_MAINT_EMPTY = 0, 1, 2, 3
 
-_INF = np.inf
 
 
 @dataclass(frozen=True)
