@@ -285,6 +285,6 @@ def test_committed_sweep_configs_parse(name):
     assert {"greedy", "dnc/exact-clique", "dnc/qaoa-p1", "enumerate"} <= labels
     if name == "paper-190":
         for lab in ("greedy", "dnc/random", "dnc/exact-clique", "dnc/qaoa-p1", "dnc/qaoa-p5", "dnc/qaoa-iqm"):
-            seeds = {r.seed for r in cfg.runs if r.label == lab and r.k in (None, 20, 12)}
+            seeds = {r.seed for r in cfg.runs if r.label == lab and r.k in (None, 20, 8)}
             assert seeds >= set(range(20)), lab
         assert "colgen" in labels and len({r.k for r in cfg.runs if r.label == "dnc/exact-clique"}) >= 5
