@@ -418,6 +418,10 @@ def _run_highs_direct(pool, kind, arrays, opts) -> _Raw:
     for k, v in opts.items():
         if h.setOptionValue(k, v) == highspy.HighsStatus.kError:
             raise ValueError(f"options: HiGHS rejected option {k!r} = {v!r}")
+    if "threads" in opts:
+        # HiGHS keeps one task scheduler per process, sized at its first run;
+        # a different thread count later fails the run ("Not Set") unless reset
+        highspy.Highs.resetGlobalScheduler(True)
     t0 = time.perf_counter()
     h.run()
     solve = time.perf_counter() - t0
@@ -530,6 +534,10 @@ def _run_pyomo(pool, kind, solver, time_limit, mip_rel_gap, threads, native_opts
     generic = {"time_limit": time_limit, "rel_gap": mip_rel_gap, "threads": threads}
     skip = {"time_limit", "mip_rel_gap", "threads", "limits/time", "limits/gap", "lp/threads"}
     solver_options = {k: v for k, v in native_opts.items() if k not in skip}
+    if solver == "highs" and threads is not None:
+        import highspy
+
+        highspy.Highs.resetGlobalScheduler(True)  # see _run_highs_direct
     t0 = time.perf_counter()
     try:
         res = opt.solve(

@@ -148,6 +148,15 @@ def test_same_seed_same_selection():
         assert a.raw["selected"].tolist() == b.raw["selected"].tolist()
 
 
+@pytest.mark.parametrize("solver,via", BACKENDS)
+def test_threads_gap_and_limit_options(solver, via):
+    pool = random_pool(8, 12, seed=0)
+    best = brute_packing(pool)[0]
+    for threads in (1, 2, None, 1):  # HiGHS: changing the thread count within a process
+        r = solve_pool(pool, "packing", solver, via, threads=threads, mip_rel_gap=0.0, time_limit=10)
+        assert r.status == Status.OPTIMAL and r.objective == best, r.termination
+
+
 def test_presets_and_options_reach_the_solver():
     pool = random_pool(8, 12, seed=0)
     for preset in ("default", "no-probing", "presolve-off"):
