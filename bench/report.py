@@ -22,6 +22,7 @@ When a run key appears more than once (a run redone with
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import shlex
@@ -357,8 +358,6 @@ def _provenance(data: ReportData, command: str) -> list[str]:
         "- Sweep commits: " + (", ".join(f"`{c}` ({n} runs)" for c, n in commits.most_common()) or "-"),
     ]
     for mj, n in machines.most_common():
-        import json
-
         m = json.loads(mj)
         lines.append(f"- Machine ({n} runs): {m.get('cpu')}, {m.get('cores')} cores, {m.get('memory_gb')} GiB, "
                      f"{m.get('os', '')}, host sha256 {m.get('hostname_sha256')}")
