@@ -633,7 +633,8 @@ def solve_pool(
         ``selected``, ``nodes``, ``native_gap``, ``native_status``,
         ``build_seconds``, ``solve_seconds``, ``ilp_objective``, ``ilp_bound``
         (values of the ILP objective), ``options``, and for partitioning
-        ``trains``. Via Pyomo, ``build_seconds`` is the model construction
+        ``trains``; ``empty_incumbent`` is True when a packing stopped at a
+        limit before the solver had an incumbent. Via Pyomo, ``build_seconds`` is the model construction
         (``pyomo_model_seconds``) plus the interface's translation into the
         solver (``pyomo_translate_seconds``, its wall time minus the solver's
         own run time), and ``solve_seconds`` the solver's own run time. Integral objectives round the bound to an integer
@@ -707,6 +708,7 @@ def _to_result(pool, kind, name, version, sense, raw: _Raw, wall0, cpu0) -> Resu
         _HIGHS_LIMITS | _SCIP_LIMITS | {"maxTimeLimit", "iterationLimit", "interrupted"}
     ):
         x, status = np.zeros(len(pool)), Status.LIMIT  # the empty packing is feasible
+        raw.extra["empty_incumbent"] = True  # the solver itself had none
     selected = np.flatnonzero(x > 0.5) if x is not None else np.zeros(0, dtype=np.int64)
     out = {
         "selected": selected,

@@ -136,6 +136,8 @@ def test_time_limit_gives_limit(solver):
     pool = graph_pool(150, 0.1, seed=0)  # needs far more than 0.3 s to prove
     r = solve_pool(pool, "packing", solver, time_limit=0.3)
     assert r.status == Status.LIMIT, r.termination
+    if r.raw.get("empty_incumbent"):
+        assert r.raw["selected"].size == 0 and r.objective == 0
     assert r.plan is not None and _is_packing(pool, r.raw["selected"])
     assert r.bound is None or r.bound >= r.objective
 
