@@ -22,7 +22,8 @@ def _sweep(args) -> int:
     from .sweep import ConfigError, SweepLockedError, load_config, run_sweep
 
     try:
-        cfg = load_config(args.config)
+        only = [n.strip() for n in args.only.split(",") if n.strip()] if args.only else None
+        cfg = load_config(args.config, only=only)
     except ConfigError as exc:
         raise BadInput(str(exc)) from None
     if args.workers < 1:
@@ -90,6 +91,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, help="results file (JSONL); resumed if it exists")
     p.add_argument("--workers", type=int, default=1, help="local worker processes (default 1)")
     p.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://host:8786")
+    p.add_argument("--only", default=None, help="comma-separated block names: run only those [[runs]] blocks")
     p.add_argument("--retry-errors", action="store_true", help="run again the runs recorded as errors")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--dry-run", action="store_true", help="print the expanded runs and exit")

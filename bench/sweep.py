@@ -8,6 +8,7 @@ Config format (TOML; every key is checked before anything runs)::
     threshold = 40
 
     [[runs]]                             # a block: the cartesian product of its lists
+    name = "fig2"                        # optional; `rsbench sweep --only fig2` runs just it
     instances = [{preset = "paper-190", seed = 0},
                  {trips = [20, 40, 80], stations = 5, seed = 0},   # generate_sized
                  {file = "instances/x.json"}]                       # relative to the config
@@ -253,8 +254,13 @@ def _instances(entries, where: str, base: Path) -> list[dict]:
     return out
 
 
-def parse_config(obj: dict, *, base: str | os.PathLike = ".", source: str = "<config>") -> SweepConfig:
+def parse_config(
+    obj: dict, *, base: str | os.PathLike = ".", source: str = "<config>", only: Iterable[str] | None = None
+) -> SweepConfig:
     """Check a config dict (as from TOML) and expand it into runs.
+
+    ``only`` keeps the blocks with those ``name`` values (every block is
+    still checked); an unknown name is an error listing the valid ones.
 
     Raises
     ------
@@ -277,6 +283,14 @@ def parse_config(obj: dict, *, base: str | os.PathLike = ".", source: str = "<co
     selectors_valid = _valid_selectors()
     specs: list[RunSpec] = []
     seen: set[str] = set()
+    names = [b.get("name") if isinstance(b, dict) else None for b in blocks]
+    keep = None
+    if only is not None:
+        keep = set(only)
+        valid_names = [n for n in names if n]
+        for n in keep:
+            if n not in valid_names:
+                raise ConfigError(f"only: unknown block name {n!r}; valid: {', '.join(valid_names) or '(no named blocks)'}")
     for b, block in enumerate(blocks):
         where = f"{source}: runs[{b}]"
         if not isinstance(block, dict):
@@ -304,6 +318,8 @@ def parse_config(obj: dict, *, base: str | os.PathLike = ".", source: str = "<co
         sub = _names(block["subgraph_solvers"], f"{where}.subgraph_solvers", solvers_valid) if has_dnc else []
         ks = _ints(block.get("k", 20), f"{where}.k", 1) if has_dnc else []
         sel = _names(block["select"], f"{where}.select", selectors_valid) if "select" in block else [None]
+        if keep is not None and block.get("name") not in keep:
+            continue  # checked above, not selected
         for inst, method in itertools.product(instances, methods):
             variants = itertools.product(sub, ks, sel) if method in SUBGRAPH_METHODS else [(None, None, None)]
             for (s, k, se), seed in itertools.product(list(variants), seeds):
@@ -322,7 +338,7 @@ def parse_config(obj: dict, *, base: str | os.PathLike = ".", source: str = "<co
     )
 
 
-def load_config(path: str | os.PathLike) -> SweepConfig:
+def load_config(path: str | os.PathLike, *, only: Iterable[str] | None = None) -> SweepConfig:
     """Read and check a TOML sweep config (paths in it are relative to its folder)."""
     path = Path(path)
     try:
@@ -331,7 +347,7 @@ def load_config(path: str | os.PathLike) -> SweepConfig:
         raise ConfigError(f"{path}: no such file") from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: not valid TOML: {exc}") from None
-    return parse_config(obj, base=path.parent, source=str(path))
+    return parse_config(obj, base=path.parent, source=str(path), only=only)
 
 
 # ---------------------------------------------------------------- results file

@@ -288,3 +288,10 @@ def test_committed_sweep_configs_parse(name):
             seeds = {r.seed for r in cfg.runs if r.label == lab and r.k in (None, 20, 8)}
             assert seeds >= set(range(20)), lab
         assert "colgen" in labels and len({r.k for r in cfg.runs if r.label == "dnc/exact-clique"}) >= 5
+
+
+def test_only_selects_named_blocks():
+    cfg = load_config(ROOT / "reports" / "paper-190" / "sweep.toml", only=["bound", "fig2-iqm"])
+    assert {r.label for r in cfg.runs} == {"colgen", "dnc/qaoa-iqm"} and len(cfg.runs) == 21
+    with pytest.raises(ConfigError, match="unknown block name 'fig9'; valid: fig2, fig2-iqm, bound"):
+        load_config(ROOT / "reports" / "paper-190" / "sweep.toml", only=["fig9"])
