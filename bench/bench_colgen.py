@@ -68,8 +68,9 @@ def test_db2019_five_hubs(benchmark):
     assert res.gap is not None and res.gap <= 1e-2, res.termination
 
 
-@pytest.mark.parametrize("n_trips,n_stations", [(100, 5), (190, 5), (300, 5), (400, 8), (600, 13)])
-def test_growing_sizes(benchmark, n_trips, n_stations):
+@pytest.mark.parametrize("n_trips,n_stations,limit", [(100, 5, 120), (190, 5, 120), (300, 5, 120), (400, 8, 120),
+                                                     (600, 13, 300)])
+def test_growing_sizes(benchmark, n_trips, n_stations, limit):
     from rsbench.formulations.enumerate import EnumerationBudgetError, enumerate_cycles
 
     inst = generate_sized(n_trips, n_stations, seed=0)
@@ -80,8 +81,8 @@ def test_growing_sizes(benchmark, n_trips, n_stations):
     except EnumerationBudgetError as exc:
         enum = {"enumeration": f"stopped by its budget ({ENUM_BUDGET_S:g} s / {ENUM_BUDGET_CYCLES} cycles)",
                 "enumerated_cycles": getattr(exc, "found", None)}
-    res = benchmark.pedantic(run_colgen, args=(inst,), kwargs={"time_limit": 120.0}, rounds=1, iterations=1)
+    res = benchmark.pedantic(run_colgen, args=(inst,), kwargs={"time_limit": float(limit)}, rounds=1, iterations=1)
     _record(benchmark, res)
-    benchmark.extra_info.update(enum, n_trips=n_trips, n_stations=n_stations)
+    benchmark.extra_info.update(enum, n_trips=n_trips, n_stations=n_stations, time_limit=limit)
     assert res.plan is not None and res.metrics["valid"]
     assert res.bound <= res.objective

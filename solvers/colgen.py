@@ -62,6 +62,8 @@ from .result import Result, Status, relative_gap
 
 __all__ = ["ColgenOptions", "run_colgen", "ColumnGeneration"]
 
+#: share of the time limit the root column generation may use
+ROOT_SHARE = 0.7
 #: HiGHS simplex strategy of the master LP (4: primal; added columns keep the basis primal feasible)
 SIMPLEX_STRATEGY = 4
 
@@ -495,7 +497,8 @@ def run_colgen(
     tt = instance.timetable
     raw: dict = {"dived": False}
     greedy = cg.initial_cover(deadline=0.2 * opts.time_limit)
-    obj_lp, pi, x, proven = cg.generate()
+    # the root may use 70 % of the time: the rest is kept for the dive and the MIP
+    obj_lp, pi, x, proven = cg.generate(deadline=ROOT_SHARE * opts.time_limit)
     if proven:
         cg.converged = True
         cg.lp_obj = obj_lp
