@@ -54,9 +54,14 @@ returned after 408 s with no incumbent and no bound, even with presolve
 probing off (``"no-probing"``: ``presolve_rule_off`` bit 15, checked by a
 test against HiGHS's own log). With presolve off (``"presolve-off"``) the
 clique table is built later, inside the limit, and the limit is honoured
-(30 s limit, 31.8 s). So the automatic preset (``preset="auto"``) is
-``"presolve-off"`` for HiGHS and ``"default"`` for SCIP; ``bench/bench_ilp.py``
-measures every preset, each in a child process killed when it overruns.
+(60 s limit: 60.4 s; 120 s limit under heavy load: 141 s). SCIP's default
+presolve spent a whole 60 s limit without an incumbent, while with
+presolve off (``SCIP_PRESETS["presolve-off"]``) SCIP proved the optimum
+(143,334, equal to the LP bound) at the root in 85 s; presolve off also made
+SCIP 20x faster on the 8,020-column pool. So the automatic preset
+(``preset="auto"``, ``AUTO_PRESET``) is ``"presolve-off"`` for both solvers;
+``bench/bench_ilp.py`` measures every preset, each paper-sized run in a
+child process killed when it overruns.
 """
 
 from __future__ import annotations
@@ -106,7 +111,7 @@ HIGHS_PRESETS: dict[str, dict[str, Any]] = {
 }
 
 #: The preset ``preset="auto"`` picks, per solver (see the module docstring).
-AUTO_PRESET = {"highs": "presolve-off", "scip": "default"}
+AUTO_PRESET = {"highs": "presolve-off", "scip": "presolve-off"}
 
 #: SCIP parameter sets, same role as ``HIGHS_PRESETS``.
 SCIP_PRESETS: dict[str, dict[str, Any]] = {
