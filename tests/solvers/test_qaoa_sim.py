@@ -18,10 +18,14 @@ def random_ising(rng, n, p=0.4):
 def reference_state(model, gammas, betas):
     """Obvious simulator: dense diagonal phase, then exp(-i b X) qubit by qubit via reshape."""
     n = model.n
-    z = 1.0 - 2.0 * ((np.arange(2**n)[:, None] >> np.arange(n)[None, :]) & 1)
-    e = model.offset + z @ model.h
-    if model.edges.size:
-        e = e + np.sum(model.couplings * z[:, model.edges[:, 0]] * z[:, model.edges[:, 1]], axis=1)
+    e = np.empty(2**n)
+    step = min(2**n, 2**18)
+    for lo in range(0, 2**n, step):  # the energy formula, in blocks to bound memory
+        z = 1.0 - 2.0 * ((np.arange(lo, lo + step)[:, None] >> np.arange(n)[None, :]) & 1)
+        eb = model.offset + z @ model.h
+        if model.edges.size:
+            eb = eb + np.sum(model.couplings * z[:, model.edges[:, 0]] * z[:, model.edges[:, 1]], axis=1)
+        e[lo : lo + step] = eb
     psi = np.full(2**n, 2 ** (-n / 2), dtype=complex)
     for g, b in zip(gammas, betas):
         psi = psi * np.exp(-1j * g * e)
