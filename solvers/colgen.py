@@ -419,7 +419,8 @@ class ColumnGeneration:
 
         Every round: column generation to LP optimality over the trips not yet
         covered by fixed columns, then fix the columns at 1 and the largest
-        fractional one. Ends when the LP is integral (a plan), when it needs
+        fractional one (on large LPs the largest tenth of the fractional
+        columns, pairwise disjoint). Ends when the LP is integral (a plan), when it needs
         an artificial column (a dead end), or at the deadline. The columns it
         meets stay in the master for the final MIP.
         """
@@ -437,7 +438,18 @@ class ColumnGeneration:
                 plan = np.flatnonzero(xr > 0.5)
                 break
             fix = [int(j) for j in np.flatnonzero(xr >= 1 - 1e-6) if j not in fixed]
-            fix.append(int(frac[np.argmax(xr[frac])]))
+            # the largest fractional columns, pairwise disjoint: one, or a tenth
+            # of the fractional ones on large LPs (fewer regeneration rounds)
+            taken = np.zeros(self.n, dtype=bool)
+            want = max(1, len(frac) // 10)
+            for j in frac[np.argsort(-xr[frac], kind="stable")]:
+                t = list(self.master.columns[int(j)].trips)
+                if not taken[t].any():
+                    fix.append(int(j))
+                    taken[t] = True
+                    want -= 1
+                    if want == 0:
+                        break
             self.master.fix(fix)
             fixed += fix
             for j in fix:
