@@ -22,10 +22,11 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Union
+
+from ..instances.io import atomic_write_text
 
 __all__ = ["EmptyLeg", "Leg", "Cycle", "Plan", "PlanFormatError", "write_json_atomic"]
 
@@ -158,19 +159,4 @@ def write_json_atomic(path: str | os.PathLike, obj, indent: int | None = 1) -> N
     A reader never sees a half-written file, and an existing file is replaced
     only once the new content is complete.
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            json.dump(obj, fh, indent=indent)
-            fh.write("\n")
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+    atomic_write_text(path, json.dumps(obj, indent=indent) + "\n")
