@@ -106,7 +106,7 @@ def test_angles_validated():
 
 
 @pytest.mark.slow
-def test_26_qubits_normalised_and_matches_reference_marginal():
+def test_26_qubits_fits_stays_normalised_and_samples():
     rng = np.random.default_rng(26)
     n = 26
     sub = Subgraph(rng.integers(1, 100, n), np.array([(i, (i + 1) % n) for i in range(n - 1)] + [(0, n - 1)]))
