@@ -2,9 +2,10 @@
 
 The same procedure as :func:`rsbench.solvers.pruning.prune_to_independent`,
 with the same tie rule (the lowest local index among equal weight / degree
-ratios), on node sets given as integer bit masks (bit ``i`` set = node ``i``
-selected, ``k <= 63``). Each mask costs ``O(k^2)`` bit operations, so
-10,000 samples of a 20-node subgraph take milliseconds. The tests check it
+ratios), on many node sets at once: boolean rows (:func:`prune_rows`, any
+``k``) or integer bit masks (:func:`prune_masks`, bit ``i`` set = node ``i``
+selected, ``k <= 63``). Each sample costs ``O(k^2)``, so 10,000 samples of a
+20-node subgraph take milliseconds. The tests check it
 against the reference on random subgraphs and masks.
 
 Examples
@@ -23,66 +24,65 @@ import numpy as np
 
 from ..formulations.subgraph import Subgraph
 
-__all__ = ["neighbour_masks", "prune_masks", "mask_weights", "masks_to_nodes"]
-
-
-def neighbour_masks(sub: Subgraph) -> np.ndarray:
-    """``nb[i]``: bit mask of the neighbours of node ``i`` (int64)."""
-    if sub.k > 63:
-        raise ValueError(f"sub: at most 63 nodes for bit masks, got {sub.k}")
-    nb = np.zeros(sub.k, dtype=np.int64)
-    for a, b in sub.edges.tolist():
-        nb[a] |= np.int64(1) << b
-        nb[b] |= np.int64(1) << a
-    return nb
+__all__ = ["prune_rows", "prune_masks", "mask_weights", "masks_to_nodes"]
 
 
 @numba.njit(cache=True)
-def _popcount(x):  # pragma: no cover - compiled
-    x = x - ((x >> 1) & 0x5555555555555555)
-    x = (x & 0x3333333333333333) + ((x >> 2) & 0x3333333333333333)
-    x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0F
-    return (x * 0x0101010101010101) >> 56 & 0xFF
-
-
-@numba.njit(cache=True)
-def _prune_kernel(masks, nb, w, out, indep):  # pragma: no cover - compiled
-    k = len(w)
+def _prune_batch(masks, adj, w):
+    """Paper's pruning on every row of ``masks`` (in place); see prune_rows."""
+    s, k = masks.shape
     deg = np.zeros(k, dtype=np.int64)
-    for s in range(len(masks)):
-        m = masks[s]
+    independent = np.zeros(s, dtype=np.bool_)
+    for r in range(s):
+        m = masks[r]
         any_edge = False
         for i in range(k):
-            if (m >> i) & 1:
-                deg[i] = _popcount(nb[i] & m)
-                if deg[i] > 0:
-                    any_edge = True
-            else:
-                deg[i] = 0
-        indep[s] = not any_edge
+            d = 0
+            if m[i]:
+                for j in range(k):
+                    if m[j] and adj[i, j]:
+                        d += 1
+            deg[i] = d
+            if d > 0:
+                any_edge = True
+        independent[r] = not any_edge
         while any_edge:
-            best = -1
-            best_ratio = 0.0
+            victim = -1
+            best = 0.0
             for i in range(k):
-                if deg[i] > 0:
-                    r = w[i] / deg[i]
-                    if best < 0 or r < best_ratio:
-                        best = i
-                        best_ratio = r
-            m &= ~(np.int64(1) << best)
-            deg[best] = 0
+                if m[i] and deg[i] > 0:
+                    ratio = w[i] / deg[i]
+                    if victim < 0 or ratio < best:  # strict: ties keep the lowest index
+                        victim = i
+                        best = ratio
+            m[victim] = False
+            deg[victim] = 0
             any_edge = False
             for j in range(k):
-                if (m >> j) & 1:
-                    if (nb[best] >> j) & 1:
-                        deg[j] -= 1
-                    if deg[j] > 0:
-                        any_edge = True
-        out[s] = m
+                if m[j] and adj[victim, j]:
+                    deg[j] -= 1
+            for j in range(k):
+                if m[j] and deg[j] > 0:
+                    any_edge = True
+                    break
+    return independent
+
+
+def prune_rows(sub: Subgraph, masks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Prune every row of the boolean ``masks`` (shots x k), as the reference.
+
+    Returns the pruned masks (a copy) and, per row, whether it was already
+    independent (no pruning needed).
+    """
+    m = np.array(masks, dtype=np.bool_, copy=True)
+    if m.ndim != 2 or m.shape[1] != sub.k:
+        raise ValueError(f"masks: expected shape (shots, {sub.k}), got {m.shape}")
+    ind = _prune_batch(m, sub.adjacency, sub.weights.astype(np.float64))
+    return m, ind
 
 
 def prune_masks(sub: Subgraph, masks) -> tuple[np.ndarray, np.ndarray]:
-    """Prune every selection mask; returns ``(pruned_masks, was_independent)``.
+    """Prune every selection bit mask; returns ``(pruned_masks, was_independent)``.
 
     Parameters
     ----------
@@ -91,13 +91,14 @@ def prune_masks(sub: Subgraph, masks) -> tuple[np.ndarray, np.ndarray]:
     masks : int array
         Bit ``i`` of ``masks[s]`` set means node ``i`` is in sample ``s``.
     """
+    if sub.k > 63:
+        raise ValueError(f"sub: at most 63 nodes for bit masks, got {sub.k}")
     m = np.ascontiguousarray(masks, dtype=np.int64).reshape(-1)
     if m.size and (m.min() < 0 or (sub.k < 63 and m.max() >> sub.k)):
         raise ValueError(f"masks: expected integers in [0, 2^{sub.k})")
-    out = np.empty_like(m)
-    indep = np.empty(len(m), dtype=np.bool_)
-    _prune_kernel(m, neighbour_masks(sub), sub.weights.astype(np.float64), out, indep)
-    return out, indep
+    bits = np.int64(1) << np.arange(sub.k, dtype=np.int64)
+    rows, indep = prune_rows(sub, (m[:, None] & bits) != 0)
+    return rows.astype(np.int64) @ bits, indep
 
 
 @numba.njit(cache=True)

@@ -27,17 +27,16 @@ from __future__ import annotations
 import time
 
 import networkx as nx
-import numba
 import numpy as np
 
 from ..formulations.subgraph import Subgraph, SubgraphSolution
+from .prune_batch import prune_rows
 
 __all__ = [
     "make_exact_clique",
     "make_exact_ilp",
     "make_random",
     "exact_clique_mwis",
-    "prune_batch",
 ]
 
 
@@ -106,60 +105,6 @@ def make_exact_ilp(*, time_limit: float | None = None, **options):
 
 
 # --------------------------------------------------------------------------- random
-@numba.njit(cache=True)
-def _prune_batch(masks, adj, w):
-    """Paper's pruning on every row of ``masks`` (in place); see prune_batch."""
-    s, k = masks.shape
-    deg = np.zeros(k, dtype=np.int64)
-    independent = np.zeros(s, dtype=np.bool_)
-    for r in range(s):
-        m = masks[r]
-        any_edge = False
-        for i in range(k):
-            d = 0
-            if m[i]:
-                for j in range(k):
-                    if m[j] and adj[i, j]:
-                        d += 1
-            deg[i] = d
-            if d > 0:
-                any_edge = True
-        independent[r] = not any_edge
-        while any_edge:
-            victim = -1
-            best = 0.0
-            for i in range(k):
-                if m[i] and deg[i] > 0:
-                    ratio = w[i] / deg[i]
-                    if victim < 0 or ratio < best:  # strict: ties keep the lowest index
-                        victim = i
-                        best = ratio
-            m[victim] = False
-            deg[victim] = 0
-            any_edge = False
-            for j in range(k):
-                if m[j] and adj[victim, j]:
-                    deg[j] -= 1
-            for j in range(k):
-                if m[j] and deg[j] > 0:
-                    any_edge = True
-                    break
-    return independent
-
-
-def prune_batch(sub: Subgraph, masks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Prune every row of the boolean ``masks`` (shots x k), as the reference.
-
-    Returns the pruned masks (a copy) and, per row, whether it was already
-    independent (no pruning needed).
-    """
-    m = np.array(masks, dtype=np.bool_, copy=True)
-    if m.ndim != 2 or m.shape[1] != sub.k:
-        raise ValueError(f"masks: expected shape (shots, {sub.k}), got {m.shape}")
-    ind = _prune_batch(m, sub.adjacency, sub.weights.astype(np.float64))
-    return m, ind
-
-
 def make_random(*, shots: int = 10_000, **options):
     """Factory of the ``random`` solver: ``shots`` uniform samples, pruned, best kept.
 
@@ -173,7 +118,7 @@ def make_random(*, shots: int = 10_000, **options):
         t0 = time.perf_counter()
         rng = np.random.default_rng(rng)
         masks = rng.random((int(shots), sub.k)) < 0.5
-        pruned, ind = prune_batch(sub, masks)
+        pruned, ind = prune_rows(sub, masks)
         weights = pruned.astype(np.int64) @ sub.weights
         best = int(np.argmax(weights))
         return SubgraphSolution(

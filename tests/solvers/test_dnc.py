@@ -9,7 +9,8 @@ from rsbench.solvers.dnc import SELECTORS, dnc_mwis
 from rsbench.solvers.greedy import greedy_mwis
 from rsbench.solvers.pruning import prune_to_independent
 from rsbench.solvers.registry import UnknownNameError
-from rsbench.solvers.subgraph import make_exact_clique, make_exact_ilp, make_random, prune_batch
+from rsbench.solvers.prune_batch import prune_rows as prune_batch
+from rsbench.solvers.subgraph import make_exact_clique, make_exact_ilp, make_random
 from tests.oracles.mwis_brute import brute_mwis_subgraph, brute_packing, random_pool
 
 
