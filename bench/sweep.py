@@ -46,6 +46,7 @@ import errno
 import fcntl
 import functools
 import itertools
+import math
 import os
 import sys
 import time
@@ -489,8 +490,8 @@ def _scalar_extras(raw: dict, limit: int = 30) -> dict:
     out = {}
     for k, v in (raw or {}).items():
         if isinstance(v, (bool, int, float, str)) and not (isinstance(v, str) and len(v) > 200):
-            if isinstance(v, float) and v != v:
-                continue
+            if isinstance(v, float) and not math.isfinite(v):
+                continue  # NaN / inf are not JSON (records are written with allow_nan=False)
             out[str(k)] = v
         if len(out) >= limit:
             break

@@ -295,3 +295,12 @@ def test_only_selects_named_blocks():
     assert {r.label for r in cfg.runs} == {"colgen", "dnc/qaoa-iqm"} and len(cfg.runs) == 21
     with pytest.raises(ConfigError, match="unknown block name 'fig9'; valid: fig2, fig2-iqm, bound"):
         load_config(ROOT / "reports" / "paper-190" / "sweep.toml", only=["fig9"])
+
+
+def test_non_finite_raw_values_never_reach_a_record():
+    """A bound without a plan gives colgen an infinite gap in ``raw``: the record
+    must still serialise (records are strict JSON, allow_nan=False)."""
+    from rsbench import sweep
+
+    extras = sweep._scalar_extras({"gap": float("inf"), "nan": float("nan"), "lp": 1.5, "n": 3})
+    assert extras == {"lp": 1.5, "n": 3}
