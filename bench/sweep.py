@@ -307,6 +307,10 @@ def parse_config(
         if not isinstance(options, dict):
             raise ConfigError(f"{where}.options: expected a table of keyword options")
         options = {**defaults, **options}
+        if TIMEOUT_OPTION in options:
+            t = options[TIMEOUT_OPTION]
+            if isinstance(t, bool) or not isinstance(t, (int, float)) or not t > 0:
+                raise ConfigError(f"{where}.options.{TIMEOUT_OPTION}: expected seconds > 0, got {t!r}")
         has_dnc = any(m in SUBGRAPH_METHODS for m in methods)
         for key in ("subgraph_solvers", "k", "select"):
             if key in block and not has_dnc:
@@ -533,7 +537,7 @@ _WARM: set[int] = set()
 def _run_enumerate(inst, spec: RunSpec, rec: Record) -> None:
     from .formulations.enumerate import EnumerationBudgetError, enumerate_cycles
 
-    opts = dict(spec.options)
+    opts = {k: v for k, v in spec.options.items() if k != TIMEOUT_OPTION}
     mode = int(opts.pop("mode", 1))
     kwargs = {k: opts[k] for k in ("max_cycles", "max_seconds") if k in opts}
     if mode not in _WARM:  # compile the JIT kernels outside the timed run
@@ -615,13 +619,58 @@ def _judge(result, inst) -> None:
                       "violations": list(rep.violations)}
 
 
+#: run option handled by the harness: wall-clock seconds before the run is killed
+TIMEOUT_OPTION = "timeout"
+
+
 def execute(spec_dict: dict) -> dict:
     """Run one spec and return its record as a dict; never raises for a failed run.
 
     Top-level and dict-in / dict-out so that it pickles to process pools and
-    Dask workers.
+    Dask workers. A run whose options hold ``timeout = S`` runs in a forked
+    child that is killed after ``S`` wall seconds; its record then has status
+    ``limit`` and says so (for methods with no time limit of their own, such
+    as the paper's pipelines on a timetable where they do not finish).
     """
     spec = RunSpec.from_dict(spec_dict)
+    timeout = spec.options.get(TIMEOUT_OPTION)
+    if timeout is None:
+        return _execute_here(spec)
+    return _execute_with_timeout(spec, float(timeout))
+
+
+def _child(spec_dict: dict, conn) -> None:
+    try:
+        conn.send(_execute_here(RunSpec.from_dict(spec_dict)))
+    finally:
+        conn.close()
+
+
+def _execute_with_timeout(spec: RunSpec, timeout: float) -> dict:
+    import multiprocessing as mp
+
+    ctx = mp.get_context("fork")
+    recv, send = ctx.Pipe(duplex=False)
+    t0 = time.perf_counter()
+    proc = ctx.Process(target=_child, args=(spec.to_dict(), send), daemon=False)
+    proc.start()
+    send.close()
+    out = recv.recv() if recv.poll(timeout) else None
+    if proc.is_alive():
+        proc.kill()
+    proc.join()
+    if out is not None:
+        return out
+    rec = Record(spec=spec, status="limit", wall_seconds=time.perf_counter() - t0, started_at=utc_now())
+    rec.provenance()
+    rec.termination = f"run timeout: killed after {timeout:g} s wall"
+    rec.message = f"did not finish within the run timeout of {timeout:g} s (killed; exit code {proc.exitcode})"
+    rec.cpu_seconds = None
+    rec.qpu_seconds = 0.0
+    return rec.to_dict()
+
+
+def _execute_here(spec: RunSpec) -> dict:
     rec = Record(spec=spec, status="error", wall_seconds=0.0, started_at=utc_now())
     rec.provenance()
     t0, c0 = time.perf_counter(), time.process_time()
@@ -637,7 +686,7 @@ def execute(spec_dict: dict) -> dict:
             if spec.method == "enumerate":
                 _run_enumerate(inst, spec, rec)
             else:
-                opts = dict(spec.options)
+                opts = {k: v for k, v in spec.options.items() if k != TIMEOUT_OPTION}
                 for name in ("subgraph_solver", "select", "k"):
                     v = getattr(spec, name)
                     if v is not None:

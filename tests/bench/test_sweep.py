@@ -304,3 +304,25 @@ def test_non_finite_raw_values_never_reach_a_record():
 
     extras = sweep._scalar_extras({"gap": float("inf"), "nan": float("nan"), "lp": 1.5, "n": 3})
     assert extras == {"lp": 1.5, "n": 3}
+
+
+def test_run_timeout_kills_a_run_and_records_a_limit(tmp_path, instance_file, fake):
+    """A run that outlives ``options.timeout`` is killed and recorded as a limit;
+    a run that finishes in time is recorded as usual (timeout not passed on)."""
+    slow = parse_config(_config(instance_file, methods=["greedy"], seeds=[0], options={"timeout": 1, "delay": 30}))
+    quick = parse_config(_config(instance_file, methods=["greedy"], seeds=[1], options={"timeout": 30}))
+    out = tmp_path / "r.jsonl"
+    t0 = time.perf_counter()
+    run_sweep(slow, out, progress=False)
+    run_sweep(quick, out, progress=False)
+    assert time.perf_counter() - t0 < 20
+    recs, problems = read_records(out)
+    assert not problems
+    by_seed = {r.spec.seed: r for r in recs}
+    assert by_seed[0].status == "limit" and "timeout" in by_seed[0].termination
+    assert by_seed[1].status == "feasible" and by_seed[1].empty_km is not None
+
+
+def test_run_timeout_must_be_positive(instance_file):
+    with pytest.raises(ConfigError, match="timeout"):
+        parse_config(_config(instance_file, methods=["greedy"], options={"timeout": 0}))
