@@ -6,7 +6,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 PYTEST  := $(BIN)/python -m pytest
 
-.PHONY: venv demo test test-slow bench report-reference clean
+.PHONY: venv demo test test-slow bench report-reference report-db2019 clean
 
 venv: $(STAMP)
 
@@ -32,6 +32,14 @@ bench: $(STAMP)
 report-reference: $(STAMP)
 	$(BIN)/rsbench sweep reports/paper-190/sweep.toml --out reports/paper-190/results.jsonl --workers 2
 	$(BIN)/rsbench report reports/paper-190/results.jsonl --out reports/paper-190/ --title "rsbench reference report: paper-190"
+
+# The real DB 2019 timetable (needs ../shared/data): import, sweep, report.
+report-db2019: $(STAMP)
+	$(BIN)/rsbench import-gtfs ../shared/data/gtfs/db-fv-2019 --hubs KOE,MUC,BER,FRA,HAM \
+		--dates 2019-05-14,2019-05-15 --name db-2019-5hub-2d \
+		--out reports/db-2019/db-2019.json --report reports/db-2019/import-report.json
+	$(BIN)/rsbench sweep reports/db-2019/sweep.toml --out reports/db-2019/results.jsonl --workers 2
+	$(BIN)/rsbench report reports/db-2019/results.jsonl --out reports/db-2019/ --title "rsbench report: the real DB 2019 timetable (5 hubs, 2 days)"
 
 clean:
 	rm -rf $(VENV) .pytest_cache .benchmarks build *.egg-info
