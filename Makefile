@@ -31,7 +31,8 @@ bench: $(STAMP)
 # The committed reference report (resumable: rerun to finish an interrupted sweep).
 report-reference: $(STAMP)
 	$(BIN)/rsbench sweep reports/paper-190/sweep.toml --out reports/paper-190/results.jsonl --workers 2
-	$(BIN)/rsbench report reports/paper-190/results.jsonl --out reports/paper-190/ --title "rsbench reference report: paper-190"
+	$(BIN)/rsbench report reports/paper-190/results.jsonl --out reports/paper-190/ --title "rsbench reference report: paper-190" \
+		--note "Records made by \`make report-reference\`: \`rsbench sweep reports/paper-190/sweep.toml --out reports/paper-190/results.jsonl --workers 2\` (resumable)."
 
 # The real DB 2019 timetable (needs ../shared/data): import, sweep, report.
 report-db2019: $(STAMP)

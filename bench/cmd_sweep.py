@@ -52,9 +52,11 @@ def _report(args) -> int:
     if not Path(args.results).is_file():
         raise BadInput(f"{args.results}: no such results file")
     parts = ["rsbench", "report", args.results, "--out", args.out] + (["--title", args.title] if args.title else [])
+    for n in args.note:
+        parts += ["--note", n]
     command = " ".join(shlex.quote(a) for a in parts)
     try:
-        readme = build_report(args.results, args.out, title=args.title, command=command)
+        readme = build_report(args.results, args.out, title=args.title, command=command, notes=args.note)
     except ValueError as exc:
         raise BadInput(str(exc)) from None
     print(f"rsbench report: wrote {readme}")
@@ -101,6 +103,8 @@ def register(subparsers) -> None:
     p.add_argument("results", help="results file (JSONL) from rsbench sweep")
     p.add_argument("--out", required=True, help="output folder, e.g. reports/NAME/")
     p.add_argument("--title", default=None)
+    p.add_argument("--note", action="append", default=[], metavar="TEXT",
+                   help="a paragraph under the title (repeatable), e.g. how the records were made")
     p.set_defaults(func=_report)
 
     p = subparsers.add_parser("appendix", help="the paper's appendix: cycle-count estimate, bound, enumerated growth")

@@ -28,6 +28,7 @@ import os
 import shlex
 import sys
 from collections import Counter, defaultdict
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -376,8 +377,13 @@ def build_report(
     *,
     title: str | None = None,
     command: str | None = None,
+    notes: Sequence[str] = (),
 ) -> Path:
-    """Write ``out/README.md`` and the PNG figures from a results file; returns the README path."""
+    """Write ``out/README.md`` and the PNG figures from a results file; returns the README path.
+
+    ``notes`` are paragraphs placed under the title (for example the sweep
+    commands that made the records).
+    """
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -392,6 +398,8 @@ def build_report(
     status = Counter(r.status for r in data.records)
     lines = [f"# {title or 'rsbench report: ' + out.name}", "",
              f"{len(data.records)} runs: " + ", ".join(f"{n} {s}" for s, n in status.most_common()) + ".", ""]
+    for note in notes:
+        lines += [str(note), ""]
     if data.problems:
         lines += ["**Corrupt lines skipped** (reported, not silently dropped):", ""]
         lines += [f"- line {p.line}: {p.message}" for p in data.problems] + [""]

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from matplotlib.ticker import NullFormatter, ScalarFormatter
 
 __all__ = ["plot_cycle_scaling"]
 
@@ -49,6 +50,13 @@ def plot_cycle_scaling(
         ax.loglog(en[ec > 0], ec[ec > 0], "s--", color="C1", label="appendix estimate")
     ax.set_xlabel("trips n")
     ax.set_ylabel("cycles")
+    # label round sizes in plain numbers; minor labels of a short log axis overlap
+    lo, hi = (n[pos].min(), n[pos].max()) if pos.any() else (1.0, 10.0)
+    ticks = [t for t in (5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000) if lo * 0.8 <= t <= hi * 1.25]
+    if ticks:
+        ax.set_xticks(ticks)
+    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_minor_formatter(NullFormatter())
     if title:
         ax.set_title(title)
     ax.grid(alpha=0.3, which="both")

@@ -55,8 +55,10 @@ def test_report_builds_from_fixture(tmp_path):
     lines = [r.to_json() for r in recs]
     lines.insert(3, "{broken")
     res.write_text("\n".join(lines) + "\n")
-    readme = build_report(res, tmp_path / "rep", command="rsbench report r.jsonl --out rep")
+    readme = build_report(res, tmp_path / "rep", command="rsbench report r.jsonl --out rep",
+                          notes=["Made by `rsbench sweep x.toml`."])
     text = readme.read_text()
+    assert text.index("Made by `rsbench sweep x.toml`.") < text.index("## Fig. 2")
     for png in ("fig2_empty_km_vs_trains.png", "fig3_empty_km_vs_k.png", "cycle_scaling.png"):
         assert (tmp_path / "rep" / png).stat().st_size > 5000, png
         assert f"]({png})" in text
