@@ -131,3 +131,19 @@ def test_params_validation():
             Params(**{field: value})
     with pytest.raises(InstanceError, match="params.maintenance_station"):
         Instance("x", generate_sized(10, 3).timetable, Params(maintenance_station="HAM"))
+
+
+def test_atomic_write_gives_the_usual_file_mode(tmp_path):
+    """Files written through the temp-file-and-rename path get 0666 & ~umask, not mkstemp's 0600."""
+    import os
+
+    from rsbench.instances.io import atomic_write_text
+
+    mask = os.umask(0o022)
+    try:
+        p = tmp_path / "x.txt"
+        atomic_write_text(p, "hi\n")
+        assert p.read_text() == "hi\n"
+        assert (p.stat().st_mode & 0o777) == 0o644
+    finally:
+        os.umask(mask)
