@@ -307,10 +307,11 @@ def parse_config(
         if not isinstance(options, dict):
             raise ConfigError(f"{where}.options: expected a table of keyword options")
         options = {**defaults, **options}
-        if TIMEOUT_OPTION in options:
-            t = options[TIMEOUT_OPTION]
-            if isinstance(t, bool) or not isinstance(t, (int, float)) or not t > 0:
-                raise ConfigError(f"{where}.options.{TIMEOUT_OPTION}: expected seconds > 0, got {t!r}")
+        for key, what in ((TIMEOUT_OPTION, "seconds"), (MEMORY_OPTION, "GiB")):
+            if key in options:
+                t = options[key]
+                if isinstance(t, bool) or not isinstance(t, (int, float)) or not t > 0:
+                    raise ConfigError(f"{where}.options.{key}: expected {what} > 0, got {t!r}")
         has_dnc = any(m in SUBGRAPH_METHODS for m in methods)
         for key in ("subgraph_solvers", "k", "select"):
             if key in block and not has_dnc:
@@ -537,7 +538,7 @@ _WARM: set[int] = set()
 def _run_enumerate(inst, spec: RunSpec, rec: Record) -> None:
     from .formulations.enumerate import EnumerationBudgetError, enumerate_cycles
 
-    opts = {k: v for k, v in spec.options.items() if k != TIMEOUT_OPTION}
+    opts = {k: v for k, v in spec.options.items() if k not in HARNESS_OPTIONS}
     mode = int(opts.pop("mode", 1))
     kwargs = {k: opts[k] for k in ("max_cycles", "max_seconds") if k in opts}
     if mode not in _WARM:  # compile the JIT kernels outside the timed run
@@ -619,52 +620,83 @@ def _judge(result, inst) -> None:
                       "violations": list(rep.violations)}
 
 
-#: run option handled by the harness: wall-clock seconds before the run is killed
+#: run options handled by the harness, not passed to the method: wall-clock
+#: seconds before the run is killed, and a cap on its address space in GiB
 TIMEOUT_OPTION = "timeout"
+MEMORY_OPTION = "max_memory_gb"
+HARNESS_OPTIONS = (TIMEOUT_OPTION, MEMORY_OPTION)
 
 
 def execute(spec_dict: dict) -> dict:
     """Run one spec and return its record as a dict; never raises for a failed run.
 
     Top-level and dict-in / dict-out so that it pickles to process pools and
-    Dask workers. A run whose options hold ``timeout = S`` runs in a forked
-    child that is killed after ``S`` wall seconds; its record then has status
-    ``limit`` and says so (for methods with no time limit of their own, such
-    as the paper's pipelines on a timetable where they do not finish).
+    Dask workers. A run whose options hold ``timeout = S`` or
+    ``max_memory_gb = G`` runs in a forked child: killed after ``S`` wall
+    seconds (record status ``limit``, "run timeout"), or refused memory past
+    ``G`` GiB of address space (a ``MemoryError`` becomes an ``error`` record).
+    A child that dies (say, killed by the kernel's OOM killer) gives an
+    ``error`` record with its exit code, never a crash of the sweep. These
+    guards are for methods with no limit of their own, such as the paper's
+    pipelines on a timetable where they do not finish.
     """
     spec = RunSpec.from_dict(spec_dict)
-    timeout = spec.options.get(TIMEOUT_OPTION)
-    if timeout is None:
+    if not any(k in spec.options for k in HARNESS_OPTIONS):
         return _execute_here(spec)
-    return _execute_with_timeout(spec, float(timeout))
+    return _execute_in_child(spec)
 
 
 def _child(spec_dict: dict, conn) -> None:
     try:
+        gb = spec_dict.get("options", {}).get(MEMORY_OPTION)
+        if gb is not None:
+            import resource
+
+            cap = int(float(gb) * 2**30)
+            resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
         conn.send(_execute_here(RunSpec.from_dict(spec_dict)))
     finally:
         conn.close()
 
 
-def _execute_with_timeout(spec: RunSpec, timeout: float) -> dict:
+def _execute_in_child(spec: RunSpec) -> dict:
     import multiprocessing as mp
 
+    timeout = spec.options.get(TIMEOUT_OPTION)
+    timeout = None if timeout is None else float(timeout)
     ctx = mp.get_context("fork")
     recv, send = ctx.Pipe(duplex=False)
     t0 = time.perf_counter()
+    started = utc_now()
     proc = ctx.Process(target=_child, args=(spec.to_dict(), send), daemon=False)
     proc.start()
     send.close()
-    out = recv.recv() if recv.poll(timeout) else None
+    out, timed_out = None, False
+    try:
+        if recv.poll(timeout):
+            out = recv.recv()
+        else:
+            timed_out = True
+    except EOFError:  # the child died without sending its record
+        pass
+    finally:
+        recv.close()
     if proc.is_alive():
         proc.kill()
     proc.join()
     if out is not None:
         return out
-    rec = Record(spec=spec, status="limit", wall_seconds=time.perf_counter() - t0, started_at=utc_now())
+    rec = Record(spec=spec, status="limit", wall_seconds=time.perf_counter() - t0, started_at=started)
     rec.provenance()
-    rec.termination = f"run timeout: killed after {timeout:g} s wall"
-    rec.message = f"did not finish within the run timeout of {timeout:g} s (killed; exit code {proc.exitcode})"
+    if timed_out:
+        rec.termination = f"run timeout: killed after {timeout:g} s wall"
+        rec.message = f"did not finish within the run timeout of {timeout:g} s (killed)"
+    else:
+        code = proc.exitcode
+        why = " (SIGKILL: out of memory?)" if code == -9 else ""
+        rec.status = "error"
+        rec.termination = "run process died"
+        rec.message = f"the run's process died with exit code {code}{why} after {rec.wall_seconds:.0f} s"
     rec.cpu_seconds = None
     rec.qpu_seconds = 0.0
     return rec.to_dict()
@@ -686,7 +718,7 @@ def _execute_here(spec: RunSpec) -> dict:
             if spec.method == "enumerate":
                 _run_enumerate(inst, spec, rec)
             else:
-                opts = {k: v for k, v in spec.options.items() if k != TIMEOUT_OPTION}
+                opts = {k: v for k, v in spec.options.items() if k not in HARNESS_OPTIONS}
                 for name in ("subgraph_solver", "select", "k"):
                     v = getattr(spec, name)
                     if v is not None:

@@ -24,6 +24,15 @@ def fake_solve(instance, method, *, seed=0, **options):
     delay = options.get("delay", 0.0)
     if delay:
         time.sleep(delay)
+    if options.get("die"):  # the process is killed as the OOM killer would
+        import os
+        import signal
+
+        os.kill(os.getpid(), signal.SIGKILL)
+    if options.get("alloc_gb"):  # ask for more memory than a run may have
+        import numpy as np
+
+        np.ones(int(options["alloc_gb"] * 2**30) // 8)
     if options.get("fail"):
         raise RuntimeError(f"planned failure for seed {seed}")
     if "plan_only" in options:  # a plan without metrics: the harness must ask the validator

@@ -326,3 +326,21 @@ def test_run_timeout_kills_a_run_and_records_a_limit(tmp_path, instance_file, fa
 def test_run_timeout_must_be_positive(instance_file):
     with pytest.raises(ConfigError, match="timeout"):
         parse_config(_config(instance_file, methods=["greedy"], options={"timeout": 0}))
+
+
+def test_a_run_whose_process_dies_is_an_error_record_not_a_crash(tmp_path, instance_file, fake):
+    cfg = parse_config(_config(instance_file, methods=["greedy"], seeds=[0, 1], options={"timeout": 60, "die": True}))
+    out = tmp_path / "r.jsonl"
+    s = run_sweep(cfg, out, workers=2, progress=False)
+    recs, _ = read_records(out)
+    assert s.ran == 2 and len(recs) == 2
+    assert all(r.status == "error" and "exit code -9" in r.message for r in recs)
+
+
+def test_memory_cap_turns_an_oversized_run_into_an_error(tmp_path, instance_file, fake):
+    cfg = parse_config(_config(instance_file, methods=["greedy"], seeds=[0],
+                               options={"max_memory_gb": 2, "alloc_gb": 4}))
+    out = tmp_path / "r.jsonl"
+    run_sweep(cfg, out, progress=False)
+    (rec,), _ = read_records(out)
+    assert rec.status == "error" and "MemoryError" in rec.message
