@@ -50,7 +50,7 @@ import numpy as np
 from ..formulations.qubo import count_key_to_bits, ising
 from ..formulations.subgraph import Subgraph, SubgraphSolution
 from . import qaoa_sim
-from .qaoa import linear_ramp, optimum_mask, solve_samples, train_p1
+from .qaoa import check_solver_call, linear_ramp, optimum_mask, solve_samples, train_p1
 from .qaoa_qiskit import qaoa_circuit
 from .registry import Availability
 
@@ -277,10 +277,7 @@ class IqmQaoaSolver:
         return self.backend.run(tc, shots=shots).result(timeout=cfg.timeout)
 
     def __call__(self, sub: Subgraph, rng: np.random.Generator) -> SubgraphSolution:
-        if not isinstance(sub, Subgraph):
-            raise TypeError(f"sub: expected a Subgraph, got {type(sub).__name__}")
-        if not isinstance(rng, np.random.Generator):
-            raise TypeError(f"rng: expected a numpy Generator, got {type(rng).__name__}")
+        check_solver_call(sub, rng)
         from qiskit import transpile
 
         cfg = self.config

@@ -348,6 +348,14 @@ def choose_angles(model: Ising, cfg: QaoaConfig, diag: np.ndarray | None = None)
     return out
 
 
+def check_solver_call(sub, rng) -> None:
+    """The arguments of a subgraph solver call: a Subgraph and a numpy Generator."""
+    if not isinstance(sub, Subgraph):
+        raise TypeError(f"sub: expected a Subgraph, got {type(sub).__name__}")
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng: expected a numpy Generator, got {type(rng).__name__}")
+
+
 class QaoaSolver:
     """Simulated QAOA subgraph solver: ``solver(sub, rng) -> SubgraphSolution``."""
 
@@ -359,10 +367,7 @@ class QaoaSolver:
         return f"QaoaSolver(p={c.p}, angles={c.angles!r}, shots={c.shots})"
 
     def __call__(self, sub: Subgraph, rng: np.random.Generator) -> SubgraphSolution:
-        if not isinstance(sub, Subgraph):
-            raise TypeError(f"sub: expected a Subgraph, got {type(sub).__name__}")
-        if not isinstance(rng, np.random.Generator):
-            raise TypeError(f"rng: expected a numpy Generator, got {type(rng).__name__}")
+        check_solver_call(sub, rng)
         cfg = self.config
         t0 = time.perf_counter()
         k = sub.k
