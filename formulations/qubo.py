@@ -250,7 +250,10 @@ def diagonal_tables(model: Ising) -> tuple[np.ndarray, np.ndarray]:
         if qc.size and qd.size:
             block = J[np.ix_(qc, qd)]  # (|c|, |d|), a in chunk c < b in chunk d
             if np.any(block):
-                Q[p] = np.einsum("ub,ab,va->uv", z[:, : qd.size], block, z[:, : qc.size])  # u: chunk d, v: chunk c
+                # u: chunk d, v: chunk c; two pairwise contractions (a three-operand einsum
+                # runs as one 256 x 8 x 8 x 256 loop, 8 ms of a 20-qubit QAOA run)
+                zb = np.einsum("ub,ab->ua", z[:, : qd.size], block)
+                Q[p] = np.einsum("ua,va->uv", zb, z[:, : qc.size])
     return L, Q
 
 
