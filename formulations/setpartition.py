@@ -362,32 +362,27 @@ class _Raw:
     extra: dict
 
 
-def _highs_options(time_limit, mip_rel_gap, threads, seed, preset, options) -> dict:
-    if preset not in HIGHS_PRESETS:
-        raise ValueError(f"preset: expected one of {', '.join(HIGHS_PRESETS)} for HiGHS, got {preset!r}")
-    opts = dict(HIGHS_PRESETS[preset])
-    if time_limit is not None:
-        opts["time_limit"] = float(time_limit)
-    if mip_rel_gap is not None:
-        opts["mip_rel_gap"] = float(mip_rel_gap)
-    if threads is not None:
-        opts["threads"] = int(threads)
-    opts["random_seed"] = int(seed)
-    opts.update(options or {})
-    return opts
+#: native option names of the common options: (presets, time, gap, threads, seed)
+_OPTION_NAMES = {
+    "highs": ("HiGHS", "time_limit", "mip_rel_gap", "threads", "random_seed"),
+    "scip": ("SCIP", "limits/time", "limits/gap", "lp/threads", "randomization/randomseedshift"),
+}
 
 
-def _scip_options(time_limit, mip_rel_gap, threads, seed, preset, options) -> dict:
-    if preset not in SCIP_PRESETS:
-        raise ValueError(f"preset: expected one of {', '.join(SCIP_PRESETS)} for SCIP, got {preset!r}")
-    opts = dict(SCIP_PRESETS[preset])
+def _solver_options(solver, time_limit, mip_rel_gap, threads, seed, preset, options) -> dict:
+    """The preset's native options, then the common ones, then ``options`` verbatim."""
+    presets = HIGHS_PRESETS if solver == "highs" else SCIP_PRESETS
+    label, k_time, k_gap, k_threads, k_seed = _OPTION_NAMES[solver]
+    if preset not in presets:
+        raise ValueError(f"preset: expected one of {', '.join(presets)} for {label}, got {preset!r}")
+    opts = dict(presets[preset])
     if time_limit is not None:
-        opts["limits/time"] = float(time_limit)
+        opts[k_time] = float(time_limit)
     if mip_rel_gap is not None:
-        opts["limits/gap"] = float(mip_rel_gap)
+        opts[k_gap] = float(mip_rel_gap)
     if threads is not None:
-        opts["lp/threads"] = int(threads)
-    opts["randomization/randomseedshift"] = int(seed)
+        opts[k_threads] = int(threads)
+    opts[k_seed] = int(seed)
     opts.update(options or {})
     return opts
 
@@ -664,10 +659,9 @@ def solve_pool(
     sense = "max" if kind == "packing" else "min"
     cpu0 = time.process_time()
     wall0 = time.perf_counter()
-    make = _highs_options if solver == "highs" else _scip_options
     if preset == "auto":
         preset = AUTO_PRESET[solver]
-    opts = make(time_limit, mip_rel_gap, threads, seed, preset, options)
+    opts = _solver_options(solver, time_limit, mip_rel_gap, threads, seed, preset, options)
 
     if kind == "partitioning" and (t := _uncovered_trip(pool)) is not None:
         return Result(
