@@ -67,8 +67,7 @@ def paper_subgraphs(k: int, n: int = 4) -> list[Subgraph]:
 
 
 def _ours(model: qubo.Ising, gammas, betas, shots: int, seed: int) -> np.ndarray:
-    st = qaoa_sim.evolve(model, gammas, betas)
-    return qaoa_sim.sample(st.probabilities(), shots, np.random.default_rng(seed))
+    return qaoa_sim.evolve(model, gammas, betas).sample(shots, np.random.default_rng(seed))
 
 
 def test_sim_vs_aer_20q_p5(benchmark):

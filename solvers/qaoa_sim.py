@@ -53,7 +53,7 @@ import types
 import numba
 import numpy as np
 
-from ..formulations.qubo import Ising, diagonal, diagonal_tables
+from ..formulations.qubo import Ising, diagonal
 
 __all__ = [
     "MAX_QUBITS",
@@ -64,62 +64,235 @@ __all__ = [
     "expectation",
     "sample",
     "sample_counts",
-    "phase_tables",
+    "split_tables",
 ]
 
 #: Largest qubit count accepted (2^30 complex128 = 16 GiB; 26 is tested).
 MAX_QUBITS = 30
 
-_LOW = 10  # qubits per mixer group
-_TILE = 64  # contiguous amplitudes per row of a high-group tile (measured: 64 beats 16 by 2x)
+_LOW = 10  # index bits of a block: the phase and the mixer on qubits 0..9 run while it is in L1
+_SUPER = 15  # index bits of a super-block (2^15 x 16 B = 512 KiB, in L2): qubits 10..14 join the block pass
+_GROUP = 5  # qubits per high mixer pass (2^5 rows of a tile)
+_TILE = 512  # contiguous amplitudes per row of a high-pass tile (32 x 512 x 16 B = 256 KiB, in L2)
+_SAMPLE_BLOCK = 4096  # amplitudes per block of the sampler (fixed, so results do not depend on threads)
+
+_FM = {"contract"}  # fused multiply-add only: no reassociation, results stay exact to rounding
 
 
-@numba.njit(cache=True, inline="always")
-def _butterflies(ar, ai, br, bi, t, swap):  # pragma: no cover - compiled
-    """exp(-i beta X) up to a scalar on the pairs (a[l], b[l]) of four 1-D views.
+@numba.njit(cache=True, inline="always", fastmath=_FM)
+def _bf(xr, xi, yr, yi, t, swap):  # pragma: no cover - compiled
+    """exp(-i beta X) up to a scalar on one pair ``(x, y)`` of split complex amplitudes.
 
-    With ``t = tan beta`` the rotation is ``cos(beta) (a - i t b, b - i t a)``;
-    with ``t = -cot beta`` and ``swap`` it is ``-i sin(beta) (b - i t a, a - i t b)``.
-    The scalar is left to the caller (:func:`_mixer_scalar`), so a pair costs
-    four fused multiply-adds. Written over views indexed from 0 so that LLVM
-    vectorises the loop.
+    With ``t = tan beta`` the rotation is ``cos(beta) (x - i t y, y - i t x)``;
+    with ``t = -cot beta`` and ``swap`` it is ``-i sin(beta) (y - i t x, x - i t y)``.
+    The scalar is left to the caller (:func:`_mixer_scalar`): four fused
+    multiply-adds per pair.
     """
     if swap:
-        for l in range(len(ar)):
-            xr, xi, yr, yi = ar[l], ai[l], br[l], bi[l]
-            ar[l] = yr + t * xi
-            ai[l] = yi - t * xr
-            br[l] = xr + t * yi
-            bi[l] = xi - t * yr
-    else:
-        for l in range(len(ar)):
-            xr, xi, yr, yi = ar[l], ai[l], br[l], bi[l]
-            ar[l] = xr + t * yi
-            ai[l] = xi - t * yr
-            br[l] = yr + t * xi
-            bi[l] = yi - t * xr
+        return yr + t * xi, yi - t * xr, xr + t * yi, xi - t * yr
+    return xr + t * yi, xi - t * yr, yr + t * xi, yi - t * xr
+
+
+@numba.njit(cache=True, inline="always", fastmath=_FM)
+def _mix_tile(X, Y, o, c, nbits, t, swap):  # pragma: no cover - compiled
+    """The mixer on the row bits of the tile ``X[o, :, c, :]`` of 4-D C-contiguous views.
+
+    ``X``/``Y`` (real/imaginary) have shape ``(outer, 2^nbits, ncol, m)``; row
+    bit ``j`` is one qubit, and a pair of rows is combined element by element
+    over ``m`` contiguous amplitudes (the loop LLVM vectorises). Two qubits
+    are applied per sweep (four rows held in registers), which halves the
+    loads and stores of one qubit at a time.
+    """
+    rows = X.shape[1]
+    m = X.shape[3]
+    j = 0
+    while j + 1 < nbits:
+        s = 1 << j
+        for r0 in range(0, rows, 4 * s):
+            for r in range(r0, r0 + s):
+                for l in range(m):
+                    a0r, a0i = X[o, r, c, l], Y[o, r, c, l]
+                    a1r, a1i = X[o, r + s, c, l], Y[o, r + s, c, l]
+                    a2r, a2i = X[o, r + 2 * s, c, l], Y[o, r + 2 * s, c, l]
+                    a3r, a3i = X[o, r + 3 * s, c, l], Y[o, r + 3 * s, c, l]
+                    a0r, a0i, a1r, a1i = _bf(a0r, a0i, a1r, a1i, t, swap)
+                    a2r, a2i, a3r, a3i = _bf(a2r, a2i, a3r, a3i, t, swap)
+                    a0r, a0i, a2r, a2i = _bf(a0r, a0i, a2r, a2i, t, swap)
+                    a1r, a1i, a3r, a3i = _bf(a1r, a1i, a3r, a3i, t, swap)
+                    X[o, r, c, l], Y[o, r, c, l] = a0r, a0i
+                    X[o, r + s, c, l], Y[o, r + s, c, l] = a1r, a1i
+                    X[o, r + 2 * s, c, l], Y[o, r + 2 * s, c, l] = a2r, a2i
+                    X[o, r + 3 * s, c, l], Y[o, r + 3 * s, c, l] = a3r, a3i
+        j += 2
+    if j < nbits:
+        s = 1 << j
+        for r0 in range(0, rows, 2 * s):
+            for r in range(r0, r0 + s):
+                for l in range(m):
+                    X[o, r, c, l], Y[o, r, c, l], X[o, r + s, c, l], Y[o, r + s, c, l] = _bf(
+                        X[o, r, c, l], Y[o, r, c, l], X[o, r + s, c, l], Y[o, r + s, c, l], t, swap
+                    )
+
+
+@numba.njit(cache=True, inline="always", fastmath=_FM)
+def _mix_low3(re, im, o, B, t, swap):  # pragma: no cover - compiled
+    """The mixer on qubits 0, 1, 2: eight consecutive amplitudes held in registers."""
+    for g in range(o, o + B, 8):
+        a0r, a1r, a2r, a3r = re[g], re[g + 1], re[g + 2], re[g + 3]
+        a4r, a5r, a6r, a7r = re[g + 4], re[g + 5], re[g + 6], re[g + 7]
+        a0i, a1i, a2i, a3i = im[g], im[g + 1], im[g + 2], im[g + 3]
+        a4i, a5i, a6i, a7i = im[g + 4], im[g + 5], im[g + 6], im[g + 7]
+        a0r, a0i, a1r, a1i = _bf(a0r, a0i, a1r, a1i, t, swap)
+        a2r, a2i, a3r, a3i = _bf(a2r, a2i, a3r, a3i, t, swap)
+        a4r, a4i, a5r, a5i = _bf(a4r, a4i, a5r, a5i, t, swap)
+        a6r, a6i, a7r, a7i = _bf(a6r, a6i, a7r, a7i, t, swap)
+        a0r, a0i, a2r, a2i = _bf(a0r, a0i, a2r, a2i, t, swap)
+        a1r, a1i, a3r, a3i = _bf(a1r, a1i, a3r, a3i, t, swap)
+        a4r, a4i, a6r, a6i = _bf(a4r, a4i, a6r, a6i, t, swap)
+        a5r, a5i, a7r, a7i = _bf(a5r, a5i, a7r, a7i, t, swap)
+        a0r, a0i, a4r, a4i = _bf(a0r, a0i, a4r, a4i, t, swap)
+        a1r, a1i, a5r, a5i = _bf(a1r, a1i, a5r, a5i, t, swap)
+        a2r, a2i, a6r, a6i = _bf(a2r, a2i, a6r, a6i, t, swap)
+        a3r, a3i, a7r, a7i = _bf(a3r, a3i, a7r, a7i, t, swap)
+        re[g], re[g + 1], re[g + 2], re[g + 3] = a0r, a1r, a2r, a3r
+        re[g + 4], re[g + 5], re[g + 6], re[g + 7] = a4r, a5r, a6r, a7r
+        im[g], im[g + 1], im[g + 2], im[g + 3] = a0i, a1i, a2i, a3i
+        im[g + 4], im[g + 5], im[g + 6], im[g + 7] = a4i, a5i, a6i, a7i
+
+
+@numba.njit(cache=True, inline="always", fastmath=_FM)
+def _mix_strided(re, im, o, B, s, t, swap):  # pragma: no cover - compiled
+    """The mixer on the qubit of stride ``s`` inside ``re/im[o:o+B]`` (tiny blocks only)."""
+    for i0 in range(o, o + B, 2 * s):
+        for k in range(s):
+            i = i0 + k
+            j = i + s
+            re[i], im[i], re[j], im[j] = _bf(re[i], im[i], re[j], im[j], t, swap)
 
 
 @numba.njit(cache=True, inline="always")
-def _butterflies_strided(re, im, lo, hi, step, t, swap):  # pragma: no cover - compiled
-    """:func:`_butterflies` on the pairs ``(i, i + step)`` of ``re/im[lo:hi]`` for small ``step``."""
-    xre = re[lo:hi]
-    xim = im[lo:hi]
-    for i0 in range(0, hi - lo, 2 * step):
-        for k in range(step):
-            i = i0 + k
-            j = i + step
-            xr, xi, yr, yi = xre[i], xim[i], xre[j], xim[j]
-            if swap:
-                xre[i] = yr + t * xi
-                xim[i] = yi - t * xr
-                xre[j] = xr + t * yi
-                xim[j] = xi - t * yr
-            else:
-                xre[i] = xr + t * yi
-                xim[i] = xi - t * yr
-                xre[j] = yr + t * xi
-                xim[j] = yi - t * xr
+def _doubling(outr, outi, th, c0r, c0i):  # pragma: no cover - compiled
+    """``out[k] = c0 prod_i exp(-i th_i z_i(k))`` for every k < 2^len(th) (z = 1 - 2 bit), by doubling."""
+    outr[0], outi[0] = c0r, c0i
+    size = 1
+    for i in range(len(th)):
+        c, s = np.cos(th[i]), np.sin(th[i])
+        for k in range(size):
+            xr, xi = outr[k], outi[k]
+            outr[k + size], outi[k + size] = xr * c - xi * s, xr * s + xi * c  # bit 1: z = -1
+            outr[k], outi[k] = xr * c + xi * s, xi * c - xr * s  # bit 0: z = +1
+        size *= 2
+
+
+@numba.njit(cache=True, inline="always", fastmath=_FM)
+def _block(re, im, h, lb, a, tr, ti, e_hi, F, gamma, kr, ki, t, swap, init, amp0, alr, ali, ber, bei, tha, thb):  # pragma: no cover - compiled
+    """Block ``h`` of 2^lb amplitudes: the phase, then the mixer on qubits 0..lb-1 (see :func:`_layer_low_py`)."""
+    b = lb - a
+    C = 1 << a
+    R = 1 << b
+    B = 1 << lb
+    o = h * B
+    e = gamma * e_hi[h]
+    cr, ci = np.cos(e), -np.sin(e)
+    for i in range(a):
+        tha[i] = gamma * F[h, i]
+    for i in range(b):
+        thb[i] = gamma * F[h, a + i]
+    _doubling(alr, ali, tha, 1.0, 0.0)
+    _doubling(ber, bei, thb, cr * kr - ci * ki, cr * ki + ci * kr)
+    for w in range(R):
+        gr, gi = ber[w], bei[w]
+        p = o + w * C
+        q = w * C
+        xr_ = re[p : p + C]
+        xi_ = im[p : p + C]
+        tr_ = tr[q : q + C]
+        ti_ = ti[q : q + C]
+        if init:
+            for u in range(C):
+                fr = tr_[u] * alr[u] - ti_[u] * ali[u]
+                fi = tr_[u] * ali[u] + ti_[u] * alr[u]
+                xr_[u] = amp0 * (fr * gr - fi * gi)
+                xi_[u] = amp0 * (fr * gi + fi * gr)
+        else:
+            for u in range(C):
+                fr = tr_[u] * alr[u] - ti_[u] * ali[u]
+                fi = tr_[u] * ali[u] + ti_[u] * alr[u]
+                fr, fi = fr * gr - fi * gi, fr * gi + fi * gr
+                xr, xi = xr_[u], xi_[u]
+                xr_[u] = xr * fr - xi * fi
+                xi_[u] = xr * fi + xi * fr
+    X = re[o : o + B]
+    Y = im[o : o + B]
+    _mix_tile(X.reshape(1, R, 1, C), Y.reshape(1, R, 1, C), 0, 0, b, t, swap)
+    if C >= 8:
+        _mix_tile(X.reshape(1, B // 8, 1, 8), Y.reshape(1, B // 8, 1, 8), 0, 0, a - 3, t, swap)
+        _mix_low3(re, im, o, B, t, swap)
+    else:
+        s = C >> 1
+        while s >= 1:
+            _mix_strided(re, im, o, B, s, t, swap)
+            s >>= 1
+
+
+def _layer_low_py(re, im, n, tr, ti, e_hi, F, gamma, kr, ki, t, swap, init, nwork):  # pragma: no cover - compiled
+    """The phase and the mixer on qubits 0..min(n, 15)-1, one super-block of 2^15 amplitudes at a time.
+
+    A super-block is 32 blocks of 2^10. Each block (index ``h``, the value of
+    qubits 10..n-1) fixes ``E_hi[h]`` and the fields ``F[h, i]`` its qubits
+    put on qubits ``i < 10``. With the block seen as a ``2^b x 2^a`` matrix
+    (row bits ``w``, column bits ``u``) the phase is
+    ``exp(-i gamma (E_lo[v] + E_hi[h] + sum_i F[h, i] z_i(v))) =
+    T[v] * alpha_h[u] * beta_h[w]``: ``T = tr + i ti`` is the layer's table
+    of ``exp(-i gamma E_lo)`` (2^10 entries), ``alpha`` and ``beta`` have
+    2^a and 2^b entries built from ``a + b`` sines and cosines per block.
+    Then the block's mixer: the row qubits (rows of ``2^a`` contiguous
+    amplitudes), qubits 3..a-1 (rows of 8) and qubits 0..2 (registers), all
+    while it is in L1. Once its 32 blocks are done, the super-block (in L2)
+    is mixed on qubits 10..14 as 32 rows of 2^10. ``kr + i ki`` is the
+    previous mixer's scalar; ``init`` starts from ``|+>^n`` without reading
+    the state.
+    """
+    lb = min(n, _LOW)
+    a = lb // 2
+    amp0 = 1.0 / np.sqrt(1 << n)
+    sb = min(n, _SUPER)
+    nsub = 1 << (sb - lb)
+    nsuper = (1 << n) >> sb
+    X = re.reshape(nsuper, nsub, 1, 1 << lb)
+    Y = im.reshape(nsuper, nsub, 1, 1 << lb)
+    for wk in numba.prange(nwork):
+        alr = np.empty(1 << a)
+        ali = np.empty(1 << a)
+        ber = np.empty(1 << (lb - a))
+        bei = np.empty(1 << (lb - a))
+        tha = np.empty(a)
+        thb = np.empty(lb - a)
+        for sup in range(wk, nsuper, nwork):
+            for h in range(sup * nsub, (sup + 1) * nsub):
+                _block(re, im, h, lb, a, tr, ti, e_hi, F, gamma, kr, ki, t, swap, init, amp0, alr, ali, ber, bei, tha, thb)
+            if sb > lb:
+                _mix_tile(X, Y, sup, 0, sb - lb, t, swap)
+
+
+def _mixer_high_py(re, im, n, g0, gs, tl, t, swap, nwork):  # pragma: no cover - compiled
+    """The mixer on qubits ``g0 .. g0+gs-1`` (``g0 >= 10``), in place, one tile at a time.
+
+    The state is viewed as ``(outer, 2^gs, ncol, tl)``: a tile is 2^gs rows of
+    ``tl`` contiguous amplitudes (whole cache lines and pages), mixed while
+    it sits in L2. No copy: the view is C-contiguous, so the row loop
+    vectorises.
+    """
+    rows = 1 << gs
+    tl = min(tl, 1 << g0)
+    ncol = (1 << g0) // tl
+    nouter = (1 << n) >> (g0 + gs)
+    X = re.reshape(nouter, rows, ncol, tl)
+    Y = im.reshape(nouter, rows, ncol, tl)
+    ntiles = nouter * ncol
+    for wk in numba.prange(nwork):
+        for tile in range(wk, ntiles, nwork):
+            _mix_tile(X, Y, tile // ncol, tile % ncol, gs, t, swap)
 
 
 def _mixer_scalar(beta: float, n: int) -> tuple[float, bool, complex]:
@@ -136,120 +309,145 @@ def _mixer_scalar(beta: float, n: int) -> tuple[float, bool, complex]:
 
 
 @numba.njit(cache=True, inline="always")
-def _cmul_rows(xr, xi, fr, fi):  # pragma: no cover - compiled
-    """x *= f elementwise on split complex views."""
-    for v in range(len(xr)):
-        a, b = xr[v], xi[v]
-        xr[v] = a * fr[v] - b * fi[v]
-        xi[v] = a * fi[v] + b * fr[v]
+def _energy(x, q0, q1, h, J):  # pragma: no cover - compiled
+    """Fields and couplings among qubits ``q0 .. q1-1`` at basis state ``x``."""
+    e = 0.0
+    for i in range(q0, q1):
+        zi = 1.0 - 2.0 * ((x >> i) & 1)
+        e += h[i] * zi
+        for j in range(i + 1, q1):
+            e += J[i, j] * zi * (1.0 - 2.0 * ((x >> j) & 1))
+    return e
 
 
-def phase_tables(L: np.ndarray, Q: np.ndarray, gamma: float, n: int) -> tuple[np.ndarray, ...]:
-    """Per-layer phase tables of ``exp(-i gamma E)`` for the amplitude loop, split re/im.
+@numba.njit(cache=True, parallel=True)
+def _split_kernel(n, lb, h, J, offset, e_lo, e_hi, F):  # pragma: no cover - compiled
+    for v in range(len(e_lo)):
+        e_lo[v] = _energy(v, 0, lb, h, J)
+    for k in numba.prange(len(e_hi)):
+        x = k << lb
+        e_hi[k] = offset + _energy(x, lb, n, h, J)
+        for i in range(lb):
+            f = 0.0
+            for j in range(lb, n):
+                f += J[i, j] * (1.0 - 2.0 * ((x >> j) & 1))
+            F[k, i] = f
 
-    Returns ``(Ar, Ai, Pr, Pi)``: ``Ar + i Ai = exp(-i gamma (L_0[v] + Q_01[x1, v]))``
-    of shape ``(r1, r0)`` (``r0`` values of chunk 0, ``r1`` of chunk 1), and
-    ``Pr + i Pi`` of shape ``(2, r2, r0)`` holding ``exp(-i gamma Q_02)`` and
-    ``exp(-i gamma Q_03)`` (``r2`` the values of chunks 2 and 3; a 1 x 1 dummy
-    when ``n <= 16``). The per-row factor of the higher chunks is computed in
-    the kernel from ``L`` and ``Q``. Costs ``r0 * (r1 + 2 r2)`` sines and cosines.
+
+def split_tables(model: Ising) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(E_lo, E_hi, F)``: the diagonal of ``model`` split at qubit ``lb = min(n, 10)``.
+
+    ``E(b) = E_lo[b & (2^lb - 1)] + E_hi[b >> lb] + sum_{i < lb} F[b >> lb, i] z_i(b)``
+    with ``z_i = 1 - 2 bit_i``: ``E_lo`` holds the fields and couplings among
+    qubits ``< lb`` (2^lb values), ``E_hi`` those among the others plus the
+    offset (2^(n - lb) values), ``F[h, i] = sum_{j >= lb} J_ij z_j(h)`` the
+    couplings across. Computed directly from the formula (``O(2^n / 2^lb * n^2)``).
     """
-    w = [max(0, min(8, n - 8 * c)) for c in range(4)]
-    size = [1 << x if x else 1 for x in w]
-    r0, r1 = size[0], size[1]
-    x = gamma * (L[0][None, :r0] + Q[0][:r1, :r0])
-    Ar, Ai = np.cos(x), -np.sin(x)
-    if n > 16:
-        r2 = size[2]
-        y = gamma * Q[1:3, :r2, :r0]
-        Pr, Pi = np.cos(y), -np.sin(y)
-    else:
-        Pr = Pi = np.ones((2, 1, 1))
-    return Ar, Ai, Pr, Pi
-
-
-def _phase_low_mixer_py(re, im, n, Ar, Ai, Pr, Pi, L, Q, gamma, kr, ki, t, swap):  # pragma: no cover - compiled
-    """psi[b] *= exp(-i gamma E(b)), then exp(-i beta X) on qubits 0..min(n,10)-1.
-
-    The state is split into real and imaginary parts so every loop vectorises.
-    Rows of 2^min(n, 8) amplitudes share the chunks 1..3: the row factor is
-    ``exp(-i gamma (L_1 + L_2 + L_3 + Q_12 + Q_13 + Q_23))`` (one sincos per
-    row), times the pending scalar ``kr + i ki`` of the previous mixer.
-    """
+    n = model.n
     lb = min(n, _LOW)
-    B = 1 << lb
-    nblocks = (1 << n) >> lb
-    w0 = min(n, 8)
-    R = 1 << w0
-    for blk in numba.prange(nblocks):
-        o = blk * B
-        fr = np.empty(R)
-        fi = np.empty(R)
-        for r0 in range(o, o + B, R):
-            hi = r0 >> w0
-            x1 = hi & 255
-            x2 = (hi >> 8) & 255
-            x3 = (hi >> 16) & 255
-            e = L[1, x1] + L[2, x2] + L[3, x3] + Q[3, x2, x1] + Q[4, x3, x1] + Q[5, x3, x2]
-            er, ei = np.cos(gamma * e), -np.sin(gamma * e)
-            br, bi = er * kr - ei * ki, er * ki + ei * kr
-            ar_, ai_ = Ar[x1, :R], Ai[x1, :R]
-            for v in range(R):
-                fr[v] = br * ar_[v] - bi * ai_[v]
-                fi[v] = br * ai_[v] + bi * ar_[v]
-            if n > 16:
-                _cmul_rows(fr, fi, Pr[0, x2, :R], Pi[0, x2, :R])
-            if n > 24:
-                _cmul_rows(fr, fi, Pr[1, x3, :R], Pi[1, x3, :R])
-            _cmul_rows(re[r0 : r0 + R], im[r0 : r0 + R], fr, fi)
-        for q in range(lb):
-            step = 1 << q
-            if step < 16:  # short runs: index directly, views would cost more than the work
-                _butterflies_strided(re, im, o, o + B, step, t, swap)
-            else:
-                for i0 in range(o, o + B, 2 * step):
-                    j0 = i0 + step
-                    _butterflies(re[i0:j0], im[i0:j0], re[j0 : j0 + step], im[j0 : j0 + step], t, swap)
-
-
-def _mixer_group_py(re, im, n, g0, gs, t, swap, work):  # pragma: no cover - compiled
-    """exp(-i beta X) on qubits g0 .. g0+gs-1 (g0 >= 10), one tile at a time.
-
-    ``work`` has shape ``(nwork, 2, 2^gs, tile)``: one reusable buffer per
-    parallel worker (fresh buffers per tile cost page faults).
-    """
-    rows = 1 << gs
-    low = 1 << g0
-    tl = work.shape[3]
-    nlow = low // tl
-    nouter = (1 << n) >> (g0 + gs)
-    ntiles = nouter * nlow
-    nwork = work.shape[0]
-    for wk in numba.prange(nwork):
-        bre = work[wk, 0]
-        bim = work[wk, 1]
-        for tile in range(wk, ntiles, nwork):
-            outer = tile // nlow
-            l0 = (tile % nlow) * tl
-            base = (outer << (g0 + gs)) + l0
-            for r in range(rows):
-                o = base + (r << g0)
-                bre[r, :] = re[o : o + tl]
-                bim[r, :] = im[o : o + tl]
-            for j in range(gs):
-                step = 1 << j
-                for r0 in range(0, rows, 2 * step):
-                    for r in range(r0, r0 + step):
-                        _butterflies(bre[r], bim[r], bre[r + step], bim[r + step], t, swap)
-            for r in range(rows):
-                o = base + (r << g0)
-                re[o : o + tl] = bre[r, :]
-                im[o : o + tl] = bim[r, :]
+    e_lo = np.empty(1 << lb)
+    e_hi = np.empty(1 << (n - lb))
+    F = np.empty((1 << (n - lb), lb))
+    _split_kernel(n, lb, model.h, model.J, model.offset, e_lo, e_hi, F)
+    return e_lo, e_hi, F
 
 
 def _abs2_py(re, im, out):  # pragma: no cover - compiled
     for i in numba.prange(len(re)):
         out[i] = re[i] * re[i] + im[i] * im[i]
+
+
+@numba.njit(cache=True, inline="always")
+def _w(a, b, squares, i):  # pragma: no cover - compiled
+    return a[i] * a[i] + b[i] * b[i] if squares else a[i]
+
+
+@numba.njit(cache=True, inline="always")
+def _w8(a, b, squares, i):  # pragma: no cover - compiled
+    """The sum of the 8 weights from ``i``, in a fixed pairwise order."""
+    return ((_w(a, b, squares, i) + _w(a, b, squares, i + 1)) + (_w(a, b, squares, i + 2) + _w(a, b, squares, i + 3))) + (
+        (_w(a, b, squares, i + 4) + _w(a, b, squares, i + 5)) + (_w(a, b, squares, i + 6) + _w(a, b, squares, i + 7))
+    )
+
+
+def _block_sums_py(a, b, squares, bs, out):  # pragma: no cover - compiled
+    """``out[k]`` = the sum of block ``k`` (``bs`` entries) of ``a^2 + b^2`` (``squares``) or ``a``.
+
+    Sums of 8 in a fixed order, added in sequence: the result does not
+    depend on the thread count.
+    """
+    for k in numba.prange(len(out)):
+        acc = 0.0
+        for i in range(k * bs, (k + 1) * bs, 8):
+            acc += _w8(a, b, squares, i)
+        out[k] = acc
+
+
+@numba.njit(cache=True)
+def _bucket(u, cum):  # pragma: no cover - compiled
+    """``(order, first)``: draw indices sorted by value, and where each block's draws start.
+
+    A counting sort by block (``searchsorted`` in ``cum``), then a sort
+    inside each block: ``O(shots log shots)`` at worst, with no global sort.
+    """
+    m = len(u)
+    nb = len(cum)
+    blk = np.minimum(np.searchsorted(cum, u, side="right"), nb - 1)
+    first = np.zeros(nb + 1, dtype=np.int64)
+    for j in range(m):
+        first[blk[j] + 1] += 1
+    for k in range(nb):
+        first[k + 1] += first[k]
+    pos = first[:-1].copy()
+    order = np.empty(m, dtype=np.int64)
+    for j in range(m):
+        order[pos[blk[j]]] = j
+        pos[blk[j]] += 1
+    for k in range(nb):
+        lo, hi = first[k], first[k + 1]
+        if hi - lo > 32:
+            seg = order[lo:hi].copy()
+            order[lo:hi] = seg[np.argsort(u[seg], kind="mergesort")]
+        else:  # insertion sort, stable
+            for x in range(lo + 1, hi):
+                key = order[x]
+                y = x - 1
+                while y >= lo and u[order[y]] > u[key]:
+                    order[y + 1] = order[y]
+                    y -= 1
+                order[y + 1] = key
+    return order, first
+
+
+def _scan_py(a, b, squares, bs, cum, u, order, first, out):  # pragma: no cover - compiled
+    """Inverse CDF inside each block: ``out[order[j]]`` = the first index whose running sum exceeds it.
+
+    ``u[order[first[k]:first[k+1]]]`` are block ``k``'s draws, ascending; its
+    running sum starts at ``cum[k-1]`` and advances 8 weights at a time
+    until a draw falls inside. A draw that rounding leaves past the block's
+    end gets its last index.
+    """
+    for k in numba.prange(len(first) - 1):
+        j, e = first[k], first[k + 1]
+        if j == e:
+            continue
+        run = cum[k - 1] if k > 0 else 0.0
+        lo = k * bs
+        for i0 in range(lo, lo + bs, 8):
+            s8 = _w8(a, b, squares, i0)
+            if u[order[j]] < run + s8:
+                for i in range(i0, i0 + 8):
+                    run += _w(a, b, squares, i)
+                    while j < e and u[order[j]] < run:
+                        out[order[j]] = i
+                        j += 1
+                if j == e:
+                    break
+            else:
+                run += s8
+        while j < e:
+            out[order[j]] = lo + bs - 1
+            j += 1
 
 
 def _compile(func, parallel: bool):
@@ -263,15 +461,19 @@ def _compile(func, parallel: bool):
     name = func.__name__.replace("_py", "_par" if parallel else "_ser")
     copy = types.FunctionType(func.__code__, func.__globals__, name, func.__defaults__, func.__closure__)
     copy.__qualname__ = name
-    return numba.njit(parallel=parallel, cache=True)(copy)
+    return numba.njit(parallel=parallel, cache=True, fastmath=_FM)(copy)
 
 
-_phase_low_mixer_par = _compile(_phase_low_mixer_py, True)
-_phase_low_mixer_ser = _compile(_phase_low_mixer_py, False)
-_mixer_group_par = _compile(_mixer_group_py, True)
-_mixer_group_ser = _compile(_mixer_group_py, False)
+_layer_low_par = _compile(_layer_low_py, True)
+_layer_low_ser = _compile(_layer_low_py, False)
+_mixer_high_par = _compile(_mixer_high_py, True)
+_mixer_high_ser = _compile(_mixer_high_py, False)
 _abs2_par = _compile(_abs2_py, True)
 _abs2_ser = _compile(_abs2_py, False)
+_block_sums_par = _compile(_block_sums_py, True)
+_block_sums_ser = _compile(_block_sums_py, False)
+_scan_par = _compile(_scan_py, True)
+_scan_ser = _compile(_scan_py, False)
 
 #: Below this many qubits the serial kernels are used: a parallel region costs
 #: more to start (and far more on a loaded machine) than the work it splits
@@ -281,6 +483,36 @@ PARALLEL_MIN_QUBITS = 18
 
 def _abs2(re, im, out):
     (_abs2_par if len(re) >= 1 << PARALLEL_MIN_QUBITS else _abs2_ser)(re, im, out)
+
+
+def _draw(a, b, squares: bool, shots, rng: np.random.Generator) -> np.ndarray:
+    """Inverse-CDF draws from the weights ``a^2 + b^2`` (``squares``) or ``a``, in draw order.
+
+    ``u = rng.random(shots) * total``; block sums locate each draw's block,
+    one scan per block finds its index. Two passes over the weights
+    instead of a cumulative-sum array; the same generator state gives the
+    same samples.
+    """
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng: expected a numpy Generator, got {type(rng).__name__}")
+    if int(shots) != shots or shots < 1:
+        raise ValueError(f"shots: expected a positive integer, got {shots!r}")
+    size = len(a)
+    bs = min(size, _SAMPLE_BLOCK)
+    if size % bs or bs % 8:  # tiny or odd lengths: the obvious way
+        w = a * a + b * b if squares else np.asarray(a, dtype=np.float64)
+        cdf = np.cumsum(w)
+        idx = np.searchsorted(cdf, rng.random(int(shots)) * cdf[-1], side="right")
+        return np.minimum(idx, size - 1).astype(np.int64)
+    par = size >= 1 << PARALLEL_MIN_QUBITS
+    sums = np.empty(size // bs)
+    (_block_sums_par if par else _block_sums_ser)(a, b, squares, bs, sums)
+    cum = np.cumsum(sums)
+    u = rng.random(int(shots)) * cum[-1]
+    order, first = _bucket(u, cum)
+    out = np.empty(len(u), dtype=np.int64)
+    (_scan_par if par else _scan_ser)(a, b, squares, bs, cum, u, order, first, out)
+    return out
 
 
 @numba.njit(parallel=True, cache=True)
@@ -293,6 +525,19 @@ def _abs2c(psi, out):  # pragma: no cover - compiled
 def _combine(re, im, out):  # pragma: no cover - compiled
     for i in numba.prange(len(re)):
         out[i] = complex(re[i], im[i])
+
+
+def _aligned_empty(size: int, align: int = 4096) -> np.ndarray:
+    """An uninitialised float64 array whose data starts on an ``align``-byte boundary.
+
+    numpy's large arrays start 16 bytes into a page, so every 32-byte vector
+    load of a row would straddle cache lines and the two threads would share
+    the line at each tile boundary (measured: a high mixer pass 2x slower on
+    two threads than on one).
+    """
+    buf = np.empty(size + align // 8)
+    off = (-buf.ctypes.data % align) // 8
+    return buf[off : off + size]
 
 
 def _check_angles(gammas, betas) -> tuple[np.ndarray, np.ndarray]:
@@ -337,11 +582,17 @@ class State:
             out *= self.factor
         return out
 
+    def sample(self, shots: int, rng: np.random.Generator) -> np.ndarray:
+        """``shots`` basis states drawn from ``|psi|^2`` (as :func:`sample`, without the probability array)."""
+        return _draw(self.re, self.im, True, shots, rng)
+
 
 def evolve(model: Ising, gammas, betas, *, state: State | None = None) -> State:
     """Final QAOA state of ``model`` as a :class:`State` (see :func:`simulate`).
 
     ``state`` is reused as the buffer when given (saves allocations in loops).
+    A layer is one pass over blocks of 2^10 amplitudes (phase and the mixer
+    on qubits 0-9) and one in-place pass per 5 further qubits.
     """
     if not isinstance(model, Ising):
         raise TypeError(f"model: expected an Ising, got {type(model).__name__}")
@@ -351,30 +602,28 @@ def evolve(model: Ising, gammas, betas, *, state: State | None = None) -> State:
     g, b = _check_angles(gammas, betas)
     size = 1 << n
     if state is None or len(state.re) != size:
-        state = State(np.empty(size), np.empty(size))
-    state.factor = 1.0 + 0.0j
+        state = State(_aligned_empty(size), _aligned_empty(size))
     re, im = state.re, state.im
-    re[:] = 1.0 / np.sqrt(size)
-    im[:] = 0.0
-    L, Q = diagonal_tables(model)
+    e_lo, e_hi, F = split_tables(model)
     par = n >= PARALLEL_MIN_QUBITS
-    phase_low = _phase_low_mixer_par if par else _phase_low_mixer_ser
-    mixer = _mixer_group_par if par else _mixer_group_ser
-    works = {}
+    layer_low = _layer_low_par if par else _layer_low_ser
+    mixer = _mixer_high_par if par else _mixer_high_ser
+    nwork = max(1, numba.get_num_threads()) if par else 1
     pending = 1.0 + 0.0j  # scalar of the last mixer, folded into the next phase pass
-    for gamma, beta in zip(g, b):
-        Ar, Ai, Pr, Pi = phase_tables(L, Q, gamma, n)
+    for layer, (gamma, beta) in enumerate(zip(g, b)):
+        x = float(gamma) * e_lo
+        tr, ti = np.cos(x), -np.sin(x)
         t, swap, factor = _mixer_scalar(float(beta), n)
-        phase_low(re, im, n, Ar, Ai, Pr, Pi, L, Q, float(gamma), pending.real, pending.imag, t, swap)
-        g0 = _LOW
+        layer_low(re, im, n, tr, ti, e_hi, F, float(gamma), pending.real, pending.imag, t, swap, layer == 0, nwork)
+        g0 = min(n, _SUPER)
         while g0 < n:
-            gs = min(_LOW, n - g0)
-            if gs not in works:
-                nwork = max(1, numba.get_num_threads()) if par else 1
-                works[gs] = np.empty((nwork, 2, 1 << gs, _TILE))
-            mixer(re, im, n, g0, gs, t, swap, works[gs])
+            gs = min(_GROUP, n - g0)
+            mixer(re, im, n, g0, gs, _TILE, t, swap, nwork)
             g0 += gs
         pending = factor
+    if len(g) == 0:  # no layer: |+>^n
+        re[:] = 1.0 / np.sqrt(size)
+        im[:] = 0.0
     state.factor = pending  # applied lazily by probabilities() / amplitudes()
     return state
 
@@ -420,17 +669,13 @@ def expectation(model_or_diag, psi_or_probs) -> float:
 def sample(probs: np.ndarray, shots: int, rng: np.random.Generator) -> np.ndarray:
     """``shots`` basis states drawn from ``probs`` (int64, in draw order), seeded by ``rng``.
 
-    Inverse-CDF sampling: ``searchsorted(cumsum(probs), u * total)`` for
-    ``u = rng.random(shots)``; the same generator state gives the same samples.
+    Inverse-CDF sampling: index ``i`` for ``u = rng.random(shots) * sum(probs)``
+    when the running sum of ``probs`` first exceeds ``u`` (what
+    ``searchsorted(cumsum(probs), u, side="right")`` gives), found by block
+    sums and one scan per block; the same generator state gives the same samples.
     """
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng: expected a numpy Generator, got {type(rng).__name__}")
-    if int(shots) != shots or shots < 1:
-        raise ValueError(f"shots: expected a positive integer, got {shots!r}")
-    cdf = np.cumsum(probs)
-    u = rng.random(int(shots)) * cdf[-1]
-    idx = np.searchsorted(cdf, u, side="right")
-    return np.minimum(idx, len(cdf) - 1).astype(np.int64)
+    p = np.ascontiguousarray(probs, dtype=np.float64)
+    return _draw(p, p, False, shots, rng)
 
 
 def sample_counts(probs: np.ndarray, shots: int, rng: np.random.Generator) -> np.ndarray:
