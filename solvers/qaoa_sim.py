@@ -161,6 +161,26 @@ def _mix_low3(re, im, o, B, t, swap):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, inline="always", fastmath=_FM)
+def _mix_q34(re, im, o, B, t, swap):  # pragma: no cover - compiled
+    """The mixer on qubits 3 and 4: four runs of 8 at constant offsets (no runtime alias checks)."""
+    for g in range(o, o + B, 32):
+        for l in range(8):
+            i = g + l
+            a0r, a0i = re[i], im[i]
+            a1r, a1i = re[i + 8], im[i + 8]
+            a2r, a2i = re[i + 16], im[i + 16]
+            a3r, a3i = re[i + 24], im[i + 24]
+            a0r, a0i, a1r, a1i = _bf(a0r, a0i, a1r, a1i, t, swap)
+            a2r, a2i, a3r, a3i = _bf(a2r, a2i, a3r, a3i, t, swap)
+            a0r, a0i, a2r, a2i = _bf(a0r, a0i, a2r, a2i, t, swap)
+            a1r, a1i, a3r, a3i = _bf(a1r, a1i, a3r, a3i, t, swap)
+            re[i], im[i] = a0r, a0i
+            re[i + 8], im[i + 8] = a1r, a1i
+            re[i + 16], im[i + 16] = a2r, a2i
+            re[i + 24], im[i + 24] = a3r, a3i
+
+
+@numba.njit(cache=True, inline="always", fastmath=_FM)
 def _mix_strided(re, im, o, B, s, t, swap):  # pragma: no cover - compiled
     """The mixer on the qubit of stride ``s`` inside ``re/im[o:o+B]`` (tiny blocks only)."""
     for i0 in range(o, o + B, 2 * s):
@@ -225,7 +245,10 @@ def _block(re, im, h, lb, a, tr, ti, e_hi, F, gamma, kr, ki, t, swap, init, amp0
     X = re[o : o + B]
     Y = im[o : o + B]
     _mix_tile(X.reshape(1, R, 1, C), Y.reshape(1, R, 1, C), 0, 0, b, t, swap)
-    if C >= 8:
+    if C == 32:
+        _mix_q34(re, im, o, B, t, swap)
+        _mix_low3(re, im, o, B, t, swap)
+    elif C >= 8:
         _mix_tile(X.reshape(1, B // 8, 1, 8), Y.reshape(1, B // 8, 1, 8), 0, 0, a - 3, t, swap)
         _mix_low3(re, im, o, B, t, swap)
     else:
@@ -373,59 +396,26 @@ def _w8(a, b, squares, i):  # pragma: no cover - compiled
 def _block_sums_py(a, b, squares, bs, out):  # pragma: no cover - compiled
     """``out[k]`` = the sum of block ``k`` (``bs`` entries) of ``a^2 + b^2`` (``squares``) or ``a``.
 
-    Sums of 8 in a fixed order, added in sequence: the result does not
-    depend on the thread count.
+    Eight running sums (one per lane of a row of 8) combined in a fixed
+    order: the result does not depend on the thread count.
     """
     for k in numba.prange(len(out)):
-        acc = 0.0
-        for i in range(k * bs, (k + 1) * bs, 8):
-            acc += _w8(a, b, squares, i)
-        out[k] = acc
+        x = a[k * bs : (k + 1) * bs].reshape(bs // 8, 8)
+        y = b[k * bs : (k + 1) * bs].reshape(bs // 8, 8)
+        acc = np.zeros(8)
+        for r in range(bs // 8):
+            for j in range(8):
+                acc[j] += x[r, j] * x[r, j] + y[r, j] * y[r, j] if squares else x[r, j]
+        out[k] = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
 
 
-@numba.njit(cache=True)
-def _bucket(u, cum):  # pragma: no cover - compiled
-    """``(order, first)``: draw indices sorted by value, and where each block's draws start.
+def _scan_py(a, b, squares, bs, cum, us, first, out):  # pragma: no cover - compiled
+    """Inverse CDF inside each block: ``out[j]`` = the first index whose running sum exceeds ``us[j]``.
 
-    A counting sort by block (``searchsorted`` in ``cum``), then a sort
-    inside each block: ``O(shots log shots)`` at worst, with no global sort.
-    """
-    m = len(u)
-    nb = len(cum)
-    blk = np.minimum(np.searchsorted(cum, u, side="right"), nb - 1)
-    first = np.zeros(nb + 1, dtype=np.int64)
-    for j in range(m):
-        first[blk[j] + 1] += 1
-    for k in range(nb):
-        first[k + 1] += first[k]
-    pos = first[:-1].copy()
-    order = np.empty(m, dtype=np.int64)
-    for j in range(m):
-        order[pos[blk[j]]] = j
-        pos[blk[j]] += 1
-    for k in range(nb):
-        lo, hi = first[k], first[k + 1]
-        if hi - lo > 32:
-            seg = order[lo:hi].copy()
-            order[lo:hi] = seg[np.argsort(u[seg], kind="mergesort")]
-        else:  # insertion sort, stable
-            for x in range(lo + 1, hi):
-                key = order[x]
-                y = x - 1
-                while y >= lo and u[order[y]] > u[key]:
-                    order[y + 1] = order[y]
-                    y -= 1
-                order[y + 1] = key
-    return order, first
-
-
-def _scan_py(a, b, squares, bs, cum, u, order, first, out):  # pragma: no cover - compiled
-    """Inverse CDF inside each block: ``out[order[j]]`` = the first index whose running sum exceeds it.
-
-    ``u[order[first[k]:first[k+1]]]`` are block ``k``'s draws, ascending; its
-    running sum starts at ``cum[k-1]`` and advances 8 weights at a time
-    until a draw falls inside. A draw that rounding leaves past the block's
-    end gets its last index.
+    ``us`` is sorted and ``us[first[k]:first[k+1]]`` fall in block ``k``,
+    whose running sum starts at ``cum[k-1]`` and advances 8 weights at a
+    time until a draw falls inside. A draw that rounding leaves past the
+    block's end gets its last index.
     """
     for k in numba.prange(len(first) - 1):
         j, e = first[k], first[k + 1]
@@ -435,18 +425,18 @@ def _scan_py(a, b, squares, bs, cum, u, order, first, out):  # pragma: no cover 
         lo = k * bs
         for i0 in range(lo, lo + bs, 8):
             s8 = _w8(a, b, squares, i0)
-            if u[order[j]] < run + s8:
+            if us[j] < run + s8:
                 for i in range(i0, i0 + 8):
                     run += _w(a, b, squares, i)
-                    while j < e and u[order[j]] < run:
-                        out[order[j]] = i
+                    while j < e and us[j] < run:
+                        out[j] = i
                         j += 1
                 if j == e:
                     break
             else:
                 run += s8
         while j < e:
-            out[order[j]] = lo + bs - 1
+            out[j] = lo + bs - 1
             j += 1
 
 
@@ -509,9 +499,14 @@ def _draw(a, b, squares: bool, shots, rng: np.random.Generator) -> np.ndarray:
     (_block_sums_par if par else _block_sums_ser)(a, b, squares, bs, sums)
     cum = np.cumsum(sums)
     u = rng.random(int(shots)) * cum[-1]
-    order, first = _bucket(u, cum)
-    out = np.empty(len(u), dtype=np.int64)
-    (_scan_par if par else _scan_ser)(a, b, squares, bs, cum, u, order, first, out)
+    order = np.argsort(u)  # equal draws give equal indices, so how ties are ordered does not matter
+    us = u[order]
+    blk = np.minimum(np.searchsorted(cum, us, side="right"), len(cum) - 1)
+    first = np.searchsorted(blk, np.arange(len(cum) + 1), side="left")
+    idx = np.empty(len(us), dtype=np.int64)
+    (_scan_par if par else _scan_ser)(a, b, squares, bs, cum, us, first, idx)
+    out = np.empty_like(idx)
+    out[order] = idx
     return out
 
 

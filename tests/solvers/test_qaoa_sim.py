@@ -51,10 +51,11 @@ def test_probabilities_match_aer(n, p):
 
 
 @pytest.mark.parametrize(
-    "n", [2, 9, 10, 13, 17, pytest.param(21, marks=pytest.mark.slow), pytest.param(25, marks=pytest.mark.slow)]
+    "n", [2, 5, 9, 10, 11, 15, 16, 18, pytest.param(21, marks=pytest.mark.slow), pytest.param(25, marks=pytest.mark.slow)]
 )
 def test_state_matches_reference_including_phase(n):
-    """Crosses the 8-bit phase chunks (8, 16) and the 10-qubit mixer groups (10, 20)."""
+    """Crosses the block (10 qubits), super-block (15) and 5-qubit high-pass boundaries (20, 25),
+    the tiny-block path (n < 6) and the parallel kernels (n >= 18)."""
     rng = np.random.default_rng(n)
     m = random_ising(rng, n, p=0.25 if n > 16 else 0.4)
     g, b = rng.normal(size=2), rng.normal(size=2)
@@ -95,6 +96,53 @@ def test_sampling_is_seeded_and_unbiased():
     assert h[1] == 0 and np.max(np.abs(h - probs)) < 0.03
     with pytest.raises(ValueError, match="shots"):
         qaoa_sim.sample(probs, 0, np.random.default_rng(0))
+
+
+@pytest.mark.parametrize("n", [1, 4, 10, 13])
+def test_split_tables_rebuild_the_diagonal(n):
+    rng = np.random.default_rng(100 + n)
+    m = random_ising(rng, n, p=0.5)
+    e_lo, e_hi, F = qaoa_sim.split_tables(m)
+    lb = min(n, 10)
+    b = np.arange(2**n)
+    lo, hi = b & (2**lb - 1), b >> lb
+    z = 1.0 - 2.0 * ((lo[:, None] >> np.arange(lb)[None, :]) & 1)
+    rebuilt = e_lo[lo] + e_hi[hi] + np.sum(F[hi] * z, axis=1)
+    assert np.allclose(rebuilt, qubo.diagonal(m), atol=1e-12)
+
+
+@pytest.mark.parametrize("size", [3, 64, 4096, 2**14, 2**19])
+def test_sampler_equals_cumsum_searchsorted(size):
+    """The block sampler against the obvious inverse CDF on the same draws, spread and peaked."""
+    rng = np.random.default_rng(size)
+    for probs in (rng.random(size), np.where(np.arange(size) == size // 3, 1.0, 1e-12)):
+        probs = probs / probs.sum()
+        got = qaoa_sim.sample(probs, 3000, np.random.default_rng(1))
+        cdf = np.cumsum(probs)
+        want = np.minimum(np.searchsorted(cdf, np.random.default_rng(1).random(3000) * cdf[-1], side="right"), size - 1)
+        assert np.array_equal(got, want)
+
+
+def test_state_sample_and_thread_count_do_not_change_results():
+    """Samples from the split state equal samples from its probabilities; one thread gives
+    bit-for-bit the state and samples of two (the kernels split work, not arithmetic)."""
+    import numba
+
+    rng = np.random.default_rng(18)
+    m = random_ising(rng, 18, p=0.3)
+    g, b = rng.normal(size=3), rng.normal(size=3)
+    st = qaoa_sim.evolve(m, g, b)
+    s2 = st.sample(5000, np.random.default_rng(3))
+    assert np.array_equal(s2, qaoa_sim.sample(st.probabilities(), 5000, np.random.default_rng(3)))
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        st1 = qaoa_sim.evolve(m, g, b)
+        s1 = st1.sample(5000, np.random.default_rng(3))
+    finally:
+        numba.set_num_threads(before)
+    assert np.array_equal(st1.re, st.re) and np.array_equal(st1.im, st.im)
+    assert np.array_equal(s1, s2)
 
 
 def test_angles_validated():
