@@ -191,12 +191,15 @@ def _mix_strided(re, im, o, B, s, t, swap):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, inline="always")
-def _doubling(outr, outi, th, c0r, c0i):  # pragma: no cover - compiled
-    """``out[k] = c0 prod_i exp(-i th_i z_i(k))`` for every k < 2^len(th) (z = 1 - 2 bit), by doubling."""
+def _doubling(outr, outi, cos, sin, c0r, c0i):  # pragma: no cover - compiled
+    """``out[k] = c0 prod_i exp(-i th_i z_i(k))`` for every k < 2^len(cos) (z = 1 - 2 bit), by doubling.
+
+    ``cos``, ``sin`` hold ``cos th_i``, ``sin th_i``.
+    """
     outr[0], outi[0] = c0r, c0i
     size = 1
-    for i in range(len(th)):
-        c, s = np.cos(th[i]), np.sin(th[i])
+    for i in range(len(cos)):
+        c, s = cos[i], sin[i]
         for k in range(size):
             xr, xi = outr[k], outi[k]
             outr[k + size], outi[k + size] = xr * c - xi * s, xr * s + xi * c  # bit 1: z = -1
@@ -205,21 +208,16 @@ def _doubling(outr, outi, th, c0r, c0i):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, inline="always", fastmath=_FM)
-def _block(re, im, h, lb, a, tr, ti, e_hi, F, gamma, kr, ki, t, swap, init, amp0, alr, ali, ber, bei, tha, thb):  # pragma: no cover - compiled
+def _block(re, im, h, lb, a, tr, ti, ce, se, cF, sF, kr, ki, t, swap, init, amp0, alr, ali, ber, bei):  # pragma: no cover - compiled
     """Block ``h`` of 2^lb amplitudes: the phase, then the mixer on qubits 0..lb-1 (see :func:`_layer_low_py`)."""
     b = lb - a
     C = 1 << a
     R = 1 << b
     B = 1 << lb
     o = h * B
-    e = gamma * e_hi[h]
-    cr, ci = np.cos(e), -np.sin(e)
-    for i in range(a):
-        tha[i] = gamma * F[h, i]
-    for i in range(b):
-        thb[i] = gamma * F[h, a + i]
-    _doubling(alr, ali, tha, 1.0, 0.0)
-    _doubling(ber, bei, thb, cr * kr - ci * ki, cr * ki + ci * kr)
+    cr, ci = ce[h], -se[h]
+    _doubling(alr, ali, cF[h, :a], sF[h, :a], 1.0, 0.0)
+    _doubling(ber, bei, cF[h, a:], sF[h, a:], cr * kr - ci * ki, cr * ki + ci * kr)
     for w in range(R):
         gr, gi = ber[w], bei[w]
         p = o + w * C
@@ -258,7 +256,7 @@ def _block(re, im, h, lb, a, tr, ti, e_hi, F, gamma, kr, ki, t, swap, init, amp0
             s >>= 1
 
 
-def _layer_low_py(re, im, n, tr, ti, e_hi, F, gamma, kr, ki, t, swap, init, nwork):  # pragma: no cover - compiled
+def _layer_low_py(re, im, n, tr, ti, ce, se, cF, sF, kr, ki, t, swap, init, nwork):  # pragma: no cover - compiled
     """The phase and the mixer on qubits 0..min(n, 15)-1, one super-block of 2^15 amplitudes at a time.
 
     A super-block is 32 blocks of 2^10. Each block (index ``h``, the value of
@@ -289,11 +287,9 @@ def _layer_low_py(re, im, n, tr, ti, e_hi, F, gamma, kr, ki, t, swap, init, nwor
         ali = np.empty(1 << a)
         ber = np.empty(1 << (lb - a))
         bei = np.empty(1 << (lb - a))
-        tha = np.empty(a)
-        thb = np.empty(lb - a)
-        for sup in range(wk, nsuper, nwork):
+        for sup in range(wk * nsuper // nwork, (wk + 1) * nsuper // nwork):
             for h in range(sup * nsub, (sup + 1) * nsub):
-                _block(re, im, h, lb, a, tr, ti, e_hi, F, gamma, kr, ki, t, swap, init, amp0, alr, ali, ber, bei, tha, thb)
+                _block(re, im, h, lb, a, tr, ti, ce, se, cF, sF, kr, ki, t, swap, init, amp0, alr, ali, ber, bei)
             if sb > lb:
                 _mix_tile(X, Y, sup, 0, sb - lb, t, swap)
 
@@ -314,7 +310,7 @@ def _mixer_high_py(re, im, n, g0, gs, tl, t, swap, nwork):  # pragma: no cover -
     Y = im.reshape(nouter, rows, ncol, tl)
     ntiles = nouter * ncol
     for wk in numba.prange(nwork):
-        for tile in range(wk, ntiles, nwork):
+        for tile in range(wk * ntiles // nwork, (wk + 1) * ntiles // nwork):
             _mix_tile(X, Y, tile // ncol, tile % ncol, gs, t, swap)
 
 
@@ -606,10 +602,10 @@ def evolve(model: Ising, gammas, betas, *, state: State | None = None) -> State:
     nwork = max(1, numba.get_num_threads()) if par else 1
     pending = 1.0 + 0.0j  # scalar of the last mixer, folded into the next phase pass
     for layer, (gamma, beta) in enumerate(zip(g, b)):
-        x = float(gamma) * e_lo
+        x, y, z = float(gamma) * e_lo, float(gamma) * e_hi, float(gamma) * F
         tr, ti = np.cos(x), -np.sin(x)
         t, swap, factor = _mixer_scalar(float(beta), n)
-        layer_low(re, im, n, tr, ti, e_hi, F, float(gamma), pending.real, pending.imag, t, swap, layer == 0, nwork)
+        layer_low(re, im, n, tr, ti, np.cos(y), np.sin(y), np.cos(z), np.sin(z), pending.real, pending.imag, t, swap, layer == 0, nwork)
         g0 = min(n, _SUPER)
         while g0 < n:
             gs = min(_GROUP, n - g0)
