@@ -6,7 +6,8 @@ to ``benchmark.extra_info``:
 
 - ``test_sim_vs_aer_20q_p5``: our simulator against qiskit-aer on the same
   20-qubit, p = 5 circuit with 10,000 shots, in the same run (``speedup``),
-  plus the exact-probability total variation distance between the two.
+  plus the exact-probability total variation distance between the two; on
+  G(20, 0.3) and on a divide-and-conquer subgraph of the paper-sized instance.
 - ``test_qokit_peer``: QOKit as a second peer, when it is installed.
 - ``test_scaling``: our p = 5 run plus 10,000 samples at 12 .. 26 qubits
   (Aer alongside up to 20 qubits).
@@ -70,24 +71,33 @@ def _ours(model: qubo.Ising, gammas, betas, shots: int, seed: int) -> np.ndarray
     return qaoa_sim.evolve(model, gammas, betas).sample(shots, np.random.default_rng(seed))
 
 
-def test_sim_vs_aer_20q_p5(benchmark):
-    sub = gnp_subgraph(20, 0.3, seed=1)
+@pytest.mark.parametrize("graph", ["gnp-0.3", "paper-190-full-trips"])
+def test_sim_vs_aer_20q_p5(benchmark, graph):
+    """Min of 10 rounds of ours against the min of 3 Aer runs (build, transpile, run), same process.
+
+    ``gnp-0.3`` is G(20, 0.3); ``paper-190-full-trips`` is the 20-node subgraph
+    divide-and-conquer picks first on the paper-sized instance (denser: more
+    RZZ gates for Aer, the same cost for us).
+    """
+    sub = gnp_subgraph(20, 0.3, seed=1) if graph == "gnp-0.3" else paper_subgraphs(20, 1)[0]
     m = qubo.ising(sub)
     ang = qaoa.linear_ramp(m, 5)
     g, b = ang["gammas"], ang["betas"]
     _ours(m, g, b, SHOTS, 0)  # compile / load the kernels outside the timing
     aer_times = []
-    for seed in range(2):
+    for seed in range(3):
         t = time.perf_counter()
         qaoa_qiskit.aer_counts(m, g, b, SHOTS, seed=seed)
         aer_times.append(time.perf_counter() - t)
-    benchmark.pedantic(_ours, args=(m, g, b, SHOTS, 0), rounds=5, iterations=1)
+    benchmark.pedantic(_ours, args=(m, g, b, SHOTS, 0), rounds=10, iterations=1)
     ours = benchmark.stats.stats.min
     aer = min(aer_times)
     probs_ours = qaoa_sim.evolve(m, g, b).probabilities()
     probs_aer = qaoa_qiskit.aer_probabilities(m, g, b)
     benchmark.extra_info.update(
+        graph=graph,
         qubits=20,
+        edges=int(len(sub.edges)),
         p=5,
         shots=SHOTS,
         aer_seconds=aer,
@@ -128,10 +138,13 @@ def test_scaling(benchmark, n):
         _ours(m, g, b, SHOTS, 0)
     benchmark.pedantic(_ours, args=(m, g, b, SHOTS, 0), rounds=rounds, iterations=1)
     info = {"qubits": n, "p": 5, "shots": SHOTS, "ours_seconds": benchmark.stats.stats.min}
-    if n <= 20:
-        t = time.perf_counter()
-        qaoa_qiskit.aer_counts(m, g, b, SHOTS, seed=0)
-        info["aer_seconds"] = time.perf_counter() - t
+    if n <= 20:  # min of two Aer runs: the first in a process also pays for qiskit's imports
+        aer = []
+        for seed in range(2):
+            t = time.perf_counter()
+            qaoa_qiskit.aer_counts(m, g, b, SHOTS, seed=seed)
+            aer.append(time.perf_counter() - t)
+        info["aer_seconds"] = min(aer)
         info["speedup"] = info["aer_seconds"] / info["ours_seconds"]
     benchmark.extra_info.update(info)
 

@@ -13,27 +13,33 @@ each qubit, ``RZZ(2 gamma J_ij)`` on each coupled pair and ``RX(2 beta)`` on
 each qubit (:mod:`rsbench.solvers.qaoa_qiskit`). Amplitude ``psi[b]`` belongs
 to the basis state whose bit ``i`` is qubit ``i`` (qiskit's order).
 
-How it is fast (QOKit's three ideas, plus one):
+How it is fast (QOKit's cache blocking and cached phase, and more):
 
-- **No diagonal in the loop.** ``H`` is quadratic, so
-  ``E(b) = sum_c L_c[b_c] + sum_{c<d} Q_cd[b_d, b_c]`` over four 8-bit
-  chunks of ``b`` (:func:`rsbench.formulations.qubo.diagonal_tables`). The
-  phase ``exp(-i gamma E(b))`` is the product of the same tables
-  exponentiated once per layer (at most 4 x 256 + 6 x 65536 complex
-  exponentials), so the phase pass is a few cached multiplications per
-  amplitude instead of one ``sincos`` each.
-- **Fused phase and low mixer.** The phase and the mixer on qubits 0..9 are
-  applied to one contiguous block of 1024 amplitudes while it sits in cache.
-- **Cache-blocked mixer.** The remaining qubits are mixed 10 at a time: a
-  tile of 2^10 rows x 16 contiguous amplitudes is copied to a local buffer,
-  all 10 butterflies are applied there, and it is copied back. A layer is
-  ``ceil(n / 10)`` passes over memory, not ``n``.
-- **Sampling** by a cumulative sum and ``searchsorted`` on the seeded
-  generator's uniforms (one pass, faster than ``rng.choice``).
+- **No diagonal in the loop.** ``H`` is quadratic, so it splits at qubit 10
+  (:func:`split_tables`): ``E(b) = E_lo[v] + E_hi[h] + sum_{i<10} F[h, i] z_i(v)``
+  with ``v`` the low 10 bits and ``h`` the rest. A layer exponentiates
+  ``E_lo`` once (1024 entries); inside a block of fixed ``h`` the field term
+  is the outer product of two 32-entry tables. The phase is three complex
+  multiplications per amplitude from tables in L1.
+- **Two qubits per sweep.** ``exp(-i beta X)`` is ``cos(beta) (a - i tan(beta) b)``
+  with the scalar carried to the next layer (four fused multiply-adds per
+  pair); two qubits are applied per pass over a tile (four rows in
+  registers), halving loads and stores.
+- **Blocks and super-blocks.** Phase and the mixer on qubits 0..9 run on a
+  block of 1024 amplitudes while it sits in L1; 32 such blocks form a
+  super-block of 2^15 (512 KiB, in L2), mixed on qubits 10..14 before it is
+  left. The remaining qubits go five at a time through in-place,
+  C-contiguous 4-D views (tiles of 32 rows x 512 amplitudes). At 20 qubits
+  a layer is two passes over memory.
+- **Sampling** straight from the split state: 8-lane block sums, one sort of
+  the seeded uniforms and one scan per block give the indices
+  ``searchsorted(cumsum(p), u)`` would, without the cumulative-sum array.
 
-The tiles run in parallel with numba ``prange`` (2 cores here). Memory is
-one complex128 state (16 B x 2^n: 1 GiB at 26 qubits) plus the probabilities
-when sampling (8 B x 2^n).
+Work is split over threads with numba ``prange`` in contiguous ranges (2
+cores here); the arithmetic does not depend on the split, so one thread and
+two give the same bits. Arrays start on page boundaries. Memory is the
+state (16 B x 2^n: 1 GiB at 26 qubits), plus the probabilities only when
+asked for (8 B x 2^n).
 
 Examples
 --------
