@@ -99,7 +99,7 @@ def _bf(xr, xi, yr, yi, t, swap):  # pragma: no cover - compiled
     return xr + t * yi, xi - t * yr, yr + t * xi, yi - t * xr
 
 
-@numba.njit(cache=True, inline="always", fastmath=_FM)
+@numba.njit(cache=True, fastmath=_FM)
 def _mix_tile(X, Y, o, c, nbits, t, swap):  # pragma: no cover - compiled
     """The mixer on the row bits of the tile ``X[o, :, c, :]`` of 4-D C-contiguous views.
 
@@ -140,7 +140,7 @@ def _mix_tile(X, Y, o, c, nbits, t, swap):  # pragma: no cover - compiled
                     )
 
 
-@numba.njit(cache=True, inline="always", fastmath=_FM)
+@numba.njit(cache=True, fastmath=_FM)
 def _mix_low3(re, im, o, B, t, swap):  # pragma: no cover - compiled
     """The mixer on qubits 0, 1, 2: eight consecutive amplitudes held in registers."""
     for g in range(o, o + B, 8):
@@ -166,7 +166,7 @@ def _mix_low3(re, im, o, B, t, swap):  # pragma: no cover - compiled
         im[g + 4], im[g + 5], im[g + 6], im[g + 7] = a4i, a5i, a6i, a7i
 
 
-@numba.njit(cache=True, inline="always", fastmath=_FM)
+@numba.njit(cache=True, fastmath=_FM)
 def _mix_q34(re, im, o, B, t, swap):  # pragma: no cover - compiled
     """The mixer on qubits 3 and 4: four runs of 8 at constant offsets (no runtime alias checks)."""
     for g in range(o, o + B, 32):
@@ -186,7 +186,7 @@ def _mix_q34(re, im, o, B, t, swap):  # pragma: no cover - compiled
             re[i + 24], im[i + 24] = a3r, a3i
 
 
-@numba.njit(cache=True, inline="always", fastmath=_FM)
+@numba.njit(cache=True, fastmath=_FM)
 def _mix_strided(re, im, o, B, s, t, swap):  # pragma: no cover - compiled
     """The mixer on the qubit of stride ``s`` inside ``re/im[o:o+B]`` (tiny blocks only)."""
     for i0 in range(o, o + B, 2 * s):
@@ -196,7 +196,7 @@ def _mix_strided(re, im, o, B, s, t, swap):  # pragma: no cover - compiled
             re[i], im[i], re[j], im[j] = _bf(re[i], im[i], re[j], im[j], t, swap)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _doubling(outr, outi, cos, sin, c0r, c0i):  # pragma: no cover - compiled
     """``out[k] = c0 prod_i exp(-i th_i z_i(k))`` for every k < 2^len(cos) (z = 1 - 2 bit), by doubling.
 
@@ -213,7 +213,7 @@ def _doubling(outr, outi, cos, sin, c0r, c0i):  # pragma: no cover - compiled
         size *= 2
 
 
-@numba.njit(cache=True, inline="always", fastmath=_FM)
+@numba.njit(cache=True, fastmath=_FM)
 def _block(re, im, h, lb, a, tr, ti, ce, se, cF, sF, kr, ki, t, swap, init, amp0, alr, ali, ber, bei):  # pragma: no cover - compiled
     """Block ``h`` of 2^lb amplitudes: the phase, then the mixer on qubits 0..lb-1 (see :func:`_layer_low_py`)."""
     b = lb - a
