@@ -133,7 +133,7 @@ def test_scaling(benchmark, n):
     m = qubo.ising(sub)
     ang = qaoa.linear_ramp(m, 5)
     g, b = ang["gammas"], ang["betas"]
-    rounds = 1 if n >= 24 else 3
+    rounds = 1 if n >= 24 else 10
     if n < 24:
         _ours(m, g, b, SHOTS, 0)
     benchmark.pedantic(_ours, args=(m, g, b, SHOTS, 0), rounds=rounds, iterations=1)
