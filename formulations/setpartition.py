@@ -66,7 +66,9 @@ child process killed when it overruns.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -76,6 +78,55 @@ import numpy as np
 from ..solvers.result import Result, Status
 from .pool import CyclePool
 from .subgraph import Subgraph
+
+
+def new_highs():
+    """A ``highspy.Highs`` with ``output_flag`` off.
+
+    HiGHS prints its banner ("Running HiGHS ...") to stdout when the first
+    instance in a process is constructed, before any option can be set
+    (HiGHS issues #1702, #1932). That first construction runs with the
+    process's stdout pointed at stderr, so the banner stays visible but
+    stdout carries only our own output (a plan, a table, JSON for a pipe).
+    """
+    global _BANNER_DONE
+    import highspy
+
+    if _BANNER_DONE:
+        h = highspy.Highs()
+    else:
+        with _stdout_to_stderr():
+            h = highspy.Highs()
+        _BANNER_DONE = True
+    h.setOptionValue("output_flag", False)
+    return h
+
+
+_BANNER_DONE = False
+
+
+@contextlib.contextmanager
+def _stdout_to_stderr():
+    """File descriptor 1 points at 2 inside the block (C-level writes included)."""
+    import ctypes
+    import sys
+
+    try:
+        fflush = ctypes.CDLL(None).fflush  # C stdio buffers, flushed on both sides of the switch
+    except (OSError, AttributeError):  # pragma: no cover - no C library by that name (Windows)
+        fflush = None
+    sys.stdout.flush()
+    if fflush:
+        fflush(None)
+    saved = os.dup(1)
+    try:
+        os.dup2(2, 1)
+        yield
+    finally:
+        if fflush:
+            fflush(None)
+        os.dup2(saved, 1)
+        os.close(saved)
 
 __all__ = [
     "KINDS",
@@ -274,8 +325,7 @@ def build_highs(pool: CyclePool, kind: str, arrays: IlpArrays | None = None):
     mat.index_ = a.index.astype(np.int32)
     mat.value_ = np.ones(len(a.index))
     lp.integrality_ = np.full(a.n_cols, highspy.HighsVarType.kInteger)
-    h = highspy.Highs()
-    h.setOptionValue("output_flag", False)
+    h = new_highs()
     status = h.passModel(lp)
     if status == highspy.HighsStatus.kError:
         raise RuntimeError(f"HiGHS passModel failed for the {kind} model ({a.n_cols} columns)")
@@ -318,7 +368,7 @@ def _versions() -> dict[str, str]:
     try:
         import highspy
 
-        h = highspy.Highs()
+        h = new_highs()
         out["highs"] = f"HiGHS {h.version()}"
     except Exception:  # pragma: no cover - highspy is a dependency
         pass
@@ -806,8 +856,7 @@ def solve_mwis_highs(subgraph: Subgraph, time_limit: float | None = None) -> np.
     lp.a_matrix_.index_ = rows[order].astype(np.int32)
     lp.a_matrix_.value_ = np.ones(2 * m)
     lp.integrality_ = np.full(k, highspy.HighsVarType.kInteger)
-    h = highspy.Highs()
-    h.setOptionValue("output_flag", False)
+    h = new_highs()
     h.setOptionValue("random_seed", 0)
     if time_limit is not None:
         h.setOptionValue("time_limit", float(time_limit))

@@ -56,6 +56,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..formulations.pool import CyclePool
+from ..formulations.setpartition import new_highs
 from ..instances.model import Instance
 from .pricing import PricedColumn, PricingNetwork, price
 from .result import Result, Status, relative_gap
@@ -68,20 +69,11 @@ ROOT_SHARE = 0.7
 SIMPLEX_STRATEGY = 4
 
 
-def _highs():
-    import highspy
-
-    h = highspy.Highs()
-    h.setOptionValue("output_flag", False)
-    return h
-
-
 def _version() -> str:
     try:
-        import highspy
         import numba
 
-        h = highspy.Highs()
+        h = new_highs()
         return f"highspy {h.versionMajor()}.{h.versionMinor()}.{h.versionPatch()}, numba {numba.__version__}"
     except Exception:  # pragma: no cover
         return "highspy"
@@ -154,7 +146,7 @@ class _Master:
     def __post_init__(self):
         import highspy
 
-        self.h = _highs()
+        self.h = new_highs()
         self.h.setOptionValue("simplex_strategy", SIMPLEX_STRATEGY)
         n = self.n_trips
         ones = np.ones(n)
@@ -262,7 +254,7 @@ def _mip(columns: list[PricedColumn], n_trips: int, time_limit: float, seed: int
     """Binary set partitioning over ``columns``; returns (selected indices, status, bound)."""
     import highspy
 
-    h = _highs()
+    h = new_highs()
     h.setOptionValue("time_limit", max(float(time_limit), 0.5))
     h.setOptionValue("random_seed", int(seed))
     h.setOptionValue("mip_rel_gap", 0.0)

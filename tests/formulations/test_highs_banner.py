@@ -1,0 +1,27 @@
+"""HiGHS's banner must not reach stdout (it goes to stderr), whether stdout is a pipe or a file."""
+
+import subprocess
+import sys
+
+import pytest
+
+CODE = """
+from rsbench.formulations.setpartition import new_highs
+h = new_highs()
+h2 = new_highs()
+print("ours")
+"""
+
+
+@pytest.mark.parametrize("to_file", [False, True])
+def test_banner_goes_to_stderr(tmp_path, to_file):
+    if to_file:
+        out = tmp_path / "out.txt"
+        with open(out, "w") as f:
+            p = subprocess.run([sys.executable, "-c", CODE], stdout=f, stderr=subprocess.PIPE, text=True, check=True)
+        stdout = out.read_text()
+    else:
+        p = subprocess.run([sys.executable, "-c", CODE], capture_output=True, text=True, check=True)
+        stdout = p.stdout
+    assert stdout == "ours\n"
+    assert "Running HiGHS" in p.stderr
