@@ -79,6 +79,27 @@ from ..solvers.result import Result, Status
 from .pool import CyclePool
 from .subgraph import Subgraph
 
+__all__ = [
+    "KINDS",
+    "new_highs",
+    "SOLVERS",
+    "VIAS",
+    "HIGHS_PRESETS",
+    "SCIP_PRESETS",
+    "AUTO_PRESET",
+    "HIGHS_PROBING_RULE_BIT",
+    "IlpArrays",
+    "ilp_arrays",
+    "build_pyomo_model",
+    "build_highs",
+    "build_scip",
+    "solve_pool",
+    "solve_mwis_highs",
+]
+
+
+_BANNER_DONE = False  # the first Highs of this process has been made (and its banner printed)
+
 
 def new_highs():
     """A ``highspy.Highs`` with ``output_flag`` off.
@@ -100,9 +121,6 @@ def new_highs():
         _BANNER_DONE = True
     h.setOptionValue("output_flag", False)
     return h
-
-
-_BANNER_DONE = False
 
 
 @contextlib.contextmanager
@@ -128,22 +146,6 @@ def _stdout_to_stderr():
         os.dup2(saved, 1)
         os.close(saved)
 
-__all__ = [
-    "KINDS",
-    "SOLVERS",
-    "VIAS",
-    "HIGHS_PRESETS",
-    "SCIP_PRESETS",
-    "AUTO_PRESET",
-    "HIGHS_PROBING_RULE_BIT",
-    "IlpArrays",
-    "ilp_arrays",
-    "build_pyomo_model",
-    "build_highs",
-    "build_scip",
-    "solve_pool",
-    "solve_mwis_highs",
-]
 
 KINDS = ("packing", "partitioning")
 SOLVERS = ("highs", "scip")
@@ -366,8 +368,6 @@ def build_scip(pool: CyclePool, kind: str, arrays: IlpArrays | None = None):
 def _versions() -> dict[str, str]:
     out = {}
     try:
-        import highspy
-
         h = new_highs()
         out["highs"] = f"HiGHS {h.version()}"
     except Exception:  # pragma: no cover - highspy is a dependency

@@ -232,20 +232,13 @@ def _block(re, im, h, lb, a, tr, ti, ce, se, cF, sF, kr, ki, t, swap, init, amp0
         xi_ = im[p : p + C]
         tr_ = tr[q : q + C]
         ti_ = ti[q : q + C]
-        if init:
-            for u in range(C):
-                fr = tr_[u] * alr[u] - ti_[u] * ali[u]
-                fi = tr_[u] * ali[u] + ti_[u] * alr[u]
-                xr_[u] = amp0 * (fr * gr - fi * gi)
-                xi_[u] = amp0 * (fr * gi + fi * gr)
-        else:
-            for u in range(C):
-                fr = tr_[u] * alr[u] - ti_[u] * ali[u]
-                fi = tr_[u] * ali[u] + ti_[u] * alr[u]
-                fr, fi = fr * gr - fi * gi, fr * gi + fi * gr
-                xr, xi = xr_[u], xi_[u]
-                xr_[u] = xr * fr - xi * fi
-                xi_[u] = xr * fi + xi * fr
+        for u in range(C):
+            fr = tr_[u] * alr[u] - ti_[u] * ali[u]
+            fi = tr_[u] * ali[u] + ti_[u] * alr[u]
+            fr, fi = fr * gr - fi * gi, fr * gi + fi * gr
+            xr, xi = (amp0, 0.0) if init else (xr_[u], xi_[u])  # |+>^n is not read, only written
+            xr_[u] = xr * fr - xi * fi
+            xi_[u] = xr * fi + xi * fr
     X = re[o : o + B]
     Y = im[o : o + B]
     _mix_tile(X.reshape(1, R, 1, C), Y.reshape(1, R, 1, C), 0, 0, b, t, swap)
@@ -527,10 +520,10 @@ def _combine(re, im, out):  # pragma: no cover - compiled
 def _aligned_empty(size: int, align: int = 4096) -> np.ndarray:
     """An uninitialised float64 array whose data starts on an ``align``-byte boundary.
 
-    numpy's large arrays start 16 bytes into a page, so every 32-byte vector
-    load of a row would straddle cache lines and the two threads would share
-    the line at each tile boundary (measured: a high mixer pass 2x slower on
-    two threads than on one).
+    numpy's large arrays start 16 bytes into a page, so every other 32-byte
+    vector load of a row straddles two cache lines and the two threads share
+    the line at each tile boundary. (The A/B of aligned against numpy's
+    arrays was within this host's noise; the alignment costs nothing.)
     """
     buf = np.empty(size + align // 8)
     off = (-buf.ctypes.data % align) // 8
@@ -588,8 +581,8 @@ def evolve(model: Ising, gammas, betas, *, state: State | None = None) -> State:
     """Final QAOA state of ``model`` as a :class:`State` (see :func:`simulate`).
 
     ``state`` is reused as the buffer when given (saves allocations in loops).
-    A layer is one pass over blocks of 2^10 amplitudes (phase and the mixer
-    on qubits 0-9) and one in-place pass per 5 further qubits.
+    A layer is one pass over super-blocks of 2^15 amplitudes (phase and the
+    mixer on qubits 0-14) and one in-place pass per 5 further qubits.
     """
     if not isinstance(model, Ising):
         raise TypeError(f"model: expected an Ising, got {type(model).__name__}")
