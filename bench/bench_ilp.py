@@ -11,7 +11,7 @@ in the same process (``pyomo_build_ratio``).
 Paper-sized runs go to a child process that is killed ``KILL_GRACE`` seconds
 (``KILL_GRACE_PYOMO`` via Pyomo, whose model translation is slow) after the
 time limit, because some HiGHS option sets do not honour the limit
-on this pool (see :mod:`rsbench.formulations.setpartition`); a killed run is
+on this pool (see :mod:`rsbench.solvers.ilp`); a killed run is
 recorded with ``status="killed"`` and ``seconds_over_limit``.
 
 The time limit per solve is ``RSBENCH_ILP_TIME_LIMIT`` seconds (default 60;
@@ -36,14 +36,8 @@ from functools import lru_cache
 
 import pytest
 
-from rsbench.formulations.setpartition import (
-    HIGHS_PRESETS,
-    SCIP_PRESETS,
-    build_highs,
-    build_scip,
-    ilp_arrays,
-    solve_pool,
-)
+from rsbench.formulations.setpartition import ilp_arrays
+from rsbench.solvers.ilp import HIGHS_PRESETS, SCIP_PRESETS, build_highs, build_scip, solve_pool
 
 TIME_LIMIT = float(os.environ.get("RSBENCH_ILP_TIME_LIMIT", "60"))
 KILL_GRACE = 60.0  # seconds after the limit before a direct run is killed

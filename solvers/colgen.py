@@ -56,7 +56,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..formulations.pool import CyclePool
-from ..formulations.setpartition import new_highs
+from ._highs import new_highs
 from ..instances.model import Instance
 from .pricing import PricedColumn, PricingNetwork, price
 from .result import Result, Status, relative_gap

@@ -328,7 +328,7 @@ def _complete_by_partitioning(instance, unserviced, cycles, cycle_trips, enumera
     info)``.
     """
     from ..formulations.enumerate import EnumerationBudgetError
-    from ..formulations.setpartition import solve_pool
+    from .ilp import solve_pool
 
     enum = enumerate_fn or _default_enumerate()
     cycles, cycle_trips = list(cycles), list(cycle_trips)
@@ -515,7 +515,7 @@ def _run_ilp(
     max_seconds,
     enumerate_fn,
 ) -> Result:
-    from ..formulations.setpartition import solve_pool
+    from .ilp import solve_pool
 
     if time_limit is not None and not (isinstance(time_limit, (int, float)) and time_limit > 0):
         raise ValueError(f"time_limit: expected seconds > 0 per round, got {time_limit!r}")
@@ -577,7 +577,7 @@ def run_ilp_highs(
     """Outer loop with the exact packing ILP (MWIS) per round in HiGHS.
 
     ``time_limit`` is per round; ``preset`` a key of
-    :data:`rsbench.formulations.setpartition.HIGHS_PRESETS` or ``"auto"``
+    :data:`rsbench.solvers.ilp.HIGHS_PRESETS` or ``"auto"``
     (presolve off for HiGHS). Measured on the paper-190 mode-1 pool (74,442
     columns) with a 30 s limit: the default preset ran 382 s and the
     ``no-probing`` one 153 s, both ending with the empty incumbent, while

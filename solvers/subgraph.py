@@ -9,7 +9,7 @@ to an independent set of its local nodes (see :mod:`rsbench.solvers.registry`).
   finds it (branch and bound, integer weights).
 - ``exact-ilp``: :math:`\\max \\sum_i w_i x_i` s.t. :math:`x_i + x_j \\le 1`
   for every edge, :math:`x \\in \\{0, 1\\}^k`, solved by HiGHS
-  (:func:`rsbench.formulations.setpartition.solve_mwis_highs`).
+  (:func:`solve_mwis_highs`).
 - ``random``: ``shots`` (10,000) uniformly random node sets (each node in
   with probability 1/2), each pruned to an independent set by the paper's
   procedure (:func:`rsbench.solvers.pruning.prune_to_independent`, here in a
@@ -30,6 +30,7 @@ import networkx as nx
 import numpy as np
 
 from ..formulations.subgraph import Subgraph, SubgraphSolution
+from ._highs import new_highs
 from .prune_batch import prune_rows
 
 __all__ = [
@@ -37,6 +38,7 @@ __all__ = [
     "make_exact_ilp",
     "make_random",
     "exact_clique_mwis",
+    "solve_mwis_highs",
 ]
 
 
@@ -86,15 +88,13 @@ def make_exact_clique(**options):
 def make_exact_ilp(*, time_limit: float | None = None, **options):
     """Factory of the ``exact-ilp`` solver; ``time_limit`` seconds per subgraph.
 
-    The model is :func:`rsbench.formulations.setpartition.solve_mwis_highs`
+    The model is :func:`solve_mwis_highs`
     (edge formulation in highspy); with a time limit the incumbent may not be
     optimal.
     """
     _no_options("exact-ilp", options)
     if time_limit is not None and not time_limit > 0:
         raise ValueError(f"exact-ilp: time_limit: expected seconds > 0, got {time_limit!r}")
-
-    from ..formulations.setpartition import solve_mwis_highs
 
     def solver(sub: Subgraph, rng=None) -> SubgraphSolution:
         t0 = time.perf_counter()
@@ -132,3 +132,71 @@ def make_random(*, shots: int = 10_000, **options):
         )
 
     return solver
+
+
+# --------------------------------------------------------------------------- MWIS by HiGHS
+def solve_mwis_highs(subgraph: Subgraph, time_limit: float | None = None) -> np.ndarray:
+    r"""Exact MWIS of a small graph by HiGHS: local indices of the chosen nodes.
+
+    .. math:: \max \sum_i w_i x_i \quad\text{s.t.}\quad x_i + x_j \le 1
+              \;\; \forall (i, j) \in E,\; x \in \{0,1\}^k.
+
+    With ``time_limit`` the incumbent is returned when the limit is hit (it
+    is independent but maybe not optimal). Nodes of weight <= 0 are never
+    chosen. Raises RuntimeError when HiGHS fails.
+
+    Examples
+    --------
+    >>> g = Subgraph(np.array([3, 4, 3]), np.array([[0, 1], [1, 2]]))
+    >>> solve_mwis_highs(g).tolist()
+    [0, 2]
+    """
+    import highspy
+
+    if not isinstance(subgraph, Subgraph):
+        raise TypeError(f"subgraph: expected a Subgraph, got {type(subgraph).__name__}")
+    if time_limit is not None and not (time_limit > 0):
+        raise ValueError(f"time_limit: expected seconds > 0 or None, got {time_limit!r}")
+    k = subgraph.k
+    w = subgraph.weights
+    if k == 0:
+        return np.zeros(0, dtype=np.int64)
+    e = subgraph.edges
+    m = len(e)
+    # CSC of the edge-by-node matrix: column i has the rows of the edges at i
+    rows = np.concatenate([np.arange(m), np.arange(m)])
+    cols = np.concatenate([e[:, 0], e[:, 1]]) if m else np.zeros(0, dtype=np.int64)
+    order = np.lexsort((rows, cols))
+    counts = np.bincount(cols, minlength=k)
+    start = np.zeros(k + 1, dtype=np.int32)
+    np.cumsum(counts, out=start[1:])
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = k, m
+    lp.col_cost_ = w.astype(np.float64)
+    lp.col_lower_ = np.zeros(k)
+    lp.col_upper_ = (w > 0).astype(np.float64)
+    lp.row_lower_ = np.full(m, -highspy.kHighsInf)
+    lp.row_upper_ = np.ones(m)
+    lp.sense_ = highspy.ObjSense.kMaximize
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.num_col_, lp.a_matrix_.num_row_ = k, m
+    lp.a_matrix_.start_ = start
+    lp.a_matrix_.index_ = rows[order].astype(np.int32)
+    lp.a_matrix_.value_ = np.ones(2 * m)
+    lp.integrality_ = np.full(k, highspy.HighsVarType.kInteger)
+    h = new_highs()
+    h.setOptionValue("random_seed", 0)
+    if time_limit is not None:
+        h.setOptionValue("time_limit", float(time_limit))
+    h.passModel(lp)
+    h.run()
+    name = h.getModelStatus().name
+    if h.getInfo().primal_solution_status != 2:
+        raise RuntimeError(f"HiGHS found no independent set ({name})")
+    x = np.asarray(h.getSolution().col_value)
+    chosen = np.flatnonzero(x > 0.5)
+    mask = np.zeros(k, dtype=bool)
+    mask[chosen] = True
+    if not subgraph.is_independent(mask):  # HiGHS tolerances: should never happen
+        raise RuntimeError("HiGHS returned a dependent set")
+    return chosen.astype(np.int64)

@@ -2,7 +2,7 @@
 
 Every function here enumerates all ``2^n`` subsets of the cycles (or of the
 nodes of a :class:`~rsbench.formulations.subgraph.Subgraph`); they exist to
-check the solvers in :mod:`rsbench.formulations.setpartition` and are only
+check the solvers in :mod:`rsbench.solvers.ilp` and are only
 meant for ``n <= ~20``.
 
 ``random_pool`` makes a seeded pool over a random timetable whose cycles are

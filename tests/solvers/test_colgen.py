@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rsbench.formulations.enumerate import enumerate_cycles
-from rsbench.formulations.setpartition import solve_pool
+from rsbench.solvers.ilp import solve_pool
 from rsbench.formulations.validate import validate
 from rsbench.instances.generator import generate_sized
 from rsbench.instances.model import Instance, Network, Params, Timetable, Trip

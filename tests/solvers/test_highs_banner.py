@@ -6,7 +6,7 @@ import sys
 import pytest
 
 CODE = """
-from rsbench.formulations.setpartition import new_highs
+from rsbench.solvers._highs import new_highs
 h = new_highs()
 h2 = new_highs()
 print("ours")

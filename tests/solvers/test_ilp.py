@@ -8,14 +8,9 @@ import numpy as np
 import pytest
 
 from rsbench.formulations.pool import CyclePool
-from rsbench.formulations.setpartition import (
-    HIGHS_PROBING_RULE_BIT,
-    build_highs,
-    build_pyomo_model,
-    ilp_arrays,
-    solve_mwis_highs,
-    solve_pool,
-)
+from rsbench.formulations.setpartition import build_pyomo_model, ilp_arrays
+from rsbench.solvers.ilp import HIGHS_PROBING_RULE_BIT, build_highs, solve_pool
+from rsbench.solvers.subgraph import solve_mwis_highs
 from rsbench.formulations.subgraph import Subgraph
 from rsbench.solvers.result import Status
 from tests.oracles.mwis_brute import (

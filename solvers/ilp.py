@@ -1,0 +1,585 @@
+"""The packing and partitioning ILPs over a cycle pool, solved by HiGHS or SCIP.
+
+The models are :mod:`rsbench.formulations.setpartition`. Three ways to solve
+the same model:
+
+- :func:`build_highs`: ``Highs.passModel`` with the CSC matrix of
+  :func:`~rsbench.formulations.setpartition.ilp_arrays`;
+- :func:`build_scip`: one ``addMatrixVar`` for all columns with the costs as
+  the objective, and one linear row per trip over the cycles of that trip;
+- the Pyomo reference model
+  (:func:`~rsbench.formulations.setpartition.build_pyomo_model`), solved
+  through Pyomo's ``contrib.solver`` interfaces ``highs`` (highspy) and
+  ``scip_direct`` (pyscipopt; no ``scip`` executable needed).
+
+:func:`solve_pool` runs any of them and returns a
+:class:`~rsbench.solvers.result.Result` whose ``objective`` is the empty km
+(partitioning) or the total weight (packing); ``raw`` keeps the trains and
+the values of the combined objective and its bound.
+
+Presets (``HIGHS_PRESETS``, ``SCIP_PRESETS``): named native option sets.
+``preset="auto"`` (:data:`AUTO_PRESET`) switches presolve off for both
+solvers: on these set-packing rows presolve removes nothing, and HiGHS then
+builds its clique table where its time limit is not checked (README,
+"Solvers"; ``bench/bench_ilp.py`` measures every preset).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..formulations.pool import CyclePool
+from ..formulations.setpartition import (
+    IlpArrays,
+    _check_kind,
+    _check_pool,
+    build_pyomo_model,
+    ilp_arrays,
+    uncovered_trip,
+)
+from ._highs import new_highs
+from .result import Result, Status
+
+__all__ = [
+    "SOLVERS",
+    "VIAS",
+    "HIGHS_PRESETS",
+    "SCIP_PRESETS",
+    "AUTO_PRESET",
+    "HIGHS_PROBING_RULE_BIT",
+    "build_highs",
+    "build_scip",
+    "solve_pool",
+]
+
+SOLVERS = ("highs", "scip")
+VIAS = ("direct", "pyomo")
+
+#: Bit of HiGHS's ``presolve_rule_off`` mask that switches presolve probing
+#: off (HiGHS 1.16: "Rule 15 (set bit 15 = 32768): Probing").
+HIGHS_PROBING_RULE_BIT = 15
+
+#: Named HiGHS option sets. ``options`` given to :func:`solve_pool` are
+#: applied after (and override) the preset. ``"auto"`` means ``AUTO_PRESET``.
+HIGHS_PRESETS: dict[str, dict[str, Any]] = {
+    "default": {},
+    "no-probing": {"presolve_rule_off": 1 << HIGHS_PROBING_RULE_BIT},
+    "presolve-off": {"presolve": "off"},
+}
+
+#: The preset ``preset="auto"`` picks, per solver (see the module docstring).
+AUTO_PRESET = {"highs": "presolve-off", "scip": "presolve-off"}
+
+#: SCIP parameter sets, same role as ``HIGHS_PRESETS``.
+SCIP_PRESETS: dict[str, dict[str, Any]] = {
+    "default": {},
+    # no presolving rounds: SCIP starts on the root LP at once
+    "presolve-off": {"presolving/maxrounds": 0},
+}
+
+
+def build_highs(pool: CyclePool, kind: str, arrays: IlpArrays | None = None):
+    """A ``highspy.Highs`` holding the model, passed as one ``HighsLp``.
+
+    Output is off (``output_flag=False``); set options on the returned object.
+    """
+    import highspy
+
+    a = ilp_arrays(pool, kind) if arrays is None else arrays
+    lp = highspy.HighsLp()
+    lp.num_col_ = a.n_cols
+    lp.num_row_ = a.n_rows
+    lp.col_cost_ = a.cost
+    lp.col_lower_ = np.zeros(a.n_cols)
+    lp.col_upper_ = np.ones(a.n_cols)
+    lp.row_lower_ = np.where(np.isfinite(a.row_lower), a.row_lower, -highspy.kHighsInf)
+    lp.row_upper_ = a.row_upper
+    lp.sense_ = highspy.ObjSense.kMaximize if a.sense == "max" else highspy.ObjSense.kMinimize
+    mat = lp.a_matrix_
+    mat.format_ = highspy.MatrixFormat.kColwise
+    mat.num_col_ = a.n_cols
+    mat.num_row_ = a.n_rows
+    mat.start_ = a.start.astype(np.int32)
+    mat.index_ = a.index.astype(np.int32)
+    mat.value_ = np.ones(len(a.index))
+    lp.integrality_ = np.full(a.n_cols, highspy.HighsVarType.kInteger)
+    h = new_highs()
+    status = h.passModel(lp)
+    if status == highspy.HighsStatus.kError:
+        raise RuntimeError(f"HiGHS passModel failed for the {kind} model ({a.n_cols} columns)")
+    return h
+
+
+def build_scip(pool: CyclePool, kind: str, arrays: IlpArrays | None = None):
+    """A ``pyscipopt.Model`` holding the model and its ``MatrixVariable`` x.
+
+    Returns ``(model, x)``. Output is hidden; set parameters on the model.
+    """
+    import pyscipopt as ps
+
+    a = ilp_arrays(pool, kind) if arrays is None else arrays
+    m = ps.Model(f"rsbench-{kind}")
+    m.hideOutput()
+    x = m.addMatrixVar((a.n_cols,), name="x", vtype="B", obj=a.cost)
+    xs = x.tolist()
+    ptr, cycles = pool.trip_to_cycles()
+    for t in range(a.n_rows):
+        cols = cycles[ptr[t] : ptr[t + 1]].tolist()
+        expr = ps.quicksum(xs[j] for j in cols)
+        if kind == "packing":
+            if cols:
+                m.addCons(expr <= 1, name=f"cover_{t}")
+        else:
+            if not cols:  # no cycle covers t: an empty row 0 == 1
+                z = m.addVar(name=f"zero_{t}", vtype="C", lb=0.0, ub=0.0)
+                expr = ps.quicksum([z])
+            m.addCons(expr == 1, name=f"cover_{t}")
+    m.setMaximize() if a.sense == "max" else m.setMinimize()
+    return m, x
+
+
+# --------------------------------------------------------------------------
+# solving
+# --------------------------------------------------------------------------
+def _versions() -> dict[str, str]:
+    out = {}
+    try:
+        h = new_highs()
+        out["highs"] = f"HiGHS {h.version()}"
+    except Exception:  # pragma: no cover - highspy is a dependency
+        pass
+    try:
+        import pyscipopt as ps
+
+        out["scip"] = f"SCIP {ps.Model().version()} (PySCIPOpt {ps.__version__})"
+    except Exception:  # pragma: no cover
+        pass
+    return out
+
+
+_VERSIONS: dict[str, str] | None = None
+
+
+def _version(solver: str, via: str) -> str:
+    global _VERSIONS
+    if _VERSIONS is None:
+        _VERSIONS = _versions()
+    v = _VERSIONS.get(solver, solver)
+    if via == "pyomo":
+        import pyomo.version
+
+        v += f" via Pyomo {pyomo.version.version}"
+    return v
+
+
+@dataclass
+class _Raw:
+    """What one backend run produced, before it is turned into a Result."""
+
+    status: Status
+    termination: str
+    x: np.ndarray | None  # 0/1 per column, or None without incumbent
+    objective: float | None  # solver's value of the ILP objective
+    bound: float | None  # solver's proven bound on the ILP objective
+    nodes: int | None
+    native_gap: float | None
+    build_seconds: float
+    solve_seconds: float
+    extra: dict
+
+
+#: native option names of the common options: (presets, time, gap, threads, seed)
+_OPTION_NAMES = {
+    "highs": ("HiGHS", "time_limit", "mip_rel_gap", "threads", "random_seed"),
+    "scip": ("SCIP", "limits/time", "limits/gap", "lp/threads", "randomization/randomseedshift"),
+}
+
+
+def _solver_options(solver, time_limit, mip_rel_gap, threads, seed, preset, options) -> dict:
+    """The preset's native options, then the common ones, then ``options`` verbatim."""
+    presets = HIGHS_PRESETS if solver == "highs" else SCIP_PRESETS
+    label, k_time, k_gap, k_threads, k_seed = _OPTION_NAMES[solver]
+    if preset not in presets:
+        raise ValueError(f"preset: expected one of {', '.join(presets)} for {label}, got {preset!r}")
+    opts = dict(presets[preset])
+    if time_limit is not None:
+        opts[k_time] = float(time_limit)
+    if mip_rel_gap is not None:
+        opts[k_gap] = float(mip_rel_gap)
+    if threads is not None:
+        opts[k_threads] = int(threads)
+    opts[k_seed] = int(seed)
+    opts.update(options or {})
+    return opts
+
+
+_HIGHS_LIMITS = {
+    "kTimeLimit",
+    "kIterationLimit",
+    "kSolutionLimit",
+    "kInterrupt",
+    "kHighsInterrupt",
+    "kObjectiveBound",
+    "kObjectiveTarget",
+    "kMemoryLimit",
+}
+
+
+def _map_highs(name: str, has_sol: bool) -> Status:
+    if name == "kOptimal":
+        return Status.OPTIMAL
+    if name in ("kInfeasible", "kUnboundedOrInfeasible"):
+        return Status.INFEASIBLE
+    if name in _HIGHS_LIMITS:
+        return Status.LIMIT if has_sol else Status.ERROR
+    return Status.ERROR
+
+
+def _run_highs_direct(pool, kind, arrays, opts) -> _Raw:
+    import highspy
+
+    t0 = time.perf_counter()
+    h = build_highs(pool, kind, arrays)
+    build = time.perf_counter() - t0
+    for k, v in opts.items():
+        if h.setOptionValue(k, v) == highspy.HighsStatus.kError:
+            raise ValueError(f"options: HiGHS rejected option {k!r} = {v!r}")
+    if "threads" in opts:
+        # HiGHS keeps one task scheduler per process, sized at its first run;
+        # a different thread count later fails the run ("Not Set") unless reset
+        highspy.Highs.resetGlobalScheduler(True)
+    t0 = time.perf_counter()
+    h.run()
+    solve = time.perf_counter() - t0
+    ms = h.getModelStatus()
+    name = ms.name if hasattr(ms, "name") else str(ms).split(".")[-1]
+    info = h.getInfo()
+    has_sol = info.primal_solution_status == 2  # kSolutionStatusFeasible
+    x = np.asarray(h.getSolution().col_value) if has_sol else None
+    finite = lambda v: float(v) if v is not None and math.isfinite(v) else None  # noqa: E731
+    return _Raw(
+        _map_highs(name, has_sol),
+        f"{name}: {h.modelStatusToString(ms)}",
+        x,
+        finite(info.objective_function_value) if has_sol else None,
+        finite(info.mip_dual_bound),
+        int(info.mip_node_count),
+        finite(info.mip_gap) if has_sol else None,
+        build,
+        solve,
+        {"native_status": name, "options": {k: v for k, v in opts.items()}},
+    )
+
+
+_SCIP_LIMITS = {
+    "timelimit",
+    "nodelimit",
+    "totalnodelimit",
+    "stallnodelimit",
+    "memlimit",
+    "sollimit",
+    "bestsollimit",
+    "restartlimit",
+    "userinterrupt",
+    "terminate",
+    "primallimit",
+    "duallimit",
+}
+
+
+def _map_scip(name: str, has_sol: bool) -> Status:
+    if name in ("optimal", "gaplimit"):  # gaplimit: within the requested mip_rel_gap
+        return Status.OPTIMAL
+    if name in ("infeasible", "inforunbd"):
+        return Status.INFEASIBLE
+    if name in _SCIP_LIMITS:
+        return Status.LIMIT if has_sol else Status.ERROR
+    return Status.ERROR
+
+
+def _run_scip_direct(pool, kind, arrays, opts) -> _Raw:
+    t0 = time.perf_counter()
+    m, x = build_scip(pool, kind, arrays)
+    build = time.perf_counter() - t0
+    for k, v in opts.items():
+        try:
+            m.setParam(k, v)
+        except (KeyError, LookupError, TypeError, ValueError) as exc:
+            raise ValueError(f"options: SCIP rejected parameter {k!r} = {v!r}: {exc}") from None
+    t0 = time.perf_counter()
+    m.optimize()
+    solve = time.perf_counter() - t0
+    name = m.getStatus()
+    has_sol = m.getNSols() > 0
+    xv = None
+    obj = None
+    if has_sol:
+        sol = m.getBestSol()
+        xv = np.array([sol[v] for v in x.tolist()], dtype=float)
+        obj = float(m.getSolObjVal(sol))
+    bound = m.getDualbound()
+    bound = float(bound) if abs(bound) < m.infinity() else None
+    return _Raw(
+        _map_scip(name, has_sol),
+        name,
+        xv,
+        obj,
+        bound,
+        int(m.getNTotalNodes()),
+        float(m.getGap()) if has_sol else None,
+        build,
+        solve,
+        {"native_status": name, "options": dict(opts)},
+    )
+
+
+def _map_pyomo(tc, has_sol: bool) -> Status:
+    from pyomo.contrib.solver.common.results import TerminationCondition as TC
+
+    if tc == TC.convergenceCriteriaSatisfied:
+        return Status.OPTIMAL
+    if tc in (TC.provenInfeasible, TC.locallyInfeasible, TC.infeasibleOrUnbounded):
+        return Status.INFEASIBLE
+    if tc in (TC.maxTimeLimit, TC.iterationLimit, TC.objectiveLimit, TC.interrupted, TC.minStepLength):
+        return Status.LIMIT if has_sol else Status.ERROR
+    return Status.ERROR
+
+
+def _run_pyomo(pool, kind, solver, time_limit, mip_rel_gap, threads, native_opts) -> _Raw:
+    from pyomo.common.errors import InfeasibleConstraintException
+    from pyomo.contrib.solver.common.factory import SolverFactory
+    from pyomo.contrib.solver.common.results import SolutionStatus
+
+    t0 = time.perf_counter()
+    model = build_pyomo_model(pool, kind)
+    opt = SolverFactory("highs" if solver == "highs" else "scip_direct")
+    if not opt.available():
+        raise RuntimeError(f"Pyomo solver interface for {solver} is not available: {opt.available()}")
+    build = time.perf_counter() - t0
+    # the generic keywords are handled by Pyomo; everything else goes through solver_options
+    generic = {"time_limit": time_limit, "rel_gap": mip_rel_gap, "threads": threads}
+    skip = {"time_limit", "mip_rel_gap", "threads", "limits/time", "limits/gap", "lp/threads"}
+    solver_options = {k: v for k, v in native_opts.items() if k not in skip}
+    if solver == "highs" and threads is not None:
+        import highspy
+
+        highspy.Highs.resetGlobalScheduler(True)  # see _run_highs_direct
+    t0 = time.perf_counter()
+    try:
+        res = opt.solve(
+            model,
+            load_solutions=False,
+            raise_exception_on_nonoptimal_result=False,
+            solver_options=solver_options,
+            **{k: v for k, v in generic.items() if v is not None},
+        )
+    except InfeasibleConstraintException as exc:
+        return _Raw(Status.INFEASIBLE, f"Pyomo: {exc}", None, None, None, 0, None, build, 0.0, {})
+    wall = time.perf_counter() - t0
+    # split the interface's wall time into translation (model -> solver) and the solver's own run
+    native = res.timing_info.highs_time if solver == "highs" else res.timing_info.scip_time
+    solve = min(float(native), wall) if native is not None else wall
+    translate = wall - solve
+    has_sol = res.solution_status in (SolutionStatus.feasible, SolutionStatus.optimal)
+    x = None
+    if has_sol:
+        primals = res.solution_loader.get_vars()
+        x = np.array([primals[model.x[j]] for j in range(len(pool))], dtype=float)
+    ei = res.extra_info
+    key = "mip_node_count" if solver == "highs" else "NNodes"
+    nodes = ei[key] if key in ei else None
+    finite = lambda v: float(v) if v is not None and math.isfinite(v) else None  # noqa: E731
+    return _Raw(
+        _map_pyomo(res.termination_condition, has_sol),
+        f"{res.termination_condition.name} / {res.solution_status.name}",
+        x,
+        finite(res.incumbent_objective),
+        finite(res.objective_bound),
+        None if nodes is None else int(nodes),
+        None,
+        build + translate,
+        solve,
+        {
+            "native_status": res.termination_condition.name,
+            "options": dict(solver_options),
+            "pyomo_model_seconds": build,
+            "pyomo_translate_seconds": translate,
+        },
+    )
+
+
+def solve_pool(
+    pool: CyclePool,
+    kind: str = "packing",
+    solver: str = "highs",
+    via: str = "direct",
+    *,
+    time_limit: float | None = None,
+    mip_rel_gap: float | None = None,
+    threads: int | None = None,
+    seed: int = 0,
+    preset: str = "auto",
+    options: dict | None = None,
+) -> Result:
+    """Solve the packing or partitioning ILP over ``pool``.
+
+    Parameters
+    ----------
+    pool : CyclePool
+    kind : {"packing", "partitioning"}
+        See the module docstring for both models.
+    solver : {"highs", "scip"}
+    via : {"direct", "pyomo"}
+        Direct array builders, or the Pyomo reference model.
+    time_limit : float, optional
+        Seconds for the solver (model building is not counted).
+    mip_rel_gap : float, optional
+        Relative gap at which the solver may stop and claim optimality.
+    threads : int, optional
+        HiGHS ``threads`` / SCIP ``lp/threads``.
+    seed : int
+        HiGHS ``random_seed`` / SCIP ``randomization/randomseedshift``.
+    preset : str
+        A key of ``HIGHS_PRESETS`` or ``SCIP_PRESETS``, or ``"auto"``
+        (``AUTO_PRESET[solver]``).
+    options : dict, optional
+        Native solver options, applied last.
+
+    Returns
+    -------
+    Result
+        ``solver`` is ``"ilp-<solver>"`` (``-pyomo`` appended via Pyomo),
+        ``sense`` ``"max"`` for packing (objective = total weight) and
+        ``"min"`` for partitioning (objective = empty km); ``plan`` is
+        ``pool.to_plan(raw["selected"])``. Status: OPTIMAL; LIMIT (a limit
+        stopped the solver, incumbent and bound kept); INFEASIBLE; ERROR (raw
+        message kept in ``termination``; also a limit hit *before any
+        incumbent*, since there is then no plan to return -- never for
+        packing, whose empty selection is always an incumbent). ``raw`` holds
+        ``selected``, ``nodes``, ``native_gap``, ``native_status``,
+        ``build_seconds``, ``solve_seconds``, ``ilp_objective``, ``ilp_bound``
+        (values of the ILP objective), ``options``, and for partitioning
+        ``trains``; ``empty_incumbent`` is True when a packing stopped at a
+        limit before the solver had an incumbent. Via Pyomo, ``build_seconds`` is the model construction
+        (``pyomo_model_seconds``) plus the interface's translation into the
+        solver (``pyomo_translate_seconds``, its wall time minus the solver's
+        own run time), and ``solve_seconds`` the solver's own run time. Integral objectives round the bound to an integer
+        (floor for max, ceil for min). ``seconds`` = build + solve.
+    """
+    _check_pool(pool)
+    _check_kind(kind)
+    if solver not in SOLVERS:
+        raise ValueError(f"solver: expected one of {', '.join(SOLVERS)}, got {solver!r}")
+    if via not in VIAS:
+        raise ValueError(f"via: expected one of {', '.join(VIAS)}, got {via!r}")
+    if time_limit is not None and not (time_limit > 0):
+        raise ValueError(f"time_limit: expected seconds > 0 or None, got {time_limit!r}")
+    if mip_rel_gap is not None and not (0 <= mip_rel_gap < 1):
+        raise ValueError(f"mip_rel_gap: expected 0 <= gap < 1 or None, got {mip_rel_gap!r}")
+    if threads is not None and (not isinstance(threads, (int, np.integer)) or threads < 1):
+        raise ValueError(f"threads: expected a whole number >= 1 or None, got {threads!r}")
+    if options is not None and not isinstance(options, dict):
+        raise TypeError(f"options: expected a dict of native solver options, got {type(options).__name__}")
+    name = f"ilp-{solver}" + ("-pyomo" if via == "pyomo" else "")
+    version = _version(solver, via)
+    sense = "max" if kind == "packing" else "min"
+    cpu0 = time.process_time()
+    wall0 = time.perf_counter()
+    if preset == "auto":
+        preset = AUTO_PRESET[solver]
+    opts = _solver_options(solver, time_limit, mip_rel_gap, threads, seed, preset, options)
+
+    if kind == "partitioning" and (t := uncovered_trip(pool)) is not None:
+        return Result(
+            name,
+            Status.INFEASIBLE,
+            termination=f"trip {pool.timetable.ids[t]!r} is in no cycle of the pool",
+            sense=sense,
+            version=version,
+            raw={"selected": np.zeros(0, dtype=np.int64), "options": opts},
+        )
+    if kind == "packing" and len(pool) == 0:  # nothing to choose: the empty plan is optimal
+        raw = _Raw(Status.OPTIMAL, "empty pool", np.zeros(0), 0.0, 0.0, 0, 0.0, 0.0, 0.0, {"options": opts})
+        raw.extra["preset"] = preset
+        return _to_result(pool, kind, name, version, sense, raw, wall0, cpu0)
+    try:
+        if via == "pyomo":
+            raw = _run_pyomo(pool, kind, solver, time_limit, mip_rel_gap, threads, opts)
+        elif solver == "highs":
+            raw = _run_highs_direct(pool, kind, ilp_arrays(pool, kind), opts)
+        else:
+            raw = _run_scip_direct(pool, kind, ilp_arrays(pool, kind), opts)
+    except ValueError:
+        raise
+    except Exception as exc:  # a solver failure: keep the message
+        return Result(
+            name,
+            Status.ERROR,
+            termination=f"{type(exc).__name__}: {exc}",
+            sense=sense,
+            version=version,
+            seconds=time.perf_counter() - wall0,
+            cpu_seconds=time.process_time() - cpu0,
+            raw={"selected": np.zeros(0, dtype=np.int64), "options": opts},
+        )
+    raw.extra["preset"] = preset
+    return _to_result(pool, kind, name, version, sense, raw, wall0, cpu0)
+
+
+def _to_result(pool, kind, name, version, sense, raw: _Raw, wall0, cpu0) -> Result:
+    n_trips = pool.n_trips
+    status, x = raw.status, raw.x
+    if x is None and kind == "packing" and status == Status.ERROR and raw.extra.get("native_status") in (
+        _HIGHS_LIMITS | _SCIP_LIMITS | {"maxTimeLimit", "iterationLimit", "interrupted"}
+    ):
+        x, status = np.zeros(len(pool)), Status.LIMIT  # the empty packing is feasible
+        raw.extra["empty_incumbent"] = True  # the solver itself had none
+    selected = np.flatnonzero(x > 0.5) if x is not None else np.zeros(0, dtype=np.int64)
+    out = {
+        "selected": selected,
+        "nodes": raw.nodes,
+        "native_gap": raw.native_gap,
+        "build_seconds": raw.build_seconds,
+        "solve_seconds": raw.solve_seconds,
+        "ilp_objective": raw.objective,
+        "ilp_bound": raw.bound,
+        "n_cols": len(pool),
+        "n_rows": n_trips,
+        **raw.extra,
+    }
+    objective = bound = None
+    plan = None
+    if status.has_solution:
+        plan = pool.to_plan(selected)
+        if kind == "packing":
+            objective = float(pool.weight[selected].sum())
+            if raw.bound is not None:
+                bound = float(math.floor(raw.bound + 1e-6))
+        else:
+            objective = float(pool.empty_km[selected].sum())
+            out["trains"] = int(len(selected))
+            if raw.bound is not None:
+                b = math.ceil(raw.bound - 1e-6)
+                bound = float(max(0, math.ceil((b - n_trips) / (n_trips + 1))))
+        if status == Status.OPTIMAL:
+            bound = objective if bound is None else bound
+            if (sense == "max" and bound < objective) or (sense == "min" and bound > objective):
+                bound = objective
+    return Result(
+        name,
+        status,
+        plan=plan,
+        objective=objective,
+        bound=bound,
+        seconds=time.perf_counter() - wall0,
+        version=version,
+        termination=raw.termination,
+        sense=sense,
+        raw=out,
+        cpu_seconds=time.process_time() - cpu0,
+    )
