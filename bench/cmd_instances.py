@@ -28,52 +28,22 @@ import sys
 __all__ = ["register", "run_generate", "run_validate", "run_convert", "load_checked_instance"]
 
 
-def _load(path: str, stations: str | None, days: int | None):
-    from pathlib import Path
-
+def _load(path: str, stations: str | None, days: int | None, *, check: bool):
     from .cli import BadInput
-    from .instances.io import load_instance, read_trips_csv
-    from .instances.model import Instance, Params
-    from .instances.networks import hub_network
+    from .instances.io import load_instance_file
 
-    if Path(path).suffix.lower() == ".csv":
-        if not stations or days is None:
-            raise BadInput(f"{path}: a trips CSV needs --stations CODES and --days D")
-        if days < 1:
-            raise BadInput(f"--days: expected a whole number >= 1, got {days}")
-        codes = tuple(c.strip().upper() for c in stations.split(",") if c.strip())
-        try:
-            net = hub_network(codes)
-        except (ValueError, KeyError) as exc:
-            raise BadInput(f"--stations: {exc}") from None
-        tt = read_trips_csv(path, net, days)
-        params = Params(maintenance_station="HAM" if "HAM" in codes else codes[0])
-        return Instance(Path(path).stem, tt, params, {"source": str(path)})
-    if stations or days is not None:
+    if days is not None and days < 1:
+        raise BadInput(f"--days: expected a whole number >= 1, got {days}")
+    if str(path).lower().endswith(".csv") and (not stations or days is None):
+        raise BadInput(f"{path}: a trips CSV needs --stations CODES and --days D")
+    if not str(path).lower().endswith(".csv") and (stations or days is not None):
         raise BadInput("--stations/--days: only for a trips CSV (a JSON instance carries its network and days)")
-    return load_instance(path)
+    return load_instance_file(path, stations, days, check=check)
 
 
 def load_checked_instance(path: str, stations: str | None = None, days: int | None = None):
-    """Load an instance file and refuse it if a trip cannot be serviced.
-
-    Raises
-    ------
-    InstanceError
-        Malformed file (naming file, line or field), or the ids of the trips
-        that no feasible mode-2 cycle can contain.
-    """
-    from .instances.checks import unserviceable_trips
-    from .instances.errors import InstanceError
-
-    inst = _load(path, stations, days)
-    bad = unserviceable_trips(inst)
-    if bad:
-        raise InstanceError(
-            f"{path}: trips: {len(bad)} trip(s) that no feasible cycle can service: {', '.join(bad)}; "
-            f"expected every trip to fit in some cycle (period, maintenance and l_max_km)"
-        )
-    return inst
+    """:func:`rsbench.instances.io.load_instance_file` with the command line's messages for bad flags."""
+    return _load(path, stations, days, check=True)
 
 
 def run_generate(args: argparse.Namespace) -> int:

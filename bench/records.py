@@ -12,6 +12,12 @@ The run key is ``sha256`` of the canonical JSON (sorted keys, no spaces) of
 the spec's parameters, cut to 16 hex digits; two specs with the same
 parameters have the same key, so a resumed sweep skips what is done.
 
+Schema 2 (this version) keeps every method option in ``options``. Records
+of schema 1 had the divide-and-conquer options ``subgraph_solver``,
+``select`` and ``k`` as fields of their own: they are read as schema 2 with
+those values moved into ``options`` (and the key recomputed from them), so
+old results files stay readable and resumable.
+
 Examples
 --------
 >>> spec = RunSpec(instance={"preset": "paper-190", "seed": 0}, method="greedy", seed=3)
@@ -42,6 +48,8 @@ __all__ = [
     "RecordError",
     "RunSpec",
     "Record",
+    "LineProblem",
+    "read_records",
     "run_key",
     "canonical_json",
     "file_sha256",
@@ -52,7 +60,9 @@ __all__ = [
 ]
 
 #: version of the record schema; bumped when a field changes meaning
-SCHEMA = 1
+SCHEMA = 2
+#: fields of schema-1 records that are options in schema 2
+_LEGACY_OPTION_FIELDS = ("subgraph_solver", "select", "k")
 
 #: distributions whose versions every record carries
 PACKAGES = (
@@ -194,26 +204,21 @@ class RunSpec:
     Attributes
     ----------
     instance : dict
-        ``{"preset": NAME, "seed": S}``, ``{"trips": N, "stations": M, "seed": S,
-        "days": D}`` (``generate_sized``) or ``{"file": PATH, "sha256": HEX}``.
+        An instance source's table (see :mod:`rsbench.sources`):
+        ``{"preset": NAME, "seed": S}``, ``{"trips": N, "stations": M,
+        "seed": S, "days": D}`` (``generate_sized``) or ``{"file": PATH,
+        "sha256": HEX}``.
     method : str
-        A registered method (``greedy``, ``dnc``, ...) or ``enumerate``
-        (count the cycle pool of ``mode``; see :mod:`rsbench.sweep`).
-    subgraph_solver, select : str or None
-        Divide-and-conquer only.
-    k : int or None
-        Subgraph size, divide-and-conquer only.
+        A registered method (``greedy``, ``dnc``, ``enumerate``, ...).
     seed : int
     options : dict
-        Further keyword options for the method (``threshold``, ``mode``,
-        ``max_seconds``, ...); part of the key.
+        The method's options (``k``, ``subgraph_solver``, ``threshold``,
+        ``mode``, ...) and the harness's own (``timeout``,
+        ``max_memory_gb``); part of the key.
     """
 
     instance: dict
     method: str
-    subgraph_solver: str | None = None
-    select: str | None = None
-    k: int | None = None
     seed: int = 0
     options: dict = field(default_factory=dict)
 
@@ -221,15 +226,11 @@ class RunSpec:
         where = "run"
         if not isinstance(self.instance, dict) or not self.instance:
             raise RecordError(f"{where}.instance: expected a non-empty table, got {self.instance!r}")
+        fields = {"method": self.method, "seed": self.seed, "options": self.options}
+        _check_type(fields, "method", str, where, optional=False)
+        _check_type(fields, "seed", int, where, optional=False)
+        _check_type(fields, "options", dict, where, optional=False)
         d = self.to_dict()
-        _check_type(d, "method", str, where, optional=False)
-        _check_type(d, "subgraph_solver", str, where)
-        _check_type(d, "select", str, where)
-        _check_type(d, "k", int, where)
-        _check_type(d, "seed", int, where, optional=False)
-        _check_type(d, "options", dict, where, optional=False)
-        if self.k is not None and self.k < 1:
-            raise RecordError(f"{where}.k: expected a whole number >= 1, got {self.k!r}")
         try:
             canonical_json(d)
         except (TypeError, ValueError) as exc:
@@ -239,9 +240,6 @@ class RunSpec:
         return {
             "instance": dict(self.instance),
             "method": self.method,
-            "subgraph_solver": self.subgraph_solver,
-            "select": self.select,
-            "k": self.k,
             "seed": self.seed,
             "options": dict(self.options),
         }
@@ -253,6 +251,10 @@ class RunSpec:
         if unknown:
             raise RecordError(f"run: unknown field(s) {sorted(unknown)}; valid: {sorted(names)}")
         return cls(**{k: obj[k] for k in obj})
+
+    def option(self, name: str, default=None):
+        """The value of option ``name``, or ``default``."""
+        return self.options.get(name, default)
 
     @property
     def key(self) -> str:
@@ -269,8 +271,20 @@ class RunSpec:
 
     @property
     def label(self) -> str:
-        """``method`` or ``method/subgraph_solver``: the name a report shows."""
-        return f"{self.method}/{self.subgraph_solver}" if self.subgraph_solver else self.method
+        """The name a report shows: ``method``, or ``method/VALUE`` of the method's label option.
+
+        The label option is the registry's ``label_option`` of the method
+        (``dnc``: ``subgraph_solver``), so ``dnc/qaoa-p1``.
+        """
+        from .solvers.registry import METHODS
+
+        spec = METHODS.get(self.method)
+        name = getattr(spec, "label_option", None)
+        value = self.options.get(name) if name else None
+        if name and value is None and spec is not None:
+            cls = spec.options_class()
+            value = getattr(cls, name, None) if cls is not None else None
+        return f"{self.method}/{value}" if value is not None else self.method
 
 
 #: (name, type, required) of the outcome fields of a record
@@ -363,8 +377,11 @@ class Record:
         """
         if not isinstance(obj, dict):
             raise RecordError(f"record: expected a JSON object, got {type(obj).__name__}")
-        if obj.get("schema") != SCHEMA:
-            raise RecordError(f"record.schema: expected {SCHEMA}, got {obj.get('schema')!r}")
+        schema = obj.get("schema")
+        if isinstance(schema, bool) or schema not in (1, SCHEMA):
+            raise RecordError(f"record.schema: expected {SCHEMA} (or 1, read as {SCHEMA}), got {schema!r}")
+        if schema == 1:
+            obj = _from_schema_1(obj)
         spec_names = [f.name for f in dataclasses.fields(RunSpec)]
         missing = [n for n in ("instance", "method", "seed") if n not in obj]
         if missing:
@@ -398,3 +415,57 @@ class Record:
         self.commit = self.commit or git_commit()
         self.worker = self.worker or f"{self.machine.get('hostname_sha256', '?')}:{os.getpid()}"
         return self
+
+
+def _from_schema_1(obj: dict) -> dict:
+    """A schema-1 record as schema 2: the dnc fields moved into ``options``, the key recomputed."""
+    obj = dict(obj)
+    options = obj.get("options", {})
+    if not isinstance(options, dict):
+        raise RecordError(f"record.options: expected a table, got {options!r}")
+    options = dict(options)
+    for name in _LEGACY_OPTION_FIELDS:
+        value = obj.pop(name, None)
+        if value is not None:
+            options[name] = value
+    obj["options"] = options
+    obj["schema"] = SCHEMA
+    obj.pop("key", None)  # computed from the old fields; the new one follows from the spec
+    return obj
+
+
+@dataclass(frozen=True)
+class LineProblem:
+    """An unreadable line of a results file (1-based line number)."""
+
+    path: str
+    line: int
+    message: str
+
+    def __str__(self) -> str:
+        return f"{self.path}:{self.line}: skipped corrupt record: {self.message}"
+
+
+def read_records(path: str | os.PathLike) -> tuple[list[Record], list[LineProblem]]:
+    """All readable records of a JSONL file, and every unreadable line with its number.
+
+    Blank lines are ignored; a line that is not a valid record (for example
+    a last line cut short) is reported with its number and skipped.
+    """
+    path = Path(path)
+    records: list[Record] = []
+    problems: list[LineProblem] = []
+    if not path.exists():
+        return records, problems
+    data = path.read_bytes()
+    lines = data.split(b"\n")
+    for no, raw in enumerate(lines, start=1):
+        if not raw.strip():
+            continue
+        try:
+            records.append(Record.from_json(raw.decode("utf-8")))
+        except UnicodeDecodeError:
+            problems.append(LineProblem(str(path), no, "not UTF-8"))
+        except RecordError as exc:
+            problems.append(LineProblem(str(path), no, str(exc)))
+    return records, problems

@@ -34,7 +34,7 @@ from pathlib import Path
 
 from .plots import mean_sem
 from .records import Record, canonical_json, git_commit, machine_info, package_versions, utc_now
-from .sweep import LineProblem, read_records
+from .records import LineProblem, read_records
 
 __all__ = ["ReportData", "load_report_data", "build_report", "FIG2_K", "PAPER_FIG3", "instance_label"]
 
@@ -62,10 +62,11 @@ def instance_label(inst: dict) -> str:
 
 def _label(r: Record, fig2_k: int | None = None) -> str:
     lab = r.label
-    if r.spec.k is not None and r.spec.k != fig2_k:
-        lab += f" (k={r.spec.k})"
-    if r.spec.select:
-        lab += f" [{r.spec.select}]"
+    k, select = r.spec.option("k"), r.spec.option("select")
+    if k is not None and k != fig2_k:
+        lab += f" (k={k})"
+    if select:
+        lab += f" [{select}]"
     return lab
 
 
@@ -160,7 +161,8 @@ def _method_table(data: ReportData) -> list[str]:
     for r in data.solves:
         g = (instance_label(r.spec.instance), _label(r, FIG2_K))
         groups[g].append(r)
-        order[g] = (g[0], r.spec.method, r.spec.subgraph_solver or "", r.spec.k or 0, r.spec.select or "")
+        order[g] = (g[0], r.spec.method, r.spec.option("subgraph_solver") or "", r.spec.option("k") or 0,
+                    r.spec.option("select") or "")
     rows = []
     for (inst, lab), rs in sorted(groups.items(), key=lambda kv: order[kv[0]]):
         ok = [r for r in rs if _has_plan(r)]
@@ -230,15 +232,15 @@ def _fig2(data: ReportData, inst: str, out: Path) -> tuple[str | None, list[str]
     rs = [r for r in data.solves if instance_label(r.spec.instance) == inst and _has_plan(r)]
     ks_by_solver: dict[str, set] = defaultdict(set)
     for r in rs:
-        if r.spec.k is not None:
-            ks_by_solver[r.label].add(r.spec.k)
+        if r.spec.option("k") is not None:
+            ks_by_solver[r.label].add(r.spec.option("k"))
     for r in rs:
-        if r.spec.k is None:
+        if r.spec.option("k") is None:
             chosen[_label(r, FIG2_K)].append(r)
         else:
             ks = ks_by_solver[r.label]
             k_use = FIG2_K if FIG2_K in ks else max(ks)  # a method out of reach at k=20 shows its largest k
-            if r.spec.k == k_use:
+            if r.spec.option("k") == k_use:
                 chosen[_label(r, FIG2_K)].append(r)
     for lab, group in chosen.items():
         runs[lab] = ([r.trains for r in group], [r.empty_km for r in group])
@@ -260,18 +262,18 @@ def _fig3(data: ReportData, inst: str, out: Path) -> tuple[str | None, list[str]
     from .plots import plot_empty_km_vs_k
 
     for solver in EXACT_SOLVERS:
-        rs = [r for r in data.solves if instance_label(r.spec.instance) == inst and r.spec.subgraph_solver == solver
-              and r.spec.k is not None and _has_plan(r)]
-        if len({r.spec.k for r in rs}) >= 2:
+        rs = [r for r in data.solves if instance_label(r.spec.instance) == inst and r.spec.option("subgraph_solver") == solver
+              and r.spec.option("k") is not None and _has_plan(r)]
+        if len({r.spec.option("k") for r in rs}) >= 2:
             break
     else:
         return None, ["Fewer than two subgraph sizes with an exact subgraph solver: no Fig. 3 analogue.", ""]
     fig, ax = _new_axes()
-    ax, fit = plot_empty_km_vs_k([r.spec.k for r in rs], [r.empty_km for r in rs],
+    ax, fit = plot_empty_km_vs_k([r.spec.option("k") for r in rs], [r.empty_km for r in rs],
                                  title=f"Empty km against subgraph size, {solver} ({inst})", ax=ax)
     name = "fig3_empty_km_vs_k.png"
     fig.savefig(out / name, bbox_inches="tight")
-    ks = sorted({r.spec.k for r in rs})
+    ks = sorted({r.spec.option("k") for r in rs})
     lines = [
         f"Subgraph solver `{solver}`, {len(rs)} runs at k = {', '.join(map(str, ks))}.",
         "",
@@ -280,8 +282,8 @@ def _fig3(data: ReportData, inst: str, out: Path) -> tuple[str | None, list[str]
         f"The paper: a {PAPER_FIG3['slope']} slope, p = {PAPER_FIG3['p_value']:.1e}, R^2 = {PAPER_FIG3['r2']}.",
         "",
     ]
-    rows = [[str(k), _ms([r.empty_km for r in rs if r.spec.k == k]), _ms([r.trains for r in rs if r.spec.k == k], 2),
-             _ms([r.wall_seconds for r in rs if r.spec.k == k], 2)] for k in ks]
+    rows = [[str(k), _ms([r.empty_km for r in rs if r.spec.option("k") == k]), _ms([r.trains for r in rs if r.spec.option("k") == k], 2),
+             _ms([r.wall_seconds for r in rs if r.spec.option("k") == k], 2)] for k in ks]
     return name, lines + _table(["k", "empty km (mean +- SEM)", "trains", "seconds"], rows)
 
 

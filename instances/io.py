@@ -45,6 +45,7 @@ from .model import Instance, Network, Params, Timetable, Trip
 from .networks import hub_network
 
 __all__ = [
+    "load_instance_file",
     "FORMAT",
     "VERSION",
     "instance_to_json",
@@ -329,3 +330,57 @@ def write_trips_csv(tt: Timetable, path: str | os.PathLike) -> None:
     for t in tt.trips:
         w.writerow([t.id, t.origin, t.destination, t.departure, t.arrival, t.km])
     atomic_write_text(path, buf.getvalue())
+
+
+def load_instance_file(path: str | os.PathLike, stations=None, days: int | None = None, *,
+                       check: bool = True) -> Instance:
+    """An instance from a JSON instance file or a trips CSV, checked for unserviceable trips.
+
+    A ``.csv`` file is a trips CSV (:func:`read_trips_csv`) on the built-in
+    hubs ``stations`` (codes, or one comma-separated string) over ``days``
+    days, with the paper's parameters (maintenance at ``HAM`` when it is one
+    of the stations, else at the first); a JSON file carries its own network
+    and days, so ``stations`` and ``days`` must not be given. With ``check``,
+    an instance with a trip that no feasible cycle can service is refused,
+    naming the trips (:func:`rsbench.instances.checks.unserviceable_trips`).
+
+    Raises
+    ------
+    InstanceError
+        Naming the file, line or field and what was expected.
+    """
+    from pathlib import Path
+
+    from .checks import unserviceable_trips
+    from .model import Params
+    from .networks import hub_network
+
+    path = Path(path)
+    if path.suffix.lower() == ".csv":
+        if not stations or days is None:
+            raise InstanceError(f"{path}: a trips CSV needs the stations (--stations CODES) and the days (--days D)")
+        if isinstance(days, bool) or not isinstance(days, int) or days < 1:
+            raise InstanceError(f"days: expected a whole number >= 1, got {days!r}")
+        if isinstance(stations, str):
+            stations = stations.split(",")
+        codes = tuple(c.strip().upper() for c in stations if c.strip())
+        try:
+            net = hub_network(codes)
+        except (ValueError, KeyError) as exc:
+            raise InstanceError(f"stations: {exc}") from None
+        tt = read_trips_csv(path, net, days)
+        params = Params(maintenance_station="HAM" if "HAM" in codes else codes[0])
+        inst = Instance(path.stem, tt, params, {"source": str(path)})
+    else:
+        if stations or days is not None:
+            raise InstanceError(f"{path}: stations and days are only for a trips CSV "
+                                "(a JSON instance carries its network and days)")
+        inst = load_instance(path)
+    if check:
+        bad = unserviceable_trips(inst)
+        if bad:
+            raise InstanceError(
+                f"{path}: trips: {len(bad)} trip(s) that no feasible cycle can service: {', '.join(bad)}; "
+                f"expected every trip to fit in some cycle (period, maintenance and l_max_km)"
+            )
+    return inst

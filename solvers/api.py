@@ -1,15 +1,16 @@
 """One entry point for every planning method: :func:`solve`.
 
-``solve(instance, method, seed=..., **options)``
+``solve(instance, method, seed=..., options=None, **overrides)``
 
 1. looks ``method`` up in :data:`rsbench.solvers.registry.METHODS` (an
    unknown name raises :class:`~rsbench.solvers.registry.UnknownNameError`
    listing the valid ones);
 2. checks availability: an unavailable method returns a Result with status
    ``UNAVAILABLE`` and the reason, without running;
-3. checks the option names against the method's keyword arguments (an
-   unknown option raises ValueError listing the valid ones; the method
-   itself checks the values: ``k < 1``, a negative threshold, ...);
+3. checks the option names against the fields of the method's options
+   class (an unknown option raises ValueError listing the valid ones; the
+   options class itself checks the values: ``k < 1``, a negative
+   threshold, ...);
 4. runs it;
 5. judges every plan with :func:`rsbench.formulations.validate.validate`
    and puts the figures into ``Result.metrics`` (empty_km, full_km, trains,
@@ -26,29 +27,50 @@ import time
 
 from ..instances.model import Instance
 from . import registry
+from .options import callable_option_names, option_names
 from .result import Result, Status
 
-__all__ = ["solve", "method_options"]
+__all__ = ["solve", "method_options", "judge"]
 
 
 def method_options(method: str) -> list[str]:
-    """Names of the keyword options a method accepts (``seed`` excluded)."""
-    run = registry.get_method(method).load()
-    params = inspect.signature(run).parameters
-    return [n for n, p in params.items() if p.kind == p.KEYWORD_ONLY and n != "seed"]
+    """Names of the options a method accepts (``seed`` excluded): its options class's fields."""
+    spec = registry.get_method(method)
+    cls = spec.options_class()
+    if cls is not None:
+        return option_names(cls)
+    return [n for n in callable_option_names(spec.load()) if n not in ("seed", "options")]
 
 
-def _check_options(method: str, run, options: dict) -> None:
-    params = inspect.signature(run).parameters
-    if any(p.kind == p.VAR_KEYWORD for p in params.values()):
+def _check_options(method: str, options: dict) -> None:
+    spec = registry.get_method(method)
+    if spec.options is None and any(
+        p.kind == p.VAR_KEYWORD for p in inspect.signature(spec.load()).parameters.values()
+    ):
         return
-    valid = [n for n, p in params.items() if p.kind == p.KEYWORD_ONLY and n != "seed"]
+    valid = method_options(method)
     bad = sorted(set(options) - set(valid))
     if bad:
         raise ValueError(f"method {method!r}: unknown option(s) {', '.join(bad)}; valid: {', '.join(valid)}")
 
 
-def _judge(result: Result, instance: Instance) -> Result:
+def _has_time_limit(spec, options, overrides: dict) -> bool:
+    """Whether the run has a time limit (then its kernels are compiled before it starts)."""
+    if overrides.get("time_limit") is not None:
+        return True
+    if options is not None:
+        return getattr(options, "time_limit", None) is not None
+    cls = spec.options_class()
+    return "time_limit" not in overrides and getattr(cls, "time_limit", None) is not None
+
+
+def judge(result: Result, instance: Instance) -> Result:
+    """Put the validator's figures of ``result.plan`` into ``result.metrics`` (in place).
+
+    A plan that is not valid, or not complete, or whose reported empty km
+    disagree with the validator, turns the status into ``ERROR`` (the plan
+    is kept for inspection, the claimed status in ``raw["claimed_status"]``).
+    """
     from ..formulations.validate import validate
 
     rep = validate(result.plan, instance.timetable, instance.params)
@@ -75,7 +97,7 @@ def _judge(result: Result, instance: Instance) -> Result:
     return result
 
 
-def solve(instance: Instance, method: str, *, seed: int = 0, **options) -> Result:
+def solve(instance: Instance, method: str, *, seed: int = 0, options=None, **overrides) -> Result:
     """Run a planning method on ``instance`` and validate its plan.
 
     Parameters
@@ -83,16 +105,23 @@ def solve(instance: Instance, method: str, *, seed: int = 0, **options) -> Resul
     instance : Instance
     method : str
         A name of :data:`rsbench.solvers.registry.METHODS` (``greedy``,
-        ``dnc``, ``ilp-highs``, ``ilp-scip``, ``colgen``).
+        ``dnc``, ``ilp-highs``, ``ilp-scip``, ``colgen``, ``enumerate``).
     seed : int
         Every random choice of the method derives from it.
-    **options
-        The method's keyword options (see :func:`method_options`).
+    options : optional
+        An instance of the method's options class (for example
+        :class:`~rsbench.solvers.dnc.DncOptions`).
+    **overrides
+        Fields of the method's options class (see :func:`method_options`).
 
     Returns
     -------
     Result
         ``metrics`` holds the validator's figures whenever there is a plan.
+        A method that finds at run time that it cannot run (raising
+        :class:`~rsbench.solvers.registry.UnavailableError`, say an
+        unreachable quantum computer) gives status ``unavailable`` with the
+        reason.
 
     Examples
     --------
@@ -100,27 +129,37 @@ def solve(instance: Instance, method: str, *, seed: int = 0, **options) -> Resul
     >>> solve(None, "magic")
     Traceback (most recent call last):
     ...
-    rsbench.solvers.registry.UnknownNameError: unknown method 'magic'; valid: greedy, dnc, ilp-highs, ilp-scip, colgen
+    rsbench.solvers.registry.UnknownNameError: unknown method 'magic'; valid: greedy, dnc, ilp-highs, ilp-scip, colgen, enumerate
     """
     spec = registry.get_method(method)
     if not isinstance(instance, Instance):
         raise TypeError(f"instance: expected an Instance, got {type(instance).__name__}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ValueError(f"seed: expected a whole number >= 0, got {seed!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        raise ValueError(f"seed: expected a whole number >= 0 and < 2**63, got {seed!r}")
     avail = spec.availability()
     if not avail:
         return Result(method, Status.UNAVAILABLE, termination=avail.reason)
     run = spec.load()
-    _check_options(method, run, options)
+    _check_options(method, overrides)
+    kwargs = dict(overrides)
+    if options is not None:
+        kwargs["options"] = options
+    if _has_time_limit(spec, options, overrides):
+        from .warmup import warm_up
+
+        warm_up(method, {**(options.to_dict() if options is not None else {}), **overrides})
     t0 = time.perf_counter()
-    result = run(instance, seed=seed, **options)
+    try:
+        result = run(instance, seed=seed, **kwargs)
+    except registry.UnavailableError as exc:
+        return Result(method, Status.UNAVAILABLE, termination=str(exc), seconds=time.perf_counter() - t0)
     if not isinstance(result, Result):
         raise TypeError(f"method {method!r} returned {type(result).__name__}, expected a Result")
     if not result.seconds:
         result.seconds = time.perf_counter() - t0
     if result.plan is not None:
-        _judge(result, instance)
-    elif result.status.has_solution:
+        judge(result, instance)
+    elif result.status.has_solution and spec.plans:
         result.raw["claimed_status"] = result.status.value
         result.status = Status.ERROR
         result.termination = f"status {result.raw['claimed_status']} without a plan"

@@ -32,6 +32,7 @@ log as ``dropped``), so the loop always ends.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -39,12 +40,50 @@ import numpy as np
 from ..formulations.conflict import ConflictGraph
 from ..formulations.pool import CyclePool
 from ..formulations.subgraph import SubgraphSolution
+from ..instances.args import one_of, whole
 from . import registry
 from .greedy import tie_rank
+from .options import make_options
+from .pipeline import LoopOptions, outer_loop, pipeline_result
+from .stop import from_time_limit
 
-__all__ = ["SELECTORS", "select_subgraph", "make_subgraph_solver", "dnc_mwis"]
+__all__ = ["SELECTORS", "DncOptions", "select_subgraph", "make_subgraph_solver", "dnc_mwis", "run_dnc"]
 
 SELECTORS = ("full-trips", "random", "top-weight", "weight-degree")
+
+
+def _check(k, select) -> int:
+    one_of(select, "select", SELECTORS, error=registry.UnknownNameError)
+    return whole(k, "k", 1, hint="subgraph size")
+
+
+@dataclass(frozen=True)
+class DncOptions(LoopOptions):
+    """Options of the ``dnc`` method (and the outer loop's, :class:`LoopOptions`).
+
+    Attributes
+    ----------
+    k : int
+        Subgraph size.
+    select : str
+        SelectSubgraph strategy, one of :data:`SELECTORS`.
+    subgraph_solver : str
+        A name of :data:`rsbench.solvers.registry.SUBGRAPH_SOLVERS`.
+    solver_options : dict or None
+        Options of the subgraph solver's factory (built once per run).
+    """
+
+    k: int = field(default=20, metadata={"min": 1})
+    select: str = field(default="full-trips", metadata={"choices": SELECTORS})
+    subgraph_solver: str = field(default="exact-clique", metadata={"registry": "subgraph_solvers"})
+    solver_options: dict | None = None
+
+    def __post_init__(self):
+        super().__post_init__()
+        _check(self.k, self.select)
+        registry.get_subgraph_solver(self.subgraph_solver)
+        if self.solver_options is not None and not isinstance(self.solver_options, dict):
+            raise ValueError(f"solver_options: expected a table of options, got {self.solver_options!r}")
 
 
 def select_subgraph(graph: ConflictGraph, k: int, strategy: str, rank: np.ndarray, rng) -> np.ndarray:
@@ -71,22 +110,22 @@ def make_subgraph_solver(name: str, **options) -> Callable:
     return spec.load()(**options)
 
 
-def _check_k(k) -> int:
-    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
-        raise ValueError(f"k: expected a whole number >= 1 (subgraph size), got {k!r}")
-    return int(k)
-
-
 def dnc_mwis(
     graph,
     *,
-    k: int = 20,
-    select: str = "full-trips",
-    solver: str | Callable = "exact-clique",
+    k: int = DncOptions.k,
+    select: str = DncOptions.select,
+    solver: str | Callable = DncOptions.subgraph_solver,
     seed: int = 0,
     solver_options: dict | None = None,
+    stop: Callable[[], bool] | None = None,
 ) -> tuple[np.ndarray, dict]:
     """Algorithm 1 on ``graph`` (a ConflictGraph, consumed, or a CyclePool).
+
+    ``stop`` (a stopping criterion, see :mod:`rsbench.solvers.stop`) is asked
+    before every subgraph; once it fires, the rest of the graph is finished
+    by greedy MWIS (Algorithm 2) and ``info["greedy_after_limit"]`` counts
+    the nodes it picked.
 
     Returns
     -------
@@ -97,9 +136,7 @@ def dnc_mwis(
         ``chosen``, ``weight``, ``removed``, ``dropped``, ``seconds`` and the
         solver's own info (``fraction_independent``, ...); and totals.
     """
-    k = _check_k(k)
-    if select not in SELECTORS:
-        raise registry.UnknownNameError(f"unknown selection strategy {select!r}; valid: {', '.join(SELECTORS)}")
+    k = _check(k, select)
     if isinstance(graph, CyclePool):
         graph = ConflictGraph(graph)
     if not isinstance(graph, ConflictGraph):
@@ -113,7 +150,15 @@ def dnc_mwis(
     picks: list[int] = []
     log: list[dict] = []
     it = 0
+    after_limit = None
     while graph.n_active:
+        if stop is not None and stop():
+            from .greedy import greedy_mwis
+
+            rest, _ = greedy_mwis(graph, rank=rank)
+            picks.extend(rest.tolist())
+            after_limit = int(len(rest))
+            break
         t0 = time.perf_counter()
         nodes = select_subgraph(graph, k, select, rank, select_rng)
         sub = graph.subgraph(nodes)
@@ -154,7 +199,7 @@ def dnc_mwis(
         log.append(entry)
         it += 1
     picks_a = np.asarray(picks, dtype=np.int64)
-    return picks_a, {
+    info = {
         "subgraphs": log,
         "iterations": it,
         "weight": int(graph.weight[picks_a].sum()) if picks else 0,
@@ -162,3 +207,46 @@ def dnc_mwis(
         "select": select,
         "solver": name,
     }
+    if after_limit is not None:
+        info["greedy_after_limit"] = after_limit
+    return picks_a, info
+
+
+# --------------------------------------------------------------------------- the method
+def run_dnc(instance, *, seed: int = 0, options: DncOptions | None = None,
+            enumerate_fn: Callable | None = None, **overrides):
+    """Method ``dnc``: the outer loop with divide-and-conquer MWIS (Algorithm 1) in every round.
+
+    The subgraph solver is built once from ``subgraph_solver`` and
+    ``solver_options``; round ``r`` uses seed ``seed + r``. ``overrides`` are
+    fields of :class:`DncOptions`.
+    """
+    opts = make_options(DncOptions, options, overrides)
+    solver = make_subgraph_solver(opts.subgraph_solver, **(opts.solver_options or {}))
+    t0, c0 = time.perf_counter(), time.process_time()
+    stop = from_time_limit(opts.time_limit)
+    qpu = [0.0]
+
+    def mwis(pool, r):
+        picks, info = dnc_mwis(pool, k=opts.k, select=opts.select, solver=solver, seed=seed + r, stop=stop)
+        subs = info["subgraphs"]
+        qpu[0] += sum(float(s.get("solver_qpu_seconds", 0.0)) for s in subs)
+        out = {
+            "iterations": info["iterations"],
+            "subgraph_solve_seconds": float(sum(s["solve_seconds"] for s in subs)),
+            "subgraphs": subs,
+        }
+        fr = [s["solver_fraction_independent"] for s in subs if "solver_fraction_independent" in s]
+        if fr:
+            out["mean_fraction_independent"] = float(np.mean(fr))
+        if "greedy_after_limit" in info:
+            out["greedy_after_limit"] = info["greedy_after_limit"]
+            out["after_limit"] = True
+        return picks, out
+
+    plan, rounds = outer_loop(instance, mwis, seed=seed, options=opts, enumerate_fn=enumerate_fn, stop=stop)
+    all_opts = {"seed": seed, **opts.to_dict()}
+    all_opts["solver_options"] = opts.solver_options or {}
+    res = pipeline_result(instance, "dnc", plan, rounds, t0, c0, all_opts)
+    res.qpu_seconds = qpu[0]
+    return res

@@ -19,12 +19,18 @@ weights). This keeps greedy a complete cover of what the pool can service.
 
 from __future__ import annotations
 
+import time
+from dataclasses import dataclass
+from typing import Callable
+
 import numpy as np
 
 from ..formulations.conflict import ConflictGraph
 from ..formulations.pool import CyclePool
+from .options import make_options
+from .pipeline import LoopOptions, outer_loop, pipeline_result
 
-__all__ = ["tie_rank", "best_ratio_order", "greedy_mwis"]
+__all__ = ["tie_rank", "best_ratio_order", "greedy_mwis", "GreedyOptions", "run_greedy"]
 
 
 def tie_rank(n: int, seed: int) -> np.ndarray:
@@ -77,3 +83,28 @@ def greedy_mwis(graph, *, seed: int = 0, rank: np.ndarray | None = None) -> tupl
         graph.remove_with_neighbours([v])
     picks_a = np.asarray(picks, dtype=np.int64)
     return picks_a, {"picks": len(picks), "weight": int(w[picks_a].sum()) if picks else 0}
+
+
+# --------------------------------------------------------------------------- the method
+@dataclass(frozen=True)
+class GreedyOptions(LoopOptions):
+    """Options of the ``greedy`` method: the outer loop's (:class:`LoopOptions`), nothing more."""
+
+
+def run_greedy(instance, *, seed: int = 0, options: GreedyOptions | None = None,
+               enumerate_fn: Callable | None = None, **overrides):
+    """Method ``greedy``: the outer loop with greedy MWIS (Algorithm 2) in every round.
+
+    Round ``r`` breaks ties with seed ``seed + r``. ``enumerate_fn`` replaces
+    the enumerator (tests pass a reference one); ``overrides`` are fields of
+    :class:`GreedyOptions`.
+    """
+    opts = make_options(GreedyOptions, options, overrides)
+    t0, c0 = time.perf_counter(), time.process_time()
+
+    def mwis(pool, r):
+        picks, info = greedy_mwis(pool, seed=seed + r)
+        return picks, {"picks": info["picks"]}
+
+    plan, rounds = outer_loop(instance, mwis, seed=seed, options=opts, enumerate_fn=enumerate_fn)
+    return pipeline_result(instance, "greedy", plan, rounds, t0, c0, {"seed": seed, **opts.to_dict()})

@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -42,8 +42,12 @@ from ..formulations.setpartition import (
     ilp_arrays,
     uncovered_trip,
 )
+from ..instances.args import fraction, one_of, optional_seconds, optional_whole
 from ._highs import new_highs
+from .options import make_options
+from .pipeline import LoopOptions, outer_loop, pipeline_result
 from .result import Result, Status
+from .stop import from_time_limit
 
 __all__ = [
     "SOLVERS",
@@ -55,6 +59,10 @@ __all__ = [
     "build_highs",
     "build_scip",
     "solve_pool",
+    "IlpOptions",
+    "scip_availability",
+    "run_ilp_highs",
+    "run_ilp_scip",
 ]
 
 SOLVERS = ("highs", "scip")
@@ -583,3 +591,92 @@ def _to_result(pool, kind, name, version, sense, raw: _Raw, wall0, cpu0) -> Resu
         raw=out,
         cpu_seconds=time.process_time() - cpu0,
     )
+
+
+# --------------------------------------------------------------------------- the methods
+@dataclass(frozen=True)
+class IlpOptions(LoopOptions):
+    """Options of ``ilp-highs`` and ``ilp-scip``: the outer loop with the exact packing ILP per round.
+
+    Attributes
+    ----------
+    round_time_limit : float or None
+        Seconds for each round's ILP (None: none). A round whose ILP stops
+        with the empty incumbent is finished by greedy (``fallback:
+        "greedy"`` in the log). The run-level ``time_limit`` of
+        :class:`LoopOptions` also caps each round at the time left.
+    mip_rel_gap : float or None
+        Relative gap at which the solver may stop and claim optimality.
+    threads : int or None
+        Solver threads.
+    preset : str
+        A key of :data:`HIGHS_PRESETS` / :data:`SCIP_PRESETS`, or ``"auto"``
+        (:data:`AUTO_PRESET`: presolve off for both).
+    """
+
+    round_time_limit: float | None = 120.0
+    mip_rel_gap: float | None = None
+    threads: int | None = None
+    preset: str = "auto"
+
+    def __post_init__(self):
+        super().__post_init__()
+        optional_seconds(self.round_time_limit, "round_time_limit", hint="per round")
+        if self.mip_rel_gap is not None:
+            fraction(self.mip_rel_gap, "mip_rel_gap")
+        optional_whole(self.threads, "threads", 1)
+        one_of(self.preset, "preset", ("auto", *sorted(set(HIGHS_PRESETS) | set(SCIP_PRESETS))))
+
+
+def scip_availability():
+    """``ilp-scip`` needs pyscipopt (the ``[ilp]`` extra)."""
+    from .registry import requires
+
+    return requires("pyscipopt", extra="ilp")
+
+
+def _run_ilp(name: str, solver: str, instance, seed: int, options, enumerate_fn, overrides) -> Result:
+    opts = make_options(IlpOptions, options, overrides)
+    t0, c0 = time.perf_counter(), time.process_time()
+    stop = from_time_limit(opts.time_limit)
+    statuses = []
+
+    def mwis(pool, r):
+        limit, left = opts.round_time_limit, stop.remaining()
+        if left is not None:
+            limit = max(min(limit, left) if limit is not None else left, 1.0)
+        res = solve_pool(pool, kind="packing", solver=solver, time_limit=limit, mip_rel_gap=opts.mip_rel_gap,
+                         threads=opts.threads, seed=seed, preset=opts.preset)
+        if not res.status.has_solution:
+            raise RuntimeError(f"round {r}: {res.solver} returned {res.status.value}: {res.termination}")
+        statuses.append(res.status)
+        return np.asarray(res.raw["selected"], dtype=np.int64), {
+            "ilp_status": res.status.value,
+            "ilp_objective": res.objective,
+            "ilp_bound": res.bound,
+            "ilp_gap": res.gap,
+            "ilp_seconds": res.seconds,
+            "ilp_version": res.version,
+        }
+
+    plan, rounds = outer_loop(instance, mwis, seed=seed, options=opts, enumerate_fn=enumerate_fn, stop=stop)
+    res = pipeline_result(instance, name, plan, rounds, t0, c0, {"seed": seed, **opts.to_dict()})
+    if any(s != Status.OPTIMAL for s in statuses):
+        res.termination += "; some round's ILP stopped at a limit (not optimal)"
+    return res
+
+
+def run_ilp_highs(instance, *, seed: int = 0, options: IlpOptions | None = None,
+                  enumerate_fn: Callable | None = None, **overrides) -> Result:
+    """Method ``ilp-highs``: the outer loop with the exact packing ILP (MWIS) per round in HiGHS."""
+    return _run_ilp("ilp-highs", "highs", instance, seed, options, enumerate_fn, overrides)
+
+
+def run_ilp_scip(instance, *, seed: int = 0, options: IlpOptions | None = None,
+                 enumerate_fn: Callable | None = None, **overrides) -> Result:
+    """Method ``ilp-scip``: the outer loop with the exact packing ILP (MWIS) per round in SCIP.
+
+    SCIP may need 120 s or more per paper-sized round before its first
+    incumbent (README, "Solvers"); a round without one falls back to greedy.
+    """
+    return _run_ilp("ilp-scip", "scip", instance, seed, options, enumerate_fn, overrides)

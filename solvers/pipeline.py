@@ -57,24 +57,27 @@ Three safeguards, each recorded in the round's log:
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
 from ..formulations.plan import Plan
 from ..formulations.pool import CyclePool
+from ..instances.args import optional_seconds, optional_whole
 from ..instances.errors import InstanceError
 from ..instances.model import Instance
+from .options import Options, make_options
 from .result import Result, Status
+from .stop import StoppingCriterion, from_time_limit
 
 __all__ = [
     "DEFAULT_MAX_CYCLES",
     "DEFAULT_MAX_SECONDS",
+    "LoopOptions",
     "outer_loop",
-    "run_greedy",
-    "run_dnc",
-    "run_ilp_highs",
-    "run_ilp_scip",
+    "pipeline_result",
+    "versions",
 ]
 
 #: default enumeration budgets per round (see "Mode-2 explosion")
@@ -85,17 +88,35 @@ DEFAULT_MAX_SECONDS = 120.0
 MwisFn = Callable[[CyclePool, int], tuple[np.ndarray, dict]]
 
 
-def _check_options(threshold, max_cycles, max_seconds) -> None:
-    if threshold is not None and (
-        isinstance(threshold, bool) or not isinstance(threshold, (int, np.integer)) or threshold < 0
-    ):
-        raise ValueError(f"threshold: expected a whole number >= 0 (mode-switch trips), got {threshold!r}")
-    if max_cycles is not None and (
-        isinstance(max_cycles, bool) or not isinstance(max_cycles, (int, np.integer)) or max_cycles < 1
-    ):
-        raise ValueError(f"max_cycles: expected a whole number >= 1, got {max_cycles!r}")
-    if max_seconds is not None and not (isinstance(max_seconds, (int, float)) and max_seconds > 0):
-        raise ValueError(f"max_seconds: expected seconds > 0, got {max_seconds!r}")
+@dataclass(frozen=True)
+class LoopOptions(Options):
+    """Options of the outer loop, shared by every method built on it.
+
+    Attributes
+    ----------
+    threshold : int or None
+        Mode-switch threshold T: mode 2 once fewer trips are unserviced
+        (None: ``instance.params.threshold``).
+    max_cycles, max_seconds : int, float or None
+        Enumeration budgets per round (None: unlimited); see "Mode-2
+        explosion" in the module docstring.
+    time_limit : float or None
+        Wall seconds for the whole run (None: no limit). Once it has passed,
+        every further round takes greedy MWIS (fast, and a complete cover of
+        its pool), so the run still ends with a complete plan; it then has
+        status ``limit`` and its rounds say ``after_limit``.
+    """
+
+    threshold: int | None = None
+    max_cycles: int | None = DEFAULT_MAX_CYCLES
+    max_seconds: float | None = DEFAULT_MAX_SECONDS
+    time_limit: float | None = None
+
+    def __post_init__(self):
+        optional_whole(self.threshold, "threshold", 0, hint="mode-switch trips")
+        optional_whole(self.max_cycles, "max_cycles", 1)
+        optional_seconds(self.max_seconds, "max_seconds")
+        optional_seconds(self.time_limit, "time_limit", hint="whole run")
 
 
 def _default_enumerate():
@@ -104,7 +125,7 @@ def _default_enumerate():
     return enumerate_cycles
 
 
-def _enumerate_round(tt_all, unserviced, params, mode, enumerate_fn, max_cycles, max_seconds, priority):
+def _enumerate_round(tt_all, unserviced, params, mode, enumerate_fn, loop: LoopOptions, priority):
     """Enumerate over ``unserviced`` (halving on budget errors). Returns
     ``(pool, batch_trip_indices, budget_hits, seconds)``."""
     from ..formulations.enumerate import EnumerationBudgetError
@@ -118,14 +139,14 @@ def _enumerate_round(tt_all, unserviced, params, mode, enumerate_fn, max_cycles,
     while True:
         tt = tt_all.subset(np.sort(batch))
         try:
-            pool = enum(tt, params, mode, max_cycles=max_cycles, max_seconds=max_seconds)
+            pool = enum(tt, params, mode, max_cycles=loop.max_cycles, max_seconds=loop.max_seconds)
             return pool, np.sort(batch), hits, time.perf_counter() - t0
         except EnumerationBudgetError as exc:
             hits.append({"trips": int(len(batch)), "found": int(exc.found), "seconds": float(exc.seconds)})
             if len(batch) <= 1:
                 raise RuntimeError(
-                    f"mode-{mode} enumeration exceeded its budget (max_cycles={max_cycles}, "
-                    f"max_seconds={max_seconds}) even for a single trip"
+                    f"mode-{mode} enumeration exceeded its budget (max_cycles={loop.max_cycles}, "
+                    f"max_seconds={loop.max_seconds}) even for a single trip"
                 ) from exc
             batch = batch[: len(batch) // 2]
 
@@ -135,11 +156,11 @@ def outer_loop(
     mwis: MwisFn,
     *,
     seed: int = 0,
-    threshold: int | None = None,
-    max_cycles: int | None = DEFAULT_MAX_CYCLES,
-    max_seconds: float | None = DEFAULT_MAX_SECONDS,
+    options: LoopOptions | None = None,
     enumerate_fn: Callable | None = None,
     check: bool = True,
+    stop: StoppingCriterion | None = None,
+    **overrides,
 ) -> tuple[Plan, list[dict]]:
     """Run the outer loop with ``mwis`` on every round's pool.
 
@@ -149,15 +170,17 @@ def outer_loop(
     mwis : callable
         ``mwis(pool, round) -> (indices, info)``: an independent set of the
         pool's conflict graph (cycle indices) and a JSON-ready info dict.
-    threshold : int, optional
-        Mode-switch threshold T (default ``instance.params.threshold``).
-    max_cycles, max_seconds :
-        Enumeration budgets per round (None: unlimited).
+    options : LoopOptions, optional
+        Threshold and enumeration budgets (any subclass, such as a method's
+        options); ``overrides`` replace its fields.
     enumerate_fn : callable, optional
         Replaces :func:`rsbench.formulations.enumerate.enumerate_cycles`
         (same signature; used by tests with a reference enumerator).
     check : bool
         Run :func:`~rsbench.instances.checks.unserviceable_trips` first.
+    stop : StoppingCriterion, optional
+        When it fires, the remaining rounds use greedy MWIS (default: from
+        ``time_limit``, started now; a method passes its own to share it).
 
     Returns
     -------
@@ -169,9 +192,10 @@ def outer_loop(
 
     if not isinstance(instance, Instance):
         raise TypeError(f"instance: expected an Instance, got {type(instance).__name__}")
-    _check_options(threshold, max_cycles, max_seconds)
+    loop = make_options(LoopOptions, options, overrides)
+    stop = from_time_limit(loop.time_limit) if stop is None else stop
     params = instance.params
-    T = params.threshold if threshold is None else int(threshold)
+    T = params.threshold if loop.threshold is None else int(loop.threshold)
     tt_all = instance.timetable
     if check:
         from ..instances.checks import unserviceable_trips
@@ -191,7 +215,7 @@ def outer_loop(
         if mode == 1 and len(unserviced) < T:
             mode = 2
         pool, batch, hits, enum_s = _enumerate_round(
-            tt_all, unserviced, params, mode, enumerate_fn, max_cycles, max_seconds, priority
+            tt_all, unserviced, params, mode, enumerate_fn, loop, priority
         )
         entry = {
             "round": r,
@@ -211,9 +235,15 @@ def outer_loop(
                 continue
             raise RuntimeError(f"mode-2 enumeration found no cycle for the {len(batch)} unserviced trips")
         t0 = time.perf_counter()
-        idx, info = mwis(pool, r)
-        idx = np.asarray(idx, dtype=np.int64)
         fallback = None
+        if stop():
+            idx, info = greedy_mwis(pool, seed=seed + r)
+            info = {"picks": info["picks"]}
+            entry["after_limit"] = True
+            fallback = "time limit"
+        else:
+            idx, info = mwis(pool, r)
+        idx = np.asarray(idx, dtype=np.int64)
         if not idx.size:
             idx, _ = greedy_mwis(pool, seed=seed)
             fallback = "greedy"
@@ -245,7 +275,7 @@ def outer_loop(
                 continue
             # no cycle can be kept: finish exactly by set partitioning, backtracking if needed
             tail, info_tail = _complete_by_partitioning(
-                instance, unserviced, cycles, cycle_trips, enumerate_fn, max_cycles, max_seconds
+                instance, unserviced, cycles, cycle_trips, enumerate_fn, loop
             )
             entry.update({"cycles": 0, "serviced": 0, "weight": 0, "mwis_seconds": mwis_s})
             entry.update({"released": released, "stranded": stranded0, "fallback": "partitioning", **info_tail})
@@ -317,7 +347,7 @@ def _repair(instance, pool, batch, unserviced, idx, check: bool):
     return np.asarray(keep, dtype=np.int64), released, first
 
 
-def _complete_by_partitioning(instance, unserviced, cycles, cycle_trips, enumerate_fn, max_cycles, max_seconds):
+def _complete_by_partitioning(instance, unserviced, cycles, cycle_trips, enumerate_fn, loop: LoopOptions):
     """Cover ``unserviced`` exactly: set partitioning over its mode-2 pool.
 
     When the trips have no exact cover (each one is serviceable, but two
@@ -338,7 +368,7 @@ def _complete_by_partitioning(instance, unserviced, cycles, cycle_trips, enumera
     while True:
         tt = instance.timetable.subset(rest)
         try:
-            pool = enum(tt, instance.params, 2, max_cycles=None, max_seconds=max_seconds)
+            pool = enum(tt, instance.params, 2, max_cycles=None, max_seconds=loop.max_seconds)
         except EnumerationBudgetError as exc:
             raise RuntimeError(
                 f"completing {len(rest)} trips by set partitioning: the mode-2 enumeration exceeded "
@@ -384,13 +414,18 @@ def _through_stranded(instance, pool, batch, unserviced, stranded, max_tries: in
     return np.zeros(0, dtype=np.int64)
 
 
-# --------------------------------------------------------------------------- methods
-def _versions() -> str:
+# --------------------------------------------------------------------------- results
+def versions() -> str:
+    """Versions of rsbench and of the libraries the outer loop runs on."""
+    from importlib import metadata
+
     import networkx
     import numba
 
-    from .. import __version__ as rs_version
-
+    try:
+        rs_version = metadata.version("rsbench")
+    except metadata.PackageNotFoundError:  # pragma: no cover - running from a bare checkout
+        rs_version = "unknown"
     return f"rsbench {rs_version}; numba {numba.__version__}; networkx {networkx.__version__}"
 
 
@@ -401,235 +436,27 @@ def _plan_empty_km(instance: Instance, plan: Plan) -> int:
     )
 
 
-def _result(instance, name, plan: Plan, rounds: list[dict], t0: float, c0: float, version: str, options: dict) -> Result:
+def pipeline_result(instance, name: str, plan: Plan, rounds: list[dict], t0: float, c0: float, options: dict,
+                    version: str | None = None) -> Result:
+    """The Result of a method built on :func:`outer_loop`.
+
+    Status FEASIBLE, or LIMIT when some round ran after the time limit (the
+    plan is complete either way); the caller may refine the termination.
+    """
     empty_km = _plan_empty_km(instance, plan)
+    late = [r["round"] for r in rounds if r.get("after_limit")]
+    termination = "every trip serviced"
+    if late:
+        termination += f"; time limit reached before round {late[0]}, later rounds by greedy MWIS"
     return Result(
         name,
-        Status.FEASIBLE,
+        Status.LIMIT if late else Status.FEASIBLE,
         plan=plan,
         objective=float(empty_km),
         seconds=time.perf_counter() - t0,
-        version=version,
-        termination="every trip serviced",
+        version=versions() if version is None else version,
+        termination=termination,
         sense="min",
         raw={"rounds": rounds, "options": options, "n_rounds": len(rounds)},
         cpu_seconds=time.process_time() - c0,
-    )
-
-
-def run_greedy(
-    instance: Instance,
-    *,
-    seed: int = 0,
-    threshold: int | None = None,
-    max_cycles: int | None = DEFAULT_MAX_CYCLES,
-    max_seconds: float | None = DEFAULT_MAX_SECONDS,
-    enumerate_fn: Callable | None = None,
-) -> Result:
-    """Outer loop with greedy MWIS (Algorithm 2) in every round."""
-    from .greedy import greedy_mwis
-
-    opts = {"threshold": threshold, "max_cycles": max_cycles, "max_seconds": max_seconds}
-    t0, c0 = time.perf_counter(), time.process_time()
-
-    def mwis(pool, r):
-        picks, info = greedy_mwis(pool, seed=seed + r)
-        return picks, {"picks": info["picks"]}
-
-    plan, rounds = outer_loop(instance, mwis, seed=seed, enumerate_fn=enumerate_fn, **opts)
-    return _result(instance, "greedy", plan, rounds, t0, c0, _versions(), {"seed": seed, **opts})
-
-
-def run_dnc(
-    instance: Instance,
-    *,
-    seed: int = 0,
-    k: int = 20,
-    select: str = "full-trips",
-    subgraph_solver: str = "exact-clique",
-    solver_options: dict | None = None,
-    threshold: int | None = None,
-    max_cycles: int | None = DEFAULT_MAX_CYCLES,
-    max_seconds: float | None = DEFAULT_MAX_SECONDS,
-    enumerate_fn: Callable | None = None,
-) -> Result:
-    """Outer loop with divide-and-conquer MWIS (Algorithm 1) in every round.
-
-    ``k``: subgraph size; ``select``: a strategy of
-    :data:`rsbench.solvers.dnc.SELECTORS`; ``subgraph_solver``: a name of
-    :data:`rsbench.solvers.registry.SUBGRAPH_SOLVERS`, built once with
-    ``solver_options``.
-    """
-    from .dnc import SELECTORS, _check_k, dnc_mwis, make_subgraph_solver
-    from .registry import UnknownNameError
-
-    k = _check_k(k)
-    if select not in SELECTORS:
-        raise UnknownNameError(f"unknown selection strategy {select!r}; valid: {', '.join(SELECTORS)}")
-    _check_options(threshold, max_cycles, max_seconds)
-    solver = make_subgraph_solver(subgraph_solver, **(solver_options or {}))
-    opts = {"threshold": threshold, "max_cycles": max_cycles, "max_seconds": max_seconds}
-    t0, c0 = time.perf_counter(), time.process_time()
-    qpu = [0.0]
-
-    def mwis(pool, r):
-        picks, info = dnc_mwis(pool, k=k, select=select, solver=solver, seed=seed + r)
-        subs = info["subgraphs"]
-        qpu[0] += sum(float(s.get("solver_qpu_seconds", 0.0)) for s in subs)
-        out = {
-            "iterations": info["iterations"],
-            "subgraph_solve_seconds": float(sum(s["solve_seconds"] for s in subs)),
-            "subgraphs": subs,
-        }
-        fr = [s["solver_fraction_independent"] for s in subs if "solver_fraction_independent" in s]
-        if fr:
-            out["mean_fraction_independent"] = float(np.mean(fr))
-        return picks, out
-
-    plan, rounds = outer_loop(instance, mwis, seed=seed, enumerate_fn=enumerate_fn, **opts)
-    all_opts = {
-        "seed": seed,
-        "k": k,
-        "select": select,
-        "subgraph_solver": subgraph_solver,
-        "solver_options": solver_options or {},
-        **opts,
-    }
-    res = _result(instance, "dnc", plan, rounds, t0, c0, _versions(), all_opts)
-    res.qpu_seconds = qpu[0]
-    return res
-
-
-def _run_ilp(
-    name: str,
-    solver: str,
-    instance: Instance,
-    *,
-    seed: int,
-    time_limit: float | None,
-    mip_rel_gap: float | None,
-    threads: int | None,
-    preset: str,
-    threshold,
-    max_cycles,
-    max_seconds,
-    enumerate_fn,
-) -> Result:
-    from .ilp import solve_pool
-
-    if time_limit is not None and not (isinstance(time_limit, (int, float)) and time_limit > 0):
-        raise ValueError(f"time_limit: expected seconds > 0 per round, got {time_limit!r}")
-    opts = {"threshold": threshold, "max_cycles": max_cycles, "max_seconds": max_seconds}
-    t0, c0 = time.perf_counter(), time.process_time()
-    statuses = []
-
-    def mwis(pool, r):
-        res = solve_pool(
-            pool,
-            kind="packing",
-            solver=solver,
-            time_limit=time_limit,
-            mip_rel_gap=mip_rel_gap,
-            threads=threads,
-            seed=seed,
-            preset=preset,
-        )
-        if not res.status.has_solution:
-            raise RuntimeError(f"round {r}: {res.solver} returned {res.status.value}: {res.termination}")
-        statuses.append(res.status)
-        return np.asarray(res.raw["selected"], dtype=np.int64), {
-            "ilp_status": res.status.value,
-            "ilp_objective": res.objective,
-            "ilp_bound": res.bound,
-            "ilp_gap": res.gap,
-            "ilp_seconds": res.seconds,
-            "ilp_version": res.version,
-        }
-
-    plan, rounds = outer_loop(instance, mwis, seed=seed, enumerate_fn=enumerate_fn, **opts)
-    all_opts = {
-        "seed": seed,
-        "time_limit": time_limit,
-        "mip_rel_gap": mip_rel_gap,
-        "threads": threads,
-        "preset": preset,
-        **opts,
-    }
-    res = _result(instance, name, plan, rounds, t0, c0, _versions(), all_opts)
-    if any(s != Status.OPTIMAL for s in statuses):
-        res.termination = "every trip serviced; some round's ILP stopped at a limit (not optimal)"
-    return res
-
-
-def run_ilp_highs(
-    instance: Instance,
-    *,
-    seed: int = 0,
-    time_limit: float | None = 120.0,
-    mip_rel_gap: float | None = None,
-    threads: int | None = None,
-    preset: str = "auto",
-    threshold: int | None = None,
-    max_cycles: int | None = DEFAULT_MAX_CYCLES,
-    max_seconds: float | None = DEFAULT_MAX_SECONDS,
-    enumerate_fn: Callable | None = None,
-) -> Result:
-    """Outer loop with the exact packing ILP (MWIS) per round in HiGHS.
-
-    ``time_limit`` is per round; ``preset`` a key of
-    :data:`rsbench.solvers.ilp.HIGHS_PRESETS` or ``"auto"``
-    (presolve off for HiGHS). Measured on the paper-190 mode-1 pool (74,442
-    columns) with a 30 s limit: the default preset ran 382 s and the
-    ``no-probing`` one 153 s, both ending with the empty incumbent, while
-    ``presolve-off`` stopped after 30.5 s with weight 22,818 (bound 143,334;
-    greedy reaches 125,324). A round whose ILP returns the empty set is
-    finished by greedy (``fallback: "greedy"`` in the log).
-    """
-    return _run_ilp(
-        "ilp-highs",
-        "highs",
-        instance,
-        seed=seed,
-        time_limit=time_limit,
-        mip_rel_gap=mip_rel_gap,
-        threads=threads,
-        preset=preset,
-        threshold=threshold,
-        max_cycles=max_cycles,
-        max_seconds=max_seconds,
-        enumerate_fn=enumerate_fn,
-    )
-
-
-def run_ilp_scip(
-    instance: Instance,
-    *,
-    seed: int = 0,
-    time_limit: float | None = 120.0,
-    mip_rel_gap: float | None = None,
-    threads: int | None = None,
-    preset: str = "auto",
-    threshold: int | None = None,
-    max_cycles: int | None = DEFAULT_MAX_CYCLES,
-    max_seconds: float | None = DEFAULT_MAX_SECONDS,
-    enumerate_fn: Callable | None = None,
-) -> Result:
-    """Outer loop with the exact packing ILP (MWIS) per round in SCIP.
-
-    Measured on the paper-190 mode-1 pool with a 30 s limit: SCIP had no
-    incumbent yet (the round then falls back to greedy); give it 120 s or more.
-    """
-    return _run_ilp(
-        "ilp-scip",
-        "scip",
-        instance,
-        seed=seed,
-        time_limit=time_limit,
-        mip_rel_gap=mip_rel_gap,
-        threads=threads,
-        preset=preset,
-        threshold=threshold,
-        max_cycles=max_cycles,
-        max_seconds=max_seconds,
-        enumerate_fn=enumerate_fn,
     )

@@ -5,10 +5,16 @@ used, so an optional heavy backend never breaks ``import rsbench``. Each
 entry may name an availability check that returns :class:`Availability`,
 which says *why* a solver cannot run (missing package, no credentials).
 
-Method functions have the signature ``run(instance, *, seed, **options) ->
-Result``; subgraph solver factories ``make(**options) -> SubgraphSolver``,
-where a SubgraphSolver is called as ``solver(subgraph, rng) ->
-SubgraphSolution`` (see :mod:`rsbench.formulations.subgraph`).
+Method functions have the signature ``run(instance, *, seed, options=None,
+**overrides) -> Result``, with ``options`` an instance of the spec's options
+class (:mod:`rsbench.solvers.options`) and ``overrides`` its fields;
+subgraph solver factories ``make(**options) -> SubgraphSolver``, where a
+SubgraphSolver is called as ``solver(subgraph, rng) -> SubgraphSolution``
+(see :mod:`rsbench.formulations.subgraph`).
+
+A new method or subgraph solver is one module plus one entry here (or one
+call of :func:`register_method` / :func:`register_subgraph_solver` at run
+time, with the function itself as the target).
 """
 
 from __future__ import annotations
@@ -21,16 +27,24 @@ __all__ = [
     "Availability",
     "SolverSpec",
     "UnknownNameError",
+    "UnavailableError",
     "METHODS",
     "SUBGRAPH_SOLVERS",
     "get_method",
     "get_subgraph_solver",
     "availability",
+    "register_method",
+    "register_subgraph_solver",
+    "requires",
 ]
 
 
 class UnknownNameError(ValueError):
     """An unknown method or solver name; the message lists the valid ones."""
+
+
+class UnavailableError(RuntimeError):
+    """Raised by a method or subgraph solver that finds at run time that it cannot run (the message says why)."""
 
 
 @dataclass(frozen=True)
@@ -49,13 +63,31 @@ AVAILABLE = Availability(True)
 
 @dataclass(frozen=True)
 class SolverSpec:
+    """A registry entry.
+
+    ``target``, ``check`` and ``options`` are ``"module:name"`` strings
+    relative to the ``rsbench`` package (imported when first used), or the
+    objects themselves. ``check`` returns :class:`Availability`; ``options``
+    is the options dataclass (methods) or config class (subgraph solvers)
+    whose fields are the valid option names; ``plans`` is False for a
+    method that counts rather than plans (``enumerate``); ``label_option``
+    names the option whose value a report shows beside the method's name
+    (``dnc/qaoa-p1``).
+    """
+
     name: str
-    target: str  #: "module:function", relative to the rsbench package
+    target: str | Callable
     description: str
-    check: str | None = None  #: "module:function" returning Availability
+    check: str | Callable | None = None
+    options: str | type | None = None
+    plans: bool = True
+    label_option: str | None = None
 
     def load(self) -> Callable:
         return _resolve(self.target)
+
+    def options_class(self) -> type | None:
+        return None if self.options is None else _resolve(self.options)
 
     def availability(self) -> Availability:
         if self.check is None:
@@ -66,10 +98,32 @@ class SolverSpec:
             return Availability(False, f"import failed: {exc}")
 
 
-def _resolve(ref: str) -> Callable:
+def _resolve(ref):
+    if not isinstance(ref, str):
+        return ref
     module, func = ref.split(":")
     mod = importlib.import_module(f"rsbench.{module}")
     return getattr(mod, func)
+
+
+def requires(*modules: str, extra: str) -> Availability:
+    """Available when every module can be found; else the missing one and the pip command.
+
+    >>> requires("json", extra="x").ok
+    True
+    >>> requires("no_such_module_xyz", extra="ilp").reason
+    "needs the Python package 'no_such_module_xyz': pip install 'rsbench[ilp]'"
+    """
+    import importlib.util
+
+    for m in modules:
+        try:
+            found = importlib.util.find_spec(m) is not None
+        except (ImportError, ValueError):
+            found = False
+        if not found:
+            return Availability(False, f"needs the Python package {m!r}: pip install 'rsbench[{extra}]'")
+    return AVAILABLE
 
 
 def _specs(*specs: SolverSpec) -> dict[str, SolverSpec]:
@@ -78,15 +132,23 @@ def _specs(*specs: SolverSpec) -> dict[str, SolverSpec]:
 
 #: Planning methods: an instance in, a complete validated plan out.
 METHODS: dict[str, SolverSpec] = _specs(
-    SolverSpec("greedy", "solvers.pipeline:run_greedy", "paper's outer loop with greedy MWIS (Algorithm 2)"),
-    SolverSpec("dnc", "solvers.pipeline:run_dnc", "paper's outer loop with divide-and-conquer MWIS (Algorithm 1)"),
-    SolverSpec("ilp-highs", "solvers.pipeline:run_ilp_highs", "outer loop with exact MWIS per round by HiGHS"),
-    SolverSpec("ilp-scip", "solvers.pipeline:run_ilp_scip", "outer loop with exact MWIS per round by SCIP"),
+    SolverSpec("greedy", "solvers.greedy:run_greedy", "paper's outer loop with greedy MWIS (Algorithm 2)",
+               options="solvers.greedy:GreedyOptions"),
+    SolverSpec("dnc", "solvers.dnc:run_dnc", "paper's outer loop with divide-and-conquer MWIS (Algorithm 1)",
+               options="solvers.dnc:DncOptions", label_option="subgraph_solver"),
+    SolverSpec("ilp-highs", "solvers.ilp:run_ilp_highs", "outer loop with exact MWIS per round by HiGHS",
+               options="solvers.ilp:IlpOptions"),
+    SolverSpec("ilp-scip", "solvers.ilp:run_ilp_scip", "outer loop with exact MWIS per round by SCIP",
+               check="solvers.ilp:scip_availability", options="solvers.ilp:IlpOptions"),
     SolverSpec(
         "colgen",
         "solvers.colgen:run_colgen",
         "set partitioning by column generation and price-and-branch (proven bound)",
+        options="solvers.colgen:ColgenOptions",
     ),
+    SolverSpec("enumerate", "solvers.enumeration:run_enumerate",
+               "count the cycle pool of a mode (no plan; status limit when a budget stops it)",
+               options="solvers.enumeration:EnumerateOptions", plans=False),
 )
 
 #: Subgraph solvers for divide-and-conquer (SolveSubgraph of Algorithm 1).
@@ -125,3 +187,15 @@ def availability(name: str) -> Availability:
     if name in METHODS:
         return METHODS[name].availability()
     return get_subgraph_solver(name).availability()
+
+
+def register_method(spec: SolverSpec) -> SolverSpec:
+    """Add (or replace) a method; returns the spec."""
+    METHODS[spec.name] = spec
+    return spec
+
+
+def register_subgraph_solver(spec: SolverSpec) -> SolverSpec:
+    """Add (or replace) a subgraph solver; returns the spec."""
+    SUBGRAPH_SOLVERS[spec.name] = spec
+    return spec

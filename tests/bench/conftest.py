@@ -9,10 +9,10 @@ from tests.bench.fakes import fake_solve, tiny_instance  # noqa: F401  (re-expor
 
 @pytest.fixture
 def fake(monkeypatch):
-    """Replace the sweep's solve call by :func:`tests.bench.fakes.fake_solve`."""
-    import rsbench.sweep as sweep
+    """Replace the harness's solve call by :func:`tests.bench.fakes.fake_solve`."""
+    import rsbench.execute as execute
 
-    monkeypatch.setattr(sweep, "_solve", fake_solve)
+    monkeypatch.setattr(execute, "_solve", fake_solve)
     return fake_solve
 
 

@@ -17,7 +17,8 @@ PRESET = {"preset": "paper-190", "seed": 0}
 
 def _rec(method, seed, empty, trains, *, solver=None, k=None, status="feasible", bound=None, wall=1.0,
          instance=PRESET, message="", cycles=None, info=None):
-    spec = RunSpec(instance=instance, method=method, subgraph_solver=solver, k=k, seed=seed)
+    options = {n: v for n, v in (("subgraph_solver", solver), ("k", k)) if v is not None}
+    spec = RunSpec(instance=instance, method=method, seed=seed, options=options)
     return Record(spec=spec, status=status, wall_seconds=wall, empty_km=empty, trains=trains, bound=bound,
                   message=message, cycles=cycles, instance_info=info or {"name": "paper-190", "trips": 190},
                   started_at="2026-12-14T03:00:00Z").provenance()
@@ -71,8 +72,8 @@ def test_report_builds_from_fixture(tmp_path):
     assert "Enumeration stops at n = 320" in text
     assert "rsbench report r.jsonl --out rep" in text and "numpy" in text and "cores" in text
     # the Fig. 3 numbers are the scipy fit of the exact-clique runs
-    ex = [r for r in recs if r.spec.subgraph_solver == "exact-clique"]
-    ref = sps.linregress([r.spec.k for r in ex], [r.empty_km for r in ex])
+    ex = [r for r in recs if r.spec.option("subgraph_solver") == "exact-clique"]
+    ref = sps.linregress([r.spec.option("k") for r in ex], [r.empty_km for r in ex])
     assert f"p = **{ref.pvalue:.2g}**" in text and f"R^2 = **{ref.rvalue**2:.3f}**" in text
     assert ref.slope < 0
 

@@ -41,7 +41,7 @@ def test_expansion_is_the_cartesian_product(instance_file):
     # greedy x 3 seeds + dnc x 2 solvers x 2 k x 3 seeds
     assert len(cfg.runs) == 3 + 12
     assert len({r.key for r in cfg.runs}) == len(cfg.runs)
-    assert {r.subgraph_solver for r in cfg.runs if r.method == "greedy"} == {None}
+    assert {r.option("subgraph_solver") for r in cfg.runs if r.method == "greedy"} == {None}
     assert cfg.runs[0].instance["sha256"]
 
 
@@ -99,7 +99,7 @@ def test_sweep_runs_resumes_and_records_errors(tmp_path, instance_file, fake):
     assert (s.total, s.ran, s.skipped, s.errors) == (15, 15, 0, 0)
     recs, problems = read_records(out)
     assert not problems and len(recs) == 15
-    r = next(r for r in recs if r.spec.k == 5 and r.spec.seed == 2)
+    r = next(r for r in recs if r.spec.option("k") == 5 and r.spec.seed == 2)
     assert (r.status, r.empty_km, r.trains, r.valid) == ("feasible", 100 + 20 - 5, 5, True)
     assert r.extra["rounds"] == 2 and "big" not in r.extra
     assert r.instance_info["trips"] == 2 and r.commit and r.versions["python"]
@@ -163,9 +163,10 @@ DRIVER = textwrap.dedent(
     """
     import sys
     sys.path.insert(0, {root!r})
+    import rsbench.execute as execute
     import rsbench.sweep as sweep
     from tests.bench.fakes import fake_solve
-    sweep._solve = fake_solve
+    execute._solve = fake_solve
     cfg = sweep.parse_config({cfg!r})
     sweep.run_sweep(cfg, {out!r}, progress=False, workers={workers})
     """
@@ -285,9 +286,9 @@ def test_committed_sweep_configs_parse(name):
     assert {"greedy", "dnc/exact-clique", "dnc/qaoa-p1", "enumerate"} <= labels
     if name == "paper-190":
         for lab in ("greedy", "dnc/random", "dnc/exact-clique", "dnc/qaoa-p1", "dnc/qaoa-p5", "dnc/qaoa-iqm"):
-            seeds = {r.seed for r in cfg.runs if r.label == lab and r.k in (None, 20, 8)}
+            seeds = {r.seed for r in cfg.runs if r.label == lab and r.option("k") in (None, 20, 8)}
             assert seeds >= set(range(20)), lab
-        assert "colgen" in labels and len({r.k for r in cfg.runs if r.label == "dnc/exact-clique"}) >= 5
+        assert "colgen" in labels and len({r.option("k") for r in cfg.runs if r.label == "dnc/exact-clique"}) >= 5
 
 
 def test_only_selects_named_blocks():
@@ -300,9 +301,9 @@ def test_only_selects_named_blocks():
 def test_non_finite_raw_values_never_reach_a_record():
     """A bound without a plan gives colgen an infinite gap in ``raw``: the record
     must still serialise (records are strict JSON, allow_nan=False)."""
-    from rsbench import sweep
+    from rsbench import execute
 
-    extras = sweep._scalar_extras({"gap": float("inf"), "nan": float("nan"), "lp": 1.5, "n": 3})
+    extras = execute._scalar_extras({"gap": float("inf"), "nan": float("nan"), "lp": 1.5, "n": 3})
     assert extras == {"lp": 1.5, "n": 3}
 
 

@@ -9,7 +9,10 @@ from rsbench.instances.errors import InstanceError
 from rsbench.instances.generator import generate_sized
 from rsbench.instances.model import Instance, Params, Timetable, Trip
 from rsbench.instances.networks import hub_network
-from rsbench.solvers.pipeline import outer_loop, run_dnc, run_greedy, run_ilp_highs
+from rsbench.solvers.dnc import run_dnc
+from rsbench.solvers.greedy import run_greedy
+from rsbench.solvers.ilp import run_ilp_highs
+from rsbench.solvers.pipeline import outer_loop
 from tests.oracles.dfs import dfs_enumerate
 
 

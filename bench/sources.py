@@ -1,0 +1,177 @@
+"""Instance sources of the sweeps: a registry from a config key to a builder.
+
+An entry of a sweep block's ``instances`` list is a table with exactly one
+source key, for example ``{preset = "paper-190", seed = [0, 1]}``. The
+source named by that key
+
+- *expands* the entry into instance specs (lists become one spec per value,
+  files are resolved and hashed), checking every key and value, and
+- *builds* the :class:`~rsbench.instances.model.Instance` of one spec.
+
+A spec is a plain JSON table, so it is part of a run's key. A new source is
+one function pair plus one :func:`register_source` call (or one line in
+:data:`SOURCES`).
+
+Built-in sources: ``preset`` (:func:`rsbench.instances.generator.generate`),
+``trips`` (:func:`~rsbench.instances.generator.generate_sized`) and ``file``
+(:func:`rsbench.instances.io.load_instance`, with the file's sha256).
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from .records import RecordError, canonical_json, file_sha256
+
+__all__ = ["ConfigError", "SourceSpec", "SOURCES", "register_source", "expand_instances", "build_instance", "kind_of"]
+
+
+class ConfigError(ValueError):
+    """A sweep config that cannot run; the message names the key and the valid values."""
+
+
+@dataclass(frozen=True)
+class SourceSpec:
+    """One instance source.
+
+    ``keys`` are the keys an entry may have (the first is the source's own
+    key); ``expand(entry, where, base) -> list[dict]`` and ``build(spec) ->
+    Instance``.
+    """
+
+    keys: tuple[str, ...]
+    expand: Callable[[dict, str, Path], list[dict]]
+    build: Callable[[dict], object]
+    description: str = ""
+
+    @property
+    def kind(self) -> str:
+        return self.keys[0]
+
+
+def _as_list(v, where: str) -> list:
+    if isinstance(v, list):
+        if not v:
+            raise ConfigError(f"{where}: expected a non-empty list")
+        return v
+    return [v]
+
+
+def ints(v, where: str, lo: int, hi: int | None = None) -> list[int]:
+    """A whole number or a list of them, each in ``[lo, hi]``; ConfigError naming ``where`` otherwise."""
+    out = _as_list(v, where)
+    for x in out:
+        if isinstance(x, bool) or not isinstance(x, int) or x < lo or (hi is not None and x > hi):
+            upper = f" and <= {hi}" if hi is not None else ""
+            raise ConfigError(f"{where}: expected whole numbers >= {lo}{upper}, got {x!r}")
+    return out
+
+
+# ---------------------------------------------------------------- built-in sources
+def _expand_preset(ent: dict, w: str, base: Path) -> list[dict]:
+    from .instances import generator
+
+    presets = list(getattr(generator, "PRESETS", ()))
+    name = ent["preset"]
+    if not isinstance(name, str) or (presets and name not in presets):
+        raise ConfigError(f"{w}.preset: unknown instance {name!r}; valid: {', '.join(presets)}")
+    return [{"preset": name, "seed": seed} for seed in ints(ent.get("seed", 0), f"{w}.seed", 0)]
+
+
+def _build_preset(spec: dict):
+    from .instances.generator import generate
+
+    return generate(spec["preset"], seed=spec.get("seed", 0))
+
+
+def _expand_trips(ent: dict, w: str, base: Path) -> list[dict]:
+    if "stations" not in ent:
+        raise ConfigError(f"{w}: generator parameters need 'stations' beside 'trips'")
+    out = []
+    for n, m, seed, d in itertools.product(
+        ints(ent["trips"], f"{w}.trips", 1),
+        ints(ent["stations"], f"{w}.stations", 2),
+        ints(ent.get("seed", 0), f"{w}.seed", 0),
+        ints(ent.get("days", 2), f"{w}.days", 1),
+    ):
+        out.append({"trips": n, "stations": m, "seed": seed, "days": d})
+    return out
+
+
+def _build_trips(spec: dict):
+    from .instances.generator import generate_sized
+
+    return generate_sized(spec["trips"], spec["stations"], seed=spec.get("seed", 0), days=spec.get("days", 2))
+
+
+def _expand_file(ent: dict, w: str, base: Path) -> list[dict]:
+    p = ent["file"]
+    if not isinstance(p, str):
+        raise ConfigError(f"{w}.file: expected a path, got {p!r}")
+    path = (base / p).resolve()
+    if not path.is_file():
+        raise ConfigError(f"{w}.file: unknown instance: no such file {str(path)!r}")
+    return [{"file": str(path), "sha256": file_sha256(path)}]
+
+
+def _build_file(spec: dict):
+    from .instances.io import load_instance
+
+    if file_sha256(spec["file"]) != spec.get("sha256", ""):
+        raise RecordError(f"{spec['file']}: file changed since the sweep was configured (sha256 differs)")
+    return load_instance(spec["file"])
+
+
+#: source key -> SourceSpec
+SOURCES: dict[str, SourceSpec] = {
+    "preset": SourceSpec(("preset", "seed"), _expand_preset, _build_preset, "a generator preset"),
+    "trips": SourceSpec(("trips", "stations", "seed", "days"), _expand_trips, _build_trips, "generate_sized"),
+    "file": SourceSpec(("file",), _expand_file, _build_file, "an instance file (JSON)"),
+}
+
+
+def register_source(spec: SourceSpec) -> SourceSpec:
+    """Add (or replace) an instance source under its key; returns it."""
+    SOURCES[spec.kind] = spec
+    _build_cached.cache_clear()
+    return spec
+
+
+def kind_of(entry: dict, where: str = "instance") -> str:
+    """The source key of an entry (exactly one must be present)."""
+    kinds = [k for k in SOURCES if k in entry]
+    if len(kinds) != 1:
+        raise ConfigError(f"{where}: expected exactly one of the keys {', '.join(SOURCES)}, got {sorted(entry)}")
+    return kinds[0]
+
+
+def expand_instances(entries, where: str, base: Path) -> list[dict]:
+    """Every instance spec of a block's ``instances`` list, checked."""
+    out: list[dict] = []
+    for i, ent in enumerate(_as_list(entries, where)):
+        w = f"{where}[{i}]"
+        if not isinstance(ent, dict):
+            raise ConfigError(f"{w}: expected a table such as {{preset = \"paper-190\"}}, got {ent!r}")
+        src = SOURCES[kind_of(ent, w)]
+        for key in ent:
+            if key not in src.keys:
+                raise ConfigError(f"{w}: unknown key {key!r}; valid: {', '.join(src.keys)}")
+        out.extend(src.expand(ent, w, base))
+    return out
+
+
+@functools.lru_cache(maxsize=8)
+def _build_cached(spec_json: str):
+    import json
+
+    spec = json.loads(spec_json)
+    return SOURCES[kind_of(spec)].build(spec)
+
+
+def build_instance(spec: dict):
+    """The Instance a run spec's ``instance`` table describes (cached per process)."""
+    return _build_cached(canonical_json(spec))
