@@ -6,7 +6,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 PYTEST  := $(BIN)/python -m pytest
 
-.PHONY: venv demo test test-slow bench report-reference report-db2019 clean
+.PHONY: venv demo test test-slow ci-fresh bench report-reference report-db2019 clean
 
 venv: $(STAMP)
 
@@ -17,13 +17,23 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/python -m rsbench.demo
+	$(BIN)/python -m rsbench.demo --out reports/demo
 
 test: $(STAMP)
 	$(PYTEST) -q -m "not slow" --benchmark-skip
 
 test-slow: $(STAMP)
 	$(PYTEST) -q -m slow --benchmark-skip
+
+# `make test` as CI and a new user meet it: a fresh clone of the committed HEAD
+# in a temporary folder, ../shared linked beside it, an empty numba cache.
+ci-fresh:
+	@set -e; tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; \
+	git clone -q "$(CURDIR)" "$$tmp/rsbench"; \
+	if [ -d ../shared ]; then ln -s "$$(cd ../shared && pwd)" "$$tmp/shared"; fi; \
+	mkdir "$$tmp/numba-cache"; start=$$(date +%s); \
+	cd "$$tmp/rsbench" && NUMBA_CACHE_DIR="$$tmp/numba-cache" $(MAKE) --no-print-directory test PY=$(PY); \
+	echo "ci-fresh: passed in $$(( $$(date +%s) - start )) s (fresh clone of $$(git -C "$(CURDIR)" rev-parse --short HEAD), empty numba cache)"
 
 bench: $(STAMP)
 	$(PYTEST) --benchmark-only bench/

@@ -369,13 +369,9 @@ def appendix_report(
     rep = AppendixReport(estimate(trips, stations, active_hours, trip_hours),
                          upper_bound(trips, horizon_hours, min_trip_hours))
     if sizes:
-        try:
-            rep.growth = enumerate_growth(sizes, stations, seed=seed, n_seeds=n_seeds, mode=mode,
-                                          max_seconds=max_seconds,
-                                          max_cycles=max_cycles, active_hours=active_hours, trip_hours=trip_hours)
-        except ImportError as exc:
-            rep.note = f"enumeration not available here: {exc}"
-            return rep
+        rep.growth = enumerate_growth(sizes, stations, seed=seed, n_seeds=n_seeds, mode=mode,
+                                      max_seconds=max_seconds,
+                                      max_cycles=max_cycles, active_hours=active_hours, trip_hours=trip_hours)
         if rep.growth and not rep.growth[-1].complete:
             rep.stopped_at = rep.growth[-1].trips
         done = [p for p in rep.growth if p.complete and p.cycles > 0]

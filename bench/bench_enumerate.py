@@ -7,11 +7,11 @@ first by ``warm_up``, so compile time is not counted) and runs the reference
 instance. ``extra_info`` records the pool size (``cycles``, ``pool_mb``), the
 fastest enumeration (``seconds``), the reference's time
 (``dfs_seconds``), their ratio ``speedup = dfs_seconds / seconds``, and
-whether the issue's targets hold (``under_half_second``,
+whether the targets hold (``under_half_second``,
 ``speedup_at_least_20``, ``pool_under_100mb``); results must agree with the
 reference exactly (asserted: correctness, not timing).
 
-Cases: ``paper-190`` in mode 1 (the issue's target: under 0.5 s, at least
+Cases: ``paper-190`` in mode 1 (the target: under 0.5 s, at least
 20 times faster than the reference, pool under 100 MB), mode 1 at growing
 sizes ``generate_sized(n, 5, seed=0)`` for n = 40, 80, 120, 160, 200, and
 mode 2 for n = 20, 30, 40::

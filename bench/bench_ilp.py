@@ -15,7 +15,7 @@ on this pool (see :mod:`rsbench.solvers.ilp`); a killed run is
 recorded with ``status="killed"`` and ``seconds_over_limit``.
 
 The time limit per solve is ``RSBENCH_ILP_TIME_LIMIT`` seconds (default 60;
-the issue allows up to 120)::
+up to 120 is reasonable on this pool)::
 
     .venv/bin/python -m pytest bench/bench_ilp.py --benchmark-only -k "not paper"   # ~1 min
     RSBENCH_ILP_TIME_LIMIT=120 .venv/bin/python -m pytest bench/bench_ilp.py \\

@@ -1,28 +1,74 @@
-"""``make demo``: the main job on the built-in default instance (grown by later issues)."""
+"""``make demo`` / ``python -m rsbench.demo [--out DIR]``: the main job on the built-in default instance.
+
+It prints the paper-190 instance and its mode-1 cycle statistics, greedy
+beside divide-and-conquer, then runs the demo sweep (:data:`DEMO_SWEEP`)
+afresh and writes its report. Everything goes to ``--out`` (default: the
+folder ``rsbench-demo`` in the current directory): ``sweep.toml`` (the
+config, so the folder says how it was made), ``results.jsonl`` and the
+report. ``make demo`` writes the committed ``reports/demo/``.
+"""
 
 from __future__ import annotations
 
+import argparse
 import sys
+from pathlib import Path
+
+#: the demo sweep: a few minutes on 2 cores
+DEMO_SWEEP = """\
+# The demo sweep, written by `python -m rsbench.demo --out DIR` (`make demo`: DIR = reports/demo).
+# Rebuild by hand:  rsbench sweep DIR/sweep.toml --out DIR/results.jsonl --workers 2
+#                   rsbench report DIR/results.jsonl --out DIR
+name = "demo"
+description = "paper-190: greedy and divide-and-conquer (exact-clique, qaoa-p1) at k = 20, a few seeds, against the colgen bound; cycle counts of small generated timetables"
+
+[[runs]]
+name = "fig2"
+instances = [{preset = "paper-190", seed = 0}]
+methods = ["greedy", "dnc"]
+subgraph_solvers = ["exact-clique", "qaoa-p1"]
+k = [20]
+seeds = {start = 0, count = 3}
+
+[[runs]]
+name = "fig3"
+instances = [{preset = "paper-190", seed = 0}]
+methods = ["dnc"]
+subgraph_solvers = ["exact-clique"]
+k = [10]
+seeds = {start = 0, count = 3}
+
+[[runs]]
+name = "bound"
+instances = [{preset = "paper-190", seed = 0}]
+methods = ["colgen"]
+
+[[runs]]
+name = "cycle-counts"
+instances = [{trips = [20, 40, 80, 130, 190, 250], stations = 5, seed = 0}]
+methods = ["enumerate"]
+options = {mode = 1, max_seconds = 30, max_cycles = 2000000}
+"""
 
 
-def sweep_and_report(root=None, workers: int = 2) -> int:
-    """The demo sweep (``reports/demo/sweep.toml``) run afresh, then its report in ``reports/demo/``."""
-    from pathlib import Path
-
+def sweep_and_report(out: str | Path = "rsbench-demo", workers: int = 2) -> int:
+    """The demo sweep run afresh into ``out``, then its report there."""
+    from .instances.io import atomic_write_text
     from .report import build_report
     from .sweep import load_config, run_sweep
 
-    root = Path(root) if root else Path(__file__).resolve().parent.parent
-    out = root / "reports" / "demo"
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    config = out / "sweep.toml"
+    atomic_write_text(config, DEMO_SWEEP)
     results = out / "results.jsonl"
     results.unlink(missing_ok=True)  # a demo shows this code's numbers, not a resumed old run
-    cfg = load_config(out / "sweep.toml")
+    cfg = load_config(config)
     print(f"rsbench demo: sweep of {len(cfg.runs)} runs ({workers} workers) -> {results}", flush=True)
     s = run_sweep(cfg, results, workers=workers)
     readme = build_report(results, out, title="rsbench demo report",
-                          command=f"rsbench sweep reports/demo/sweep.toml --out {results.relative_to(root)} "
-                                  f"--workers {workers} && rsbench report {results.relative_to(root)} "
-                                  f"--out reports/demo/")
+                          command=f"python -m rsbench.demo --out {out} (rsbench sweep {config} --out {results} "
+                                  f"--workers {workers} && rsbench report {results} --out {out})")
     print(f"rsbench demo: {s.ran} runs in {s.seconds:.0f} s ({s.errors} errors, {s.unavailable} unavailable); "
           f"report in {readme}")
     return 0
@@ -93,10 +139,15 @@ def instance_and_cycles(preset: str = "paper-190", seed: int = 0) -> int:
     return 0
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m rsbench.demo", description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="rsbench-demo", help="folder for the sweep, its records and the report "
+                                                              "(default: ./rsbench-demo)")
+    parser.add_argument("--workers", type=int, default=2, help="processes for the sweep (default 2)")
+    args = parser.parse_args(argv)
     instance_and_cycles()
     side_by_side()
-    sweep_and_report()
+    sweep_and_report(args.out, workers=args.workers)
     return 0
 
 

@@ -136,15 +136,24 @@ class EnumerationBudgetError(Exception):
         )
 
 
+_WARM = False  # the kernels are compiled (or loaded) in this process
+
+
 def warm_up() -> float:
     """Compile (or load from numba's cache) the enumeration kernels; returns the seconds taken.
 
     The first enumeration in a process pays this once (about a second from
-    the cache, several seconds to compile); call it first to time the
-    enumeration alone.
+    the cache, several seconds to a minute to compile on a cold cache).
+    :func:`enumerate_cycles` calls it before its budget clock starts, so a
+    ``max_seconds`` budget never counts compilation; call it yourself to
+    time the enumeration alone.
     """
+    global _WARM
     from ..instances.model import Network, Trip
 
+    if _WARM:
+        return 0.0
+    _WARM = True  # set first: the calls below enumerate too
     t0 = time.perf_counter()
     net = Network(("A", "B"), [[0, 1], [1, 0]], [[0, 1], [1, 0]])
     tt = Timetable.from_trips(net, [Trip("a", "A", "B", 0, 1, 1), Trip("b", "B", "A", 2, 3, 1)], days=1)
@@ -239,6 +248,7 @@ def enumerate_cycles(
     EnumerationBudgetError
         A budget was exceeded; ``.found`` says how many cycles were found.
     """
+    warm_up()  # compile the kernels before the budget clock starts
     t0 = time.perf_counter()
     if not isinstance(timetable, Timetable):
         raise TypeError(f"timetable: expected a Timetable, got {type(timetable).__name__}")

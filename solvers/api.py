@@ -54,16 +54,6 @@ def _check_options(method: str, options: dict) -> None:
         raise ValueError(f"method {method!r}: unknown option(s) {', '.join(bad)}; valid: {', '.join(valid)}")
 
 
-def _has_time_limit(spec, options, overrides: dict) -> bool:
-    """Whether the run has a time limit (then its kernels are compiled before it starts)."""
-    if overrides.get("time_limit") is not None:
-        return True
-    if options is not None:
-        return getattr(options, "time_limit", None) is not None
-    cls = spec.options_class()
-    return "time_limit" not in overrides and getattr(cls, "time_limit", None) is not None
-
-
 def judge(result: Result, instance: Instance) -> Result:
     """Put the validator's figures of ``result.plan`` into ``result.metrics`` (in place).
 
@@ -144,10 +134,6 @@ def solve(instance: Instance, method: str, *, seed: int = 0, options=None, **ove
     kwargs = dict(overrides)
     if options is not None:
         kwargs["options"] = options
-    if _has_time_limit(spec, options, overrides):
-        from .warmup import warm_up
-
-        warm_up(method, {**(options.to_dict() if options is not None else {}), **overrides})
     t0 = time.perf_counter()
     try:
         result = run(instance, seed=seed, **kwargs)

@@ -44,8 +44,7 @@ from ..instances.args import one_of, whole
 from . import registry
 from .greedy import tie_rank
 from .options import make_options
-from .pipeline import LoopOptions, outer_loop, pipeline_result
-from .stop import from_time_limit
+from .pipeline import LoopOptions, outer_loop, pipeline_result, run_clock
 
 __all__ = ["SELECTORS", "DncOptions", "select_subgraph", "make_subgraph_solver", "dnc_mwis", "run_dnc"]
 
@@ -223,8 +222,8 @@ def run_dnc(instance, *, seed: int = 0, options: DncOptions | None = None,
     """
     opts = make_options(DncOptions, options, overrides)
     solver = make_subgraph_solver(opts.subgraph_solver, **(opts.solver_options or {}))
+    stop = run_clock("dnc", opts)
     t0, c0 = time.perf_counter(), time.process_time()
-    stop = from_time_limit(opts.time_limit)
     qpu = [0.0]
 
     def mwis(pool, r):

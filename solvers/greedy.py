@@ -28,7 +28,7 @@ import numpy as np
 from ..formulations.conflict import ConflictGraph
 from ..formulations.pool import CyclePool
 from .options import make_options
-from .pipeline import LoopOptions, outer_loop, pipeline_result
+from .pipeline import LoopOptions, outer_loop, pipeline_result, run_clock
 
 __all__ = ["tie_rank", "best_ratio_order", "greedy_mwis", "GreedyOptions", "run_greedy"]
 
@@ -100,11 +100,12 @@ def run_greedy(instance, *, seed: int = 0, options: GreedyOptions | None = None,
     :class:`GreedyOptions`.
     """
     opts = make_options(GreedyOptions, options, overrides)
+    stop = run_clock("greedy", opts)
     t0, c0 = time.perf_counter(), time.process_time()
 
     def mwis(pool, r):
         picks, info = greedy_mwis(pool, seed=seed + r)
         return picks, {"picks": info["picks"]}
 
-    plan, rounds = outer_loop(instance, mwis, seed=seed, options=opts, enumerate_fn=enumerate_fn)
+    plan, rounds = outer_loop(instance, mwis, seed=seed, options=opts, enumerate_fn=enumerate_fn, stop=stop)
     return pipeline_result(instance, "greedy", plan, rounds, t0, c0, {"seed": seed, **opts.to_dict()})

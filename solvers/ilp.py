@@ -45,9 +45,8 @@ from ..formulations.setpartition import (
 from ..instances.args import fraction, one_of, optional_seconds, optional_whole
 from ._highs import new_highs
 from .options import make_options
-from .pipeline import LoopOptions, outer_loop, pipeline_result
+from .pipeline import LoopOptions, outer_loop, pipeline_result, run_clock
 from .result import Result, Status
-from .stop import from_time_limit
 
 __all__ = [
     "SOLVERS",
@@ -637,8 +636,8 @@ def scip_availability():
 
 def _run_ilp(name: str, solver: str, instance, seed: int, options, enumerate_fn, overrides) -> Result:
     opts = make_options(IlpOptions, options, overrides)
+    stop = run_clock(name, opts)
     t0, c0 = time.perf_counter(), time.process_time()
-    stop = from_time_limit(opts.time_limit)
     statuses = []
 
     def mwis(pool, r):

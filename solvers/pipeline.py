@@ -77,6 +77,7 @@ __all__ = [
     "LoopOptions",
     "outer_loop",
     "pipeline_result",
+    "run_clock",
     "versions",
 ]
 
@@ -415,6 +416,20 @@ def _through_stranded(instance, pool, batch, unserviced, stranded, max_tries: in
 
 
 # --------------------------------------------------------------------------- results
+def run_clock(method: str, options: LoopOptions) -> StoppingCriterion:
+    """The run's stopping criterion from ``options.time_limit``, started after warm-up.
+
+    With a time limit, the method's kernels are compiled (or loaded) and its
+    modules imported first (:func:`rsbench.solvers.warmup.warm_up`), so the
+    limit never counts JIT compilation.
+    """
+    if options.time_limit is not None:
+        from .warmup import warm_up
+
+        warm_up(method, options.to_dict())
+    return from_time_limit(options.time_limit)
+
+
 def versions() -> str:
     """Versions of rsbench and of the libraries the outer loop runs on."""
     from importlib import metadata

@@ -3,8 +3,9 @@
 A time budget or a run timeout measures the method, never imports or JIT
 compilation: the first call of a numba kernel in a fresh environment
 compiles it, which takes seconds to a minute on a cold cache. Callers that
-start a clock (the sweep's run timeout, :func:`rsbench.solvers.api.solve`
-when a time limit is set) first call :func:`warm_up`, which
+start a clock (a method with a ``time_limit``, see
+:func:`rsbench.solvers.pipeline.run_clock`; the sweep's run timeout) first
+call :func:`warm_up`, which
 
 1. calls every kernel module's own ``warm_up()`` (:data:`KERNEL_WARMERS`),
    which compiles each kernel for the argument types it is used with, and
@@ -53,6 +54,7 @@ def warm_up(method: str, options: dict | None = None) -> float:
         key = method
     if key in _DONE:
         return 0.0
+    _DONE.add(key)  # first: the tiny run below asks for its own warm-up
     t0 = time.perf_counter()
     warm_kernels()
     from ..instances.generator import generate_sized
@@ -65,5 +67,4 @@ def warm_up(method: str, options: dict | None = None) -> float:
             spec.load()(tiny, seed=0, **options)
         except Exception:  # noqa: BLE001 - the real run reports what fails
             pass
-    _DONE.add(key)
     return time.perf_counter() - t0

@@ -124,3 +124,17 @@ def test_bad_options():
         run_greedy(inst, max_cycles=0)
     with pytest.raises(ValueError, match="time_limit"):
         run_ilp_highs(inst, time_limit=-3)
+
+
+def test_a_run_time_limit_still_ends_with_a_complete_plan():
+    """After the run-level limit the rounds finish by greedy: status limit, every trip serviced."""
+    from rsbench.solvers.api import solve
+
+    inst = generate_sized(30, 5, seed=0)
+    for method, opts in (("greedy", {}), ("dnc", {"k": 5}), ("ilp-highs", {})):
+        res = solve(inst, method, seed=1, time_limit=1e-6, **opts)
+        assert res.status.value == "limit", (method, res.termination)
+        assert res.metrics["valid"] and res.metrics["complete"], method
+        assert "time limit" in res.termination and res.raw["rounds"][0].get("after_limit")
+        free = solve(inst, method, seed=1, **opts)
+        assert free.status.value == "feasible" and not any(r.get("after_limit") for r in free.raw["rounds"])
