@@ -25,7 +25,7 @@ import json
 import sys
 from pathlib import Path
 
-__all__ = ["register", "run_solve", "record_path", "jsonable"]
+__all__ = ["register", "run_solve", "record_path"]
 
 #: CLI flag -> method option
 _FLAG_OPTIONS = {
@@ -43,29 +43,6 @@ def record_path(plan_path: str | Path) -> Path:
     p = Path(plan_path)
     stem = p.name[: -len(".json")] if p.name.endswith(".json") else p.name
     return p.with_name(stem + ".record.json")
-
-
-def jsonable(obj):
-    """``obj`` with numpy scalars and arrays turned into plain JSON values."""
-    import numpy as np
-
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return jsonable(obj.tolist())
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, np.floating):
-        return float(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    if isinstance(obj, float) and obj != obj:  # NaN
-        return None
-    if obj is None or isinstance(obj, (str, int, float, bool)):
-        return obj
-    return str(obj)
 
 
 def _options(args, method: str) -> dict:
@@ -87,40 +64,10 @@ def _options(args, method: str) -> dict:
     return opts
 
 
-def _summary_lines(res, inst) -> list[str]:
-    m = res.metrics
-    lines = [
-        f"instance   {inst.name} ({inst.timetable.n_trips} trips, {inst.network.n_stations} stations, "
-        f"{inst.timetable.days} days)",
-        f"method     {res.solver}  status {res.status.value}  ({res.termination})",
-    ]
-    if m:
-        lines.append(
-            f"plan       empty km {m['empty_km']}  trains {m['trains']}  full km {m['full_km']}  "
-            f"weight {m['weight']}  valid {m['valid']}  complete {m['complete']}"
-        )
-    if res.bound is not None:
-        lines.append(f"bound      {res.bound:g}  gap {res.gap if res.gap is None else f'{res.gap:.4%}'}")
-    lines.append(f"time       {res.seconds:.2f} s wall, {res.cpu_seconds:.2f} s CPU, {res.qpu_seconds:.2f} s QPU")
-    for r in res.raw.get("rounds", []):
-        extra = ""
-        if r.get("fallback"):
-            extra += f"  fallback {r['fallback']}"
-        if r.get("released"):
-            extra += f"  released {r['released']}"
-        if r.get("budget_hits"):
-            extra += f"  batch {r['batch']}/{r['unserviced']}"
-        lines.append(
-            f"  round {r['round']}: mode {r['mode']}  unserviced {r['unserviced']}  pool {r['pool']}  "
-            f"cycles {r.get('cycles', 0)}  serviced {r.get('serviced', 0)}  "
-            f"{r.get('enumerate_seconds', 0.0) + r.get('mwis_seconds', 0.0):.2f} s{extra}"
-        )
-    return lines
-
-
 def build_record(res, inst, args, options: dict) -> dict:
     """The run record written next to the plan."""
     from .records import git_commit, machine_info, package_versions
+    from .solvers.result import jsonable
 
     rounds = []
     for r in res.raw.get("rounds", []):
@@ -179,7 +126,7 @@ def run_solve(args: argparse.Namespace) -> int:
         json.dump(out, sys.stdout, indent=1)
         sys.stdout.write("\n")
     else:
-        print("\n".join(_summary_lines(res, inst)))
+        print(res.table(inst))
         if args.out:
             print(f"wrote      {args.out} and {record_path(args.out)}")
     return 0 if ok else 1

@@ -111,7 +111,9 @@ def solve(instance: Instance, method: str, *, seed: int = 0, options=None, **ove
         A method that finds at run time that it cannot run (raising
         :class:`~rsbench.solvers.registry.UnavailableError`, say an
         unreachable quantum computer) gives status ``unavailable`` with the
-        reason.
+        reason; one that proves that no complete plan exists (raising
+        :class:`~rsbench.solvers.registry.InfeasibleError`) gives
+        ``infeasible``.
 
     Examples
     --------
@@ -139,6 +141,8 @@ def solve(instance: Instance, method: str, *, seed: int = 0, options=None, **ove
         result = run(instance, seed=seed, **kwargs)
     except registry.UnavailableError as exc:
         return Result(method, Status.UNAVAILABLE, termination=str(exc), seconds=time.perf_counter() - t0)
+    except registry.InfeasibleError as exc:
+        return Result(method, Status.INFEASIBLE, termination=str(exc), seconds=time.perf_counter() - t0)
     if not isinstance(result, Result):
         raise TypeError(f"method {method!r} returned {type(result).__name__}, expected a Result")
     if not result.seconds:

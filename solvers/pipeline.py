@@ -40,8 +40,11 @@ Three safeguards, each recorded in the round's log:
   is serviceable, but two need the same partner), the rest is covered
   exactly by set partitioning (HiGHS) over its mode-2 pool, releasing the
   most recently chosen cycles one by one until an exact cover exists
-  (``fallback: "partitioning"``, ``backtracked``); the run fails with a
-  RuntimeError only when not even that finds one.
+  (``fallback: "partitioning"``, ``backtracked``). When every cycle has been
+  released and the partitioning over the whole mode-2 pool is infeasible,
+  the instance has no complete plan at all: the run raises
+  :class:`~rsbench.solvers.registry.InfeasibleError` (status
+  ``infeasible`` through :func:`rsbench.solvers.api.solve`).
 - **Mode-2 explosion.** Mode-2 pools grow by about the number of stations per
   trip. The enumeration runs with budgets (``max_cycles``, ``max_seconds``);
   when a budget is exceeded, the round enumerates the first half of the
@@ -376,6 +379,14 @@ def _complete_by_partitioning(instance, unserviced, cycles, cycle_trips, enumera
                 f"its time budget ({exc.found} cycles found); no complete plan found"
             ) from exc
         res = solve_pool(pool, kind="partitioning", solver="highs")
+        if not res.status.has_solution and not cycles and res.status == Status.INFEASIBLE:
+            from .registry import InfeasibleError
+
+            raise InfeasibleError(
+                f"no complete plan exists: set partitioning over all {len(pool)} mode-2 cycles of the "
+                f"{len(rest)} trips is infeasible ({res.termination}); every trip is in some cycle, "
+                f"but no set of disjoint cycles covers them all"
+            )
         if res.status.has_solution:
             sel = np.asarray(res.raw["selected"], dtype=np.int64)
             cycles.extend(pool.to_plan(sel).cycles)

@@ -28,6 +28,7 @@ __all__ = [
     "SolverSpec",
     "UnknownNameError",
     "UnavailableError",
+    "InfeasibleError",
     "METHODS",
     "SUBGRAPH_SOLVERS",
     "get_method",
@@ -45,6 +46,10 @@ class UnknownNameError(ValueError):
 
 class UnavailableError(RuntimeError):
     """Raised by a method or subgraph solver that finds at run time that it cannot run (the message says why)."""
+
+
+class InfeasibleError(RuntimeError):
+    """Raised by a method that has proven that the instance has no complete plan (the message says how)."""
 
 
 @dataclass(frozen=True)
