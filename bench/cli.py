@@ -47,6 +47,14 @@ def main(argv: list[str] | None = None) -> int:
     except _bad_input_types() as exc:
         print(f"rsbench {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except ImportError as exc:  # an optional extra that is not installed
+        from .solvers.registry import missing_extra_message
+
+        msg = missing_extra_message(exc)
+        if msg is None:
+            raise
+        print(f"rsbench {args.command}: error: {msg}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -5,6 +5,15 @@ Examples::
     rsbench solve paper-190.json --method greedy --out plan.json
     rsbench solve paper-190.json --method dnc --k 20 --subgraph-solver exact-clique --seed 1
     rsbench solve paper-190.json --method ilp-highs --time-limit 60 --json
+    rsbench solve paper-190.json --method dnc --subgraph-solver qaoa-p1 --solver-option shots=2000
+    rsbench solve paper-190.json --method dnc --subgraph-solver qaoa-iqm --solver-option backend=iqm
+    rsbench solve paper-190.json --method colgen --option gap=0 --option max_columns=500
+
+``--time-limit`` is the wall-clock limit of the whole run for every method.
+``--option KEY=VALUE`` sets any option of the method and
+``--solver-option KEY=VALUE`` one of the divide-and-conquer subgraph solver
+(both repeatable; the value is typed from the option's declared type, and an
+unknown key is refused with the valid ones listed).
 
 The plan goes to ``--out`` (atomic write) and the run record next to it
 (``plan.json`` -> ``plan.record.json``): the Result summary with the
@@ -45,9 +54,24 @@ def record_path(plan_path: str | Path) -> Path:
     return p.with_name(stem + ".record.json")
 
 
+def _typed(cls, items: list[str], flag: str, what: str) -> dict:
+    from .cli import BadInput
+    from .solvers.options import parse_assignment
+
+    out = {}
+    for item in items or []:
+        try:
+            key, value = parse_assignment(cls, item)
+        except ValueError as exc:
+            raise BadInput(f"{flag} {item}: {what}: {exc}") from None
+        out[key] = value
+    return out
+
+
 def _options(args, method: str) -> dict:
     from .cli import BadInput
     from .solvers.api import method_options
+    from .solvers.registry import get_method, get_subgraph_solver
 
     valid = method_options(method)
     opts = {}
@@ -61,6 +85,20 @@ def _options(args, method: str) -> dict:
                 f"(its options: {', '.join(v for v in valid if v != 'enumerate_fn')})"
             )
         opts[name] = value
+    spec = get_method(method)
+    cls = spec.options_class() or spec.load()
+    for key, value in _typed(cls, args.option, "--option", f"method {method!r}").items():
+        if key in opts:
+            raise BadInput(f"--option {key}: also given by its own flag --{key.replace('_', '-')}")
+        opts[key] = value
+    if args.solver_option:
+        if "subgraph_solver" not in valid:
+            raise BadInput(f"--solver-option: method {method!r} has no subgraph solver")
+        name = opts.get("subgraph_solver") or getattr(cls, "subgraph_solver", None)
+        sub = get_subgraph_solver(name)
+        typed = _typed(sub.options_class() or sub.load(), args.solver_option, "--solver-option",
+                       f"subgraph solver {name!r}")
+        opts["solver_options"] = {**(opts.get("solver_options") or {}), **typed}
     return opts
 
 
@@ -146,8 +184,11 @@ def register(subparsers) -> None:
     p.add_argument("--select", help="dnc: full-trips (default), random, top-weight, weight-degree")
     p.add_argument("--k", type=int, help="dnc: subgraph size (default 20)")
     p.add_argument("--threshold", type=int, help="mode-switch threshold T (default: the instance's, 40)")
-    p.add_argument("--time-limit", dest="time_limit", type=float, help="seconds (ILP: per round; colgen: total)")
+    p.add_argument("--time-limit", dest="time_limit", type=float, help="wall seconds for the whole run (every method)")
     p.add_argument("--max-cycles", dest="max_cycles", type=int, help="enumeration budget per round")
+    p.add_argument("--option", action="append", metavar="KEY=VALUE", help="any option of the method (repeatable)")
+    p.add_argument("--solver-option", dest="solver_option", action="append", metavar="KEY=VALUE",
+                   help="an option of the dnc subgraph solver, e.g. backend=iqm for qaoa-iqm (repeatable)")
     p.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
     p.add_argument("--out", help="write the plan here and the run record next to it")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")

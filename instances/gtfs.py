@@ -57,11 +57,13 @@ from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
 import numpy as np
-import pandas as pd
 
+from ._lazy import lazy_module
 from .errors import InstanceError
 from .model import MINUTES_PER_DAY, Instance, Params, Timetable
 from .networks import HUB_NAMES, HUBS_13, hub_network
+
+pd = lazy_module("pandas", extra="gtfs")
 
 __all__ = [
     "HUB_EVA",

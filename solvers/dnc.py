@@ -105,7 +105,7 @@ def make_subgraph_solver(name: str, **options) -> Callable:
     spec = registry.get_subgraph_solver(name)
     avail = spec.availability()
     if not avail:
-        raise RuntimeError(f"subgraph solver {name!r} is unavailable: {avail.reason}")
+        raise registry.UnavailableError(f"subgraph solver {name!r} is unavailable: {avail.reason}")
     return spec.load()(**options)
 
 

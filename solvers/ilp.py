@@ -21,7 +21,7 @@ Presets (``HIGHS_PRESETS``, ``SCIP_PRESETS``): named native option sets.
 ``preset="auto"`` (:data:`AUTO_PRESET`) switches presolve off for both
 solvers: on these set-packing rows presolve removes nothing, and HiGHS then
 builds its clique table where its time limit is not checked (README,
-"Solvers"; ``bench/bench_ilp.py`` measures every preset).
+"Solvers"; ``bench/benchmarks/bench_ilp.py`` measures every preset).
 """
 
 from __future__ import annotations

@@ -31,7 +31,7 @@ For layers ``i = 0 .. p-1`` of the normalised H, with their mixer
 ``gamma_i = ((i + 1)/p) Delta_gamma``. In our convention this is
 ``betas = -beta_i``, ``gammas = gamma_i / s``. The defaults
 :data:`DEFAULT_DELTAS` were fixed by the delta scan in
-``bench/bench_qaoa.py`` (README "QAOA and IQM").
+``bench/benchmarks/bench_qaoa.py`` (README "QAOA and IQM").
 
 COBYLA
 ------

@@ -37,6 +37,8 @@ __all__ = [
     "register_method",
     "register_subgraph_solver",
     "requires",
+    "EXTRAS",
+    "missing_extra_message",
 ]
 
 
@@ -111,6 +113,23 @@ def _resolve(ref):
     return getattr(mod, func)
 
 
+#: top-level module of an optional dependency -> the extra that installs it
+EXTRAS = {
+    "pyomo": "ilp", "pyscipopt": "ilp", "qiskit": "qaoa", "qiskit_aer": "qaoa", "qiskit_optimization": "qaoa",
+    "iqm": "iqm", "dask": "dask", "distributed": "dask", "pandas": "gtfs", "matplotlib": "report",
+}
+
+
+def missing_extra_message(exc: ImportError) -> str | None:
+    """``needs the Python package X: pip install 'rsbench[E]'`` for a missing optional package, else None."""
+    name = (getattr(exc, "name", None) or "").split(".")[0]
+    if "pip install" in str(exc):
+        return str(exc)
+    if name in EXTRAS:
+        return f"needs the Python package {name!r}: pip install 'rsbench[{EXTRAS[name]}]'"
+    return None
+
+
 def requires(*modules: str, extra: str) -> Availability:
     """Available when every module can be found; else the missing one and the pip command.
 
@@ -161,13 +180,16 @@ SUBGRAPH_SOLVERS: dict[str, SolverSpec] = _specs(
     SolverSpec("exact-clique", "solvers.subgraph:make_exact_clique", "networkx max_weight_clique on the complement"),
     SolverSpec("exact-ilp", "solvers.subgraph:make_exact_ilp", "MWIS as an ILP in HiGHS"),
     SolverSpec("random", "solvers.subgraph:make_random", "uniform random samples, each pruned, best kept"),
-    SolverSpec("qaoa-p1", "solvers.qaoa:make_qaoa_p1", "QAOA p=1, analytic angles, fast simulator, pruned samples"),
-    SolverSpec("qaoa-p5", "solvers.qaoa:make_qaoa_p5", "QAOA p=5, linear-ramp angles, fast simulator, pruned samples"),
+    SolverSpec("qaoa-p1", "solvers.qaoa:make_qaoa_p1", "QAOA p=1, analytic angles, fast simulator, pruned samples",
+               options="solvers.qaoa:QaoaConfig"),
+    SolverSpec("qaoa-p5", "solvers.qaoa:make_qaoa_p5", "QAOA p=5, linear-ramp angles, fast simulator, pruned samples",
+               options="solvers.qaoa:QaoaConfig"),
     SolverSpec(
         "qaoa-iqm",
         "solvers.iqm:make_qaoa_iqm",
         "QAOA p=1 on an IQM backend (hardware, or a fake backend offline)",
         check="solvers.iqm:iqm_availability",
+        options="solvers.iqm:IqmConfig",
     ),
 )
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from matplotlib.ticker import NullFormatter, ScalarFormatter
 
 __all__ = ["plot_cycle_scaling"]
 
@@ -33,6 +32,8 @@ def plot_cycle_scaling(
     exponent : float, optional
         The fitted log-log exponent, shown in the legend.
     """
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
+
     if ax is None:
         import matplotlib.pyplot as plt
 

@@ -16,7 +16,7 @@ Cases: ``paper-190`` in mode 1 (the target: under 0.5 s, at least
 sizes ``generate_sized(n, 5, seed=0)`` for n = 40, 80, 120, 160, 200, and
 mode 2 for n = 20, 30, 40::
 
-    .venv/bin/python -m pytest bench/bench_enumerate.py --benchmark-only   # ~1 min
+    .venv/bin/python -m pytest bench/benchmarks/bench_enumerate.py --benchmark-only   # ~1 min
 """
 
 from __future__ import annotations

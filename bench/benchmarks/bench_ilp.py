@@ -17,8 +17,8 @@ recorded with ``status="killed"`` and ``seconds_over_limit``.
 The time limit per solve is ``RSBENCH_ILP_TIME_LIMIT`` seconds (default 60;
 up to 120 is reasonable on this pool)::
 
-    .venv/bin/python -m pytest bench/bench_ilp.py --benchmark-only -k "not paper"   # ~1 min
-    RSBENCH_ILP_TIME_LIMIT=120 .venv/bin/python -m pytest bench/bench_ilp.py \\
+    .venv/bin/python -m pytest bench/benchmarks/bench_ilp.py --benchmark-only -k "not paper"   # ~1 min
+    RSBENCH_ILP_TIME_LIMIT=120 .venv/bin/python -m pytest bench/benchmarks/bench_ilp.py \\
         --benchmark-only --benchmark-json=/tmp/bench_ilp.json                    # ~25 min
 
 ``test_preset_paper`` measures the effect of each HiGHS option set of

@@ -8,7 +8,7 @@ km, trains, full km, weight, validity, and ``gap_to_bound`` =
 per-round ILP methods are in ``bench_solvers.py`` / ``bench_ilp.py`` (their
 2-minute limits per round would dominate this file). Run with::
 
-    .venv/bin/python -m pytest bench/bench_methods.py --benchmark-only \\
+    .venv/bin/python -m pytest bench/benchmarks/bench_methods.py --benchmark-only \\
         --benchmark-json=/tmp/bench_methods.json
 """
 

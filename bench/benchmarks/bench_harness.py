@@ -1,6 +1,6 @@
 """Harness overheads: appending fsync-ed records, and building a report.
 
-``pytest --benchmark-only bench/bench_harness.py``. The sweep's own cost per
+``pytest --benchmark-only bench/benchmarks/bench_harness.py``. The sweep's own cost per
 run (one encoded line, one ``os.write``, one ``fsync``) should be negligible
 beside any solver run; ``extra_info`` gives the seconds per record.
 """

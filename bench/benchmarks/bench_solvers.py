@@ -12,9 +12,9 @@
 Every run puts status, empty km, trains, full km, weight, rounds and the
 validator's verdict into ``extra_info``. Run with::
 
-    .venv/bin/python -m pytest bench/bench_solvers.py --benchmark-only \\
+    .venv/bin/python -m pytest bench/benchmarks/bench_solvers.py --benchmark-only \\
         --benchmark-json=/tmp/bench_solvers.json
-    .venv/bin/python -m pytest bench/bench_solvers.py --benchmark-only -k "greedy or exact-clique"
+    .venv/bin/python -m pytest bench/benchmarks/bench_solvers.py --benchmark-only -k "greedy or exact-clique"
 """
 
 from __future__ import annotations

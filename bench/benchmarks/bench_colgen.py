@@ -1,6 +1,6 @@
 """Column generation: proven gaps on paper-190, the real DB 2019 timetable, growing sizes.
 
-``pytest --benchmark-only bench/bench_colgen.py``. Targets (issue 7):
+``pytest --benchmark-only bench/benchmarks/bench_colgen.py``. Targets (issue 7):
 
 - ``paper-190`` to a proven gap of at most 0.1 % in under 60 s;
 - the real 2-day, 5-hub DB Fernverkehr 2019 timetable (about 640 legs) to a

@@ -1,6 +1,6 @@
 """Benchmarks of the QAOA simulator and solvers (issue 5).
 
-Run with ``.venv/bin/python -m pytest bench/bench_qaoa.py --benchmark-only``
+Run with ``.venv/bin/python -m pytest bench/benchmarks/bench_qaoa.py --benchmark-only``
 (add ``-m "not slow"`` to skip the 24/26-qubit rounds). Quality and ratios go
 to ``benchmark.extra_info``:
 
