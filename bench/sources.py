@@ -53,7 +53,8 @@ class SourceSpec:
         return self.keys[0]
 
 
-def _as_list(v, where: str) -> list:
+def as_list(v, where: str) -> list:
+    """``v`` if it is a non-empty list, else ``[v]``."""
     if isinstance(v, list):
         if not v:
             raise ConfigError(f"{where}: expected a non-empty list")
@@ -63,7 +64,7 @@ def _as_list(v, where: str) -> list:
 
 def ints(v, where: str, lo: int, hi: int | None = None) -> list[int]:
     """A whole number or a list of them, each in ``[lo, hi]``; ConfigError naming ``where`` otherwise."""
-    out = _as_list(v, where)
+    out = as_list(v, where)
     for x in out:
         if isinstance(x, bool) or not isinstance(x, int) or x < lo or (hi is not None and x > hi):
             upper = f" and <= {hi}" if hi is not None else ""
@@ -152,7 +153,7 @@ def kind_of(entry: dict, where: str = "instance") -> str:
 def expand_instances(entries, where: str, base: Path) -> list[dict]:
     """Every instance spec of a block's ``instances`` list, checked."""
     out: list[dict] = []
-    for i, ent in enumerate(_as_list(entries, where)):
+    for i, ent in enumerate(as_list(entries, where)):
         w = f"{where}[{i}]"
         if not isinstance(ent, dict):
             raise ConfigError(f"{w}: expected a table such as {{preset = \"paper-190\"}}, got {ent!r}")

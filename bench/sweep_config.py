@@ -42,7 +42,7 @@ from pathlib import Path
 from typing import Iterable
 
 from .records import RunSpec
-from .sources import ConfigError, expand_instances, ints
+from .sources import ConfigError, as_list, expand_instances, ints
 
 __all__ = ["ConfigError", "SweepConfig", "parse_config", "load_config", "HARNESS_OPTIONS", "TIMEOUT_OPTION",
            "MEMORY_OPTION", "GRID_ALIASES"]
@@ -69,16 +69,8 @@ class SweepConfig:
     source: str = ""
 
 
-def _as_list(v, where: str) -> list:
-    if isinstance(v, list):
-        if not v:
-            raise ConfigError(f"{where}: expected a non-empty list")
-        return v
-    return [v]
-
-
 def _names(v, where: str, valid: list[str]) -> list[str]:
-    out = _as_list(v, where)
+    out = as_list(v, where)
     for x in out:
         if not isinstance(x, str) or x not in valid:
             raise ConfigError(f"{where}: unknown name {x!r}; valid: {', '.join(valid)}")
@@ -122,7 +114,7 @@ def _grid_values(values, where: str, fld: dataclasses.Field) -> list:
         return _names(values, where, list(SUBGRAPH_SOLVERS))
     if "min" in meta:
         return ints(values, where, int(meta["min"]))
-    return _as_list(values, where)
+    return as_list(values, where)
 
 
 def _block_grid(block: dict, where: str, methods: list[str]) -> dict[str, list]:

@@ -237,14 +237,19 @@ _HIGHS_LIMITS = {
 }
 
 
-def _map_highs(name: str, has_sol: bool) -> Status:
-    if name == "kOptimal":
+def _map_status(name: str, has_sol: bool, optimal, infeasible, limits) -> Status:
+    """A native status name as a Status; a limit without an incumbent is an ERROR (nothing to return)."""
+    if name in optimal:
         return Status.OPTIMAL
-    if name in ("kInfeasible", "kUnboundedOrInfeasible"):
+    if name in infeasible:
         return Status.INFEASIBLE
-    if name in _HIGHS_LIMITS:
+    if name in limits:
         return Status.LIMIT if has_sol else Status.ERROR
     return Status.ERROR
+
+
+def _map_highs(name: str, has_sol: bool) -> Status:
+    return _map_status(name, has_sol, ("kOptimal",), ("kInfeasible", "kUnboundedOrInfeasible"), _HIGHS_LIMITS)
 
 
 def _run_highs_direct(pool, kind, arrays, opts) -> _Raw:
@@ -300,13 +305,8 @@ _SCIP_LIMITS = {
 
 
 def _map_scip(name: str, has_sol: bool) -> Status:
-    if name in ("optimal", "gaplimit"):  # gaplimit: within the requested mip_rel_gap
-        return Status.OPTIMAL
-    if name in ("infeasible", "inforunbd"):
-        return Status.INFEASIBLE
-    if name in _SCIP_LIMITS:
-        return Status.LIMIT if has_sol else Status.ERROR
-    return Status.ERROR
+    # gaplimit: within the requested mip_rel_gap
+    return _map_status(name, has_sol, ("optimal", "gaplimit"), ("infeasible", "inforunbd"), _SCIP_LIMITS)
 
 
 def _run_scip_direct(pool, kind, arrays, opts) -> _Raw:
