@@ -71,6 +71,23 @@ def make_subgraph_solver(name: str, **options) -> Callable:
     return spec.load()(**options)
 
 
+#: Largest list or dict of solver info kept per subgraph (``physical_qubits`` of a 54-qubit device fits).
+INFO_MAX_ITEMS = 64
+
+
+def _json_ready(v, depth: int = 0) -> bool:
+    """Whether a solver info value goes into the round log as it is: ``None``, a bool, int, finite
+    or not float, a str, or a list / str-keyed dict of at most :data:`INFO_MAX_ITEMS` such values
+    (nested at most twice: ``attempts`` is a list of small dicts). Arrays and objects are left out."""
+    if v is None or isinstance(v, (bool, int, float, str)):
+        return True
+    if depth >= 2 or not isinstance(v, (list, tuple, dict)) or len(v) > INFO_MAX_ITEMS:
+        return False
+    if isinstance(v, dict):
+        return all(isinstance(k, str) and _json_ready(x, depth + 1) for k, x in v.items())
+    return all(_json_ready(x, depth + 1) for x in v)
+
+
 def _check_k(k) -> int:
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
         raise ValueError(f"k: expected a whole number >= 1 (subgraph size), got {k!r}")
@@ -150,7 +167,7 @@ def dnc_mwis(
             "solve_seconds": t2 - t1,
             "seconds": time.perf_counter() - t0,
         }
-        entry.update({f"solver_{key}": v for key, v in sol.info.items() if isinstance(v, (int, float, str, bool))})
+        entry.update({f"solver_{key}": v for key, v in sol.info.items() if _json_ready(v)})
         log.append(entry)
         it += 1
     picks_a = np.asarray(picks, dtype=np.int64)

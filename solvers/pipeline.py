@@ -475,7 +475,7 @@ def run_dnc(
     def mwis(pool, r):
         picks, info = dnc_mwis(pool, k=k, select=select, solver=solver, seed=seed + r)
         subs = info["subgraphs"]
-        qpu[0] += sum(float(s.get("solver_qpu_seconds", 0.0)) for s in subs)
+        qpu[0] += sum(float(s.get("solver_qpu_seconds") or 0.0) for s in subs)  # None: unknown (see iqm.py)
         out = {
             "iterations": info["iterations"],
             "subgraph_solve_seconds": float(sum(s["solve_seconds"] for s in subs)),

@@ -9,7 +9,22 @@ One layer ``exp(-i beta sum X) exp(-i gamma H)`` of
 
 after ``H`` gates that prepare ``|+>^n``. The constant ``c`` only adds a
 global phase and is left out. No operator synthesis (``QAOAAnsatz``) is
-involved, so transpiling is fast. Qubit ``i`` is node ``i``; qiskit's
+involved, so transpiling is fast. With ``cost="evolution"`` the couplings of
+a layer are one ``PauliEvolutionGate`` of ``sum J_ij Z_i Z_j`` for time
+``gamma`` (the same unitary, ``exp(-i gamma J_ij ZZ) = RZZ(2 gamma J_ij)``),
+which is what qiskit's swap-strategy router works on.
+
+Routing for hardware
+--------------------
+:func:`swap_network_circuit` routes the circuit on a *line* of ``n``
+qubits with qiskit's commuting-gate router (``Commuting2qGateRouter`` with
+``SwapStrategy.from_line``, Weidenfeller et al. 2022): the couplings of one
+layer commute, so they are applied while an odd-even transposition network
+of SWAPs moves every pair of qubits next to each other once (at most
+``n - 2`` SWAP layers per QAOA layer, and only as many as the couplings
+present need). Measurements follow the qubits through the SWAPs, so
+classical bit ``i`` is still node ``i``. :func:`line_path` picks the line
+of physical qubits on a device's coupling map. Qubit ``i`` is node ``i``; qiskit's
 statevector and count keys are little-endian (qubit 0 is the least
 significant bit, the rightmost character of a key), as in
 :mod:`rsbench.solvers.qaoa_sim`.
@@ -31,10 +46,20 @@ import numpy as np
 
 from ..formulations.qubo import Ising, count_key_to_bits
 
-__all__ = ["qaoa_circuit", "aer_probabilities", "aer_counts", "aer_samples", "counts_to_array"]
+__all__ = [
+    "qaoa_circuit",
+    "swap_network_circuit",
+    "line_path",
+    "measured_qubits",
+    "aer_probabilities",
+    "aer_counts",
+    "aer_run_counts",
+    "counts_to_array",
+    "counts_to_samples",
+]
 
 
-def qaoa_circuit(model: Ising, gammas, betas, *, measure: bool = False, parametrized: bool = False):
+def qaoa_circuit(model: Ising, gammas, betas, *, measure: bool = False, parametrized: bool = False, cost: str = "gates"):
     """The QAOA circuit of ``model`` with bound angles (or Parameters if ``parametrized``).
 
     Parameters
@@ -48,12 +73,18 @@ def qaoa_circuit(model: Ising, gammas, betas, *, measure: bool = False, parametr
         Use ``Parameter`` objects ``gamma[l]``, ``beta[l]`` instead of
         numbers; bind them (``assign_parameters``) before transpiling for
         hardware.
+    cost : str
+        ``"gates"``: one ``RZZ`` per coupling; ``"evolution"``: the couplings
+        of a layer as one ``PauliEvolutionGate`` (for :func:`swap_network_circuit`).
     """
     from qiskit import QuantumCircuit
     from qiskit.circuit import ParameterVector
+    from qiskit.circuit.library import PauliEvolutionGate
 
     if not isinstance(model, Ising):
         raise TypeError(f"model: expected an Ising, got {type(model).__name__}")
+    if cost not in ("gates", "evolution"):
+        raise ValueError(f"cost: expected 'gates' or 'evolution', got {cost!r}")
     g = np.atleast_1d(np.asarray(gammas, dtype=np.float64))
     b = np.atleast_1d(np.asarray(betas, dtype=np.float64))
     if g.ndim != 1 or g.shape != b.shape:
@@ -70,8 +101,11 @@ def qaoa_circuit(model: Ising, gammas, betas, *, measure: bool = False, parametr
         for i, hv in enumerate(model.h):
             if hv != 0:
                 qc.rz(2 * float(hv) * gp[layer], i)
-        for (a, c), jv in zip(model.edges.tolist(), model.couplings.tolist()):
-            if jv != 0:
+        pairs = [((a, c), jv) for (a, c), jv in zip(model.edges.tolist(), model.couplings.tolist()) if jv != 0]
+        if cost == "evolution" and pairs:
+            qc.append(PauliEvolutionGate(_zz_operator(n, pairs), time=gp[layer]), range(n))
+        else:
+            for (a, c), jv in pairs:
                 qc.rzz(2 * jv * gp[layer], a, c)
         for i in range(n):
             qc.rx(2 * bp[layer], i)
@@ -80,12 +114,115 @@ def qaoa_circuit(model: Ising, gammas, betas, *, measure: bool = False, parametr
     return qc
 
 
-def _aer(method: str = "statevector", seed: int | None = None):
+def _zz_operator(n: int, pairs):
+    """``sum J_ij Z_i Z_j`` as a SparsePauliOp on ``n`` qubits."""
+    from qiskit.quantum_info import SparsePauliOp
+
+    return SparsePauliOp.from_sparse_list([("ZZ", [a, c], float(jv)) for (a, c), jv in pairs], num_qubits=n)
+
+
+def swap_network_circuit(qc):
+    """``qc`` (built with ``cost="evolution"``) routed on a line of its qubits by a swap network.
+
+    Returns a circuit on the same ``n`` qubits in which every two-qubit gate
+    acts on neighbours ``(j, j + 1)`` of the line (each SWAP written as three
+    CNOTs); map line position ``j``
+    to physical qubit ``path[j]`` (``initial_layout=path``, see
+    :func:`line_path`) and the circuit needs no further routing. The
+    SWAPs permute the qubits; gates after a block (mixer, measurements)
+    follow them, so the circuit's unitary and its measured distribution
+    (classical bit ``i`` = node ``i``) are those of ``qc``.
+
+    Examples
+    --------
+    >>> from rsbench.formulations.qubo import Ising
+    >>> tri = Ising(np.zeros(3), np.array([[0, 1], [0, 2], [1, 2]]), np.ones(3))
+    >>> routed = swap_network_circuit(qaoa_circuit(tri, [0.1], [0.2], cost="evolution"))
+    >>> routed.count_ops()["cx"], all(abs(a - b) == 1 for a, b in
+    ...     ([routed.find_bit(q).index for q in i.qubits] for i in routed.data if len(i.qubits) == 2))
+    (3, True)
+    """
+    from qiskit.transpiler import PassManager
+    from qiskit.transpiler.passes.routing.commuting_2q_gate_routing import (
+        Commuting2qGateRouter,
+        FindCommutingPauliEvolutions,
+        SwapStrategy,
+    )
+
+    n = qc.num_qubits
+    if n < 3:  # a line of 1 or 2 qubits already couples every pair
+        return qc.copy()
+    strategy = SwapStrategy.from_line(list(range(n)))
+    # Colours order the couplings within a swap layer. In the first layer every edge has a
+    # coupling and the even edges are swapped next, so they go last; from then on each layer's
+    # new couplings sit on exactly the edges swapped next. Either way a coupling ends up right
+    # before the SWAP on its pair, and transpiling at optimization_level 3 merges the two into
+    # one 3-CZ block.
+    colouring = {(j, j + 1): (j + 1) % 2 for j in range(n - 1)}
+    routed = PassManager([FindCommutingPauliEvolutions(), Commuting2qGateRouter(strategy, colouring)]).run(qc)
+    # SWAPs as three CNOTs: at optimization_level >= 2 qiskit's ElidePermutations would otherwise
+    # remove every SWAP as a relabelling, and the routing would be undone and redone by SABRE.
+    return routed.decompose(gates_to_decompose=["swap"])
+
+
+def line_path(coupling_map, n: int) -> list[int]:
+    """A simple path of ``n`` physical qubits in ``coupling_map`` (a qiskit CouplingMap or edge list).
+
+    Depth-first search from every start qubit, neighbours with fewer free
+    neighbours first (Warnsdorff's rule), lowest index on ties, so the path
+    is deterministic. Raises ValueError when the device has no such path.
+
+    >>> line_path([(0, 1), (1, 2), (1, 3), (3, 4)], 4)
+    [0, 1, 3, 4]
+    """
+    edges = coupling_map.get_edges() if hasattr(coupling_map, "get_edges") else coupling_map
+    nbrs: dict[int, set[int]] = {}
+    for a, b in edges:
+        nbrs.setdefault(int(a), set()).add(int(b))
+        nbrs.setdefault(int(b), set()).add(int(a))
+    if n <= 1:
+        return [min(nbrs)] if n == 1 and nbrs else list(range(n))
+    budget = [200_000]  # DFS steps: square lattices find a path at once; refuse pathological maps
+
+    def extend(path: list[int], used: set[int]) -> list[int] | None:
+        if len(path) == n:
+            return path
+        budget[0] -= 1
+        if budget[0] < 0:
+            return None
+        free = [q for q in nbrs[path[-1]] if q not in used]
+        for q in sorted(free, key=lambda q: (len(nbrs[q] - used), q)):
+            used.add(q)
+            found = extend(path + [q], used)
+            if found:
+                return found
+            used.discard(q)
+        return None
+
+    for start in sorted(nbrs, key=lambda q: (len(nbrs[q]), q)):
+        found = extend([start], {start})
+        if found:
+            return found
+    raise ValueError(f"coupling map: no path of {n} connected qubits (device has {len(nbrs)})")
+
+
+def measured_qubits(tc) -> list[int]:
+    """The physical qubit measured into each classical bit of a transpiled circuit (index = clbit)."""
+    out: dict[int, int] = {}
+    for inst in tc.data:
+        if inst.operation.name == "measure":
+            out[tc.find_bit(inst.clbits[0]).index] = tc.find_bit(inst.qubits[0]).index
+    return [out[c] for c in range(len(out))]
+
+
+def _aer(method: str = "statevector", seed: int | None = None, noise_model=None):
     from qiskit_aer import AerSimulator
 
     opts = {"method": method}
     if seed is not None:
         opts["seed_simulator"] = int(seed)
+    if noise_model is not None:
+        opts["noise_model"] = noise_model
     return AerSimulator(**opts)
 
 
@@ -112,10 +249,9 @@ def aer_counts(model: Ising, gammas, betas, shots: int, seed: int, *, timings: d
     t0 = time.perf_counter()
     qc = qaoa_circuit(model, gammas, betas, measure=True)
     t1 = time.perf_counter()
-    sim = _aer(seed=seed)
-    tc = transpile(qc, sim)
+    tc = transpile(qc, _aer())
     t2 = time.perf_counter()
-    counts = sim.run(tc, shots=int(shots)).result().get_counts()
+    counts = aer_run_counts(tc, shots, seed)
     t3 = time.perf_counter()
     if timings is not None:
         timings.update(build=t1 - t0, transpile=t2 - t1, run=t3 - t2)
@@ -130,8 +266,17 @@ def counts_to_array(counts: dict, n: int) -> np.ndarray:
     return out
 
 
-def aer_samples(model: Ising, gammas, betas, shots: int, seed: int) -> np.ndarray:
-    """Aer's samples as basis-state integers (grouped, not in draw order)."""
-    counts = aer_counts(model, gammas, betas, shots, seed)
+def aer_run_counts(circuit, shots: int, seed: int, *, noise_model=None) -> dict:
+    """Counts of an already built (and, with noise, transpiled) circuit on Aer, seeded.
+
+    With ``noise_model`` (an Aer ``NoiseModel``, e.g. an IQM fake backend's)
+    every shot is a noisy trajectory; the same seed gives the same counts.
+    """
+    sim = _aer(seed=seed, noise_model=noise_model)
+    return dict(sim.run(circuit, shots=int(shots)).result().get_counts())
+
+
+def counts_to_samples(counts: dict) -> np.ndarray:
+    """Counts as basis-state integers, one per shot (grouped by key, not in draw order)."""
     keys = np.array([count_key_to_bits(k) for k in counts], dtype=np.int64)
-    return np.repeat(keys, np.array(list(counts.values()), dtype=np.int64))
+    return np.repeat(keys, np.array([int(c) for c in counts.values()], dtype=np.int64))
