@@ -252,7 +252,7 @@ def transpile_qaoa(model, gammas, betas, backend, *, routing: str = "swap-networ
     opts = {"optimization_level": int(optimization_level), "seed_transpiler": int(seed)}
     if routing == "sabre" or model.n < 3:
         return transpile(qaoa_circuit(model, gammas, betas, measure=True), backend, **opts)
-    routed = swap_network_circuit(qaoa_circuit(model, gammas, betas, measure=True, cost="evolution"))
+    routed = swap_network_circuit(model, gammas, betas)
     return transpile(routed, backend, initial_layout=line_path(backend.coupling_map, model.n), **opts)
 
 

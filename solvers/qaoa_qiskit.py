@@ -9,10 +9,7 @@ One layer ``exp(-i beta sum X) exp(-i gamma H)`` of
 
 after ``H`` gates that prepare ``|+>^n``. The constant ``c`` only adds a
 global phase and is left out. No operator synthesis (``QAOAAnsatz``) is
-involved, so transpiling is fast. With ``cost="evolution"`` the couplings of
-a layer are one ``PauliEvolutionGate`` of ``sum J_ij Z_i Z_j`` for time
-``gamma`` (the same unitary, ``exp(-i gamma J_ij ZZ) = RZZ(2 gamma J_ij)``),
-which is what qiskit's swap-strategy router works on.
+involved, so transpiling is fast.
 
 Routing for hardware
 --------------------
@@ -22,8 +19,11 @@ qubits with qiskit's commuting-gate router (``Commuting2qGateRouter`` with
 layer commute, so they are applied while an odd-even transposition network
 of SWAPs moves every pair of qubits next to each other once (at most
 ``n - 2`` SWAP layers per QAOA layer, and only as many as the couplings
-present need). Measurements follow the qubits through the SWAPs, so
-classical bit ``i`` is still node ``i``. :func:`line_path` picks the line
+present need). Each layer is routed from the positions the previous one
+left (the nodes are tracked through the SWAPs here, not by the router,
+whose layout bookkeeping across several blocks mislabels positions in
+qiskit 2.1), and the measurement of node ``i`` reads its final position
+into classical bit ``i``. :func:`line_path` picks the line
 of physical qubits on a device's coupling map. Qubit ``i`` is node ``i``; qiskit's
 statevector and count keys are little-endian (qubit 0 is the least
 significant bit, the rightmost character of a key), as in
@@ -59,7 +59,7 @@ __all__ = [
 ]
 
 
-def qaoa_circuit(model: Ising, gammas, betas, *, measure: bool = False, parametrized: bool = False, cost: str = "gates"):
+def qaoa_circuit(model: Ising, gammas, betas, *, measure: bool = False, parametrized: bool = False):
     """The QAOA circuit of ``model`` with bound angles (or Parameters if ``parametrized``).
 
     Parameters
@@ -73,18 +73,12 @@ def qaoa_circuit(model: Ising, gammas, betas, *, measure: bool = False, parametr
         Use ``Parameter`` objects ``gamma[l]``, ``beta[l]`` instead of
         numbers; bind them (``assign_parameters``) before transpiling for
         hardware.
-    cost : str
-        ``"gates"``: one ``RZZ`` per coupling; ``"evolution"``: the couplings
-        of a layer as one ``PauliEvolutionGate`` (for :func:`swap_network_circuit`).
     """
     from qiskit import QuantumCircuit
     from qiskit.circuit import ParameterVector
-    from qiskit.circuit.library import PauliEvolutionGate
 
     if not isinstance(model, Ising):
         raise TypeError(f"model: expected an Ising, got {type(model).__name__}")
-    if cost not in ("gates", "evolution"):
-        raise ValueError(f"cost: expected 'gates' or 'evolution', got {cost!r}")
     g = np.atleast_1d(np.asarray(gammas, dtype=np.float64))
     b = np.atleast_1d(np.asarray(betas, dtype=np.float64))
     if g.ndim != 1 or g.shape != b.shape:
@@ -101,11 +95,8 @@ def qaoa_circuit(model: Ising, gammas, betas, *, measure: bool = False, parametr
         for i, hv in enumerate(model.h):
             if hv != 0:
                 qc.rz(2 * float(hv) * gp[layer], i)
-        pairs = [((a, c), jv) for (a, c), jv in zip(model.edges.tolist(), model.couplings.tolist()) if jv != 0]
-        if cost == "evolution" and pairs:
-            qc.append(PauliEvolutionGate(_zz_operator(n, pairs), time=gp[layer]), range(n))
-        else:
-            for (a, c), jv in pairs:
+        for (a, c), jv in zip(model.edges.tolist(), model.couplings.tolist()):
+            if jv != 0:
                 qc.rzz(2 * jv * gp[layer], a, c)
         for i in range(n):
             qc.rx(2 * bp[layer], i)
@@ -121,27 +112,30 @@ def _zz_operator(n: int, pairs):
     return SparsePauliOp.from_sparse_list([("ZZ", [a, c], float(jv)) for (a, c), jv in pairs], num_qubits=n)
 
 
-def swap_network_circuit(qc):
-    """``qc`` (built with ``cost="evolution"``) routed on a line of its qubits by a swap network.
+def swap_network_circuit(model: Ising, gammas, betas):
+    """The measured QAOA circuit of ``model`` routed on a line of ``n`` qubits by a swap network.
 
-    Returns a circuit on the same ``n`` qubits in which every two-qubit gate
-    acts on neighbours ``(j, j + 1)`` of the line (each SWAP written as three
-    CNOTs); map line position ``j``
-    to physical qubit ``path[j]`` (``initial_layout=path``, see
-    :func:`line_path`) and the circuit needs no further routing. The
-    SWAPs permute the qubits; gates after a block (mixer, measurements)
-    follow them, so the circuit's unitary and its measured distribution
-    (classical bit ``i`` = node ``i``) are those of ``qc``.
+    Every two-qubit gate acts on neighbours ``(j, j + 1)`` of the line (each
+    SWAP written as three CNOTs); map line position ``j`` to physical qubit
+    ``path[j]`` (``initial_layout=path``, see :func:`line_path`) and the
+    circuit needs no further routing. A layer is ``RZ`` fields, the
+    couplings as one ``PauliEvolutionGate`` of ``sum J_ij Z_i Z_j`` for time
+    ``gamma`` (``exp(-i gamma J_ij ZZ) = RZZ(2 gamma J_ij)``) routed by
+    qiskit's ``Commuting2qGateRouter``, then ``RX``, each on the position
+    where its node is at that point. Classical bit ``i`` is node ``i``, so
+    the measured distribution is that of :func:`qaoa_circuit`.
 
     Examples
     --------
     >>> from rsbench.formulations.qubo import Ising
     >>> tri = Ising(np.zeros(3), np.array([[0, 1], [0, 2], [1, 2]]), np.ones(3))
-    >>> routed = swap_network_circuit(qaoa_circuit(tri, [0.1], [0.2], cost="evolution"))
+    >>> routed = swap_network_circuit(tri, [0.1], [0.2])
     >>> routed.count_ops()["cx"], all(abs(a - b) == 1 for a, b in
     ...     ([routed.find_bit(q).index for q in i.qubits] for i in routed.data if len(i.qubits) == 2))
     (3, True)
     """
+    from qiskit import QuantumCircuit
+    from qiskit.circuit.library import PauliEvolutionGate
     from qiskit.transpiler import PassManager
     from qiskit.transpiler.passes.routing.commuting_2q_gate_routing import (
         Commuting2qGateRouter,
@@ -149,9 +143,15 @@ def swap_network_circuit(qc):
         SwapStrategy,
     )
 
-    n = qc.num_qubits
+    if not isinstance(model, Ising):
+        raise TypeError(f"model: expected an Ising, got {type(model).__name__}")
+    g = np.atleast_1d(np.asarray(gammas, dtype=np.float64))
+    b = np.atleast_1d(np.asarray(betas, dtype=np.float64))
+    if g.ndim != 1 or g.shape != b.shape:
+        raise ValueError("gammas, betas: expected two 1-D arrays of the same length")
+    n = model.n
     if n < 3:  # a line of 1 or 2 qubits already couples every pair
-        return qc.copy()
+        return qaoa_circuit(model, g, b, measure=True)
     strategy = SwapStrategy.from_line(list(range(n)))
     # Colours order the couplings within a swap layer. In the first layer every edge has a
     # coupling and the even edges are swapped next, so they go last; from then on each layer's
@@ -159,10 +159,33 @@ def swap_network_circuit(qc):
     # before the SWAP on its pair, and transpiling at optimization_level 3 merges the two into
     # one 3-CZ block.
     colouring = {(j, j + 1): (j + 1) % 2 for j in range(n - 1)}
-    routed = PassManager([FindCommutingPauliEvolutions(), Commuting2qGateRouter(strategy, colouring)]).run(qc)
-    # SWAPs as three CNOTs: at optimization_level >= 2 qiskit's ElidePermutations would otherwise
-    # remove every SWAP as a relabelling, and the routing would be undone and redone by SABRE.
-    return routed.decompose(gates_to_decompose=["swap"])
+    pairs = [((a, c), jv) for (a, c), jv in zip(model.edges.tolist(), model.couplings.tolist()) if jv != 0]
+    pos = list(range(n))  # pos[v]: the line position of node v
+    qc = QuantumCircuit(n, n, name="qaoa")
+    qc.h(range(n))
+    for gamma, beta in zip(g.tolist(), b.tolist()):
+        for v, hv in enumerate(model.h.tolist()):
+            if hv != 0:
+                qc.rz(2 * hv * gamma, pos[v])
+        if pairs:
+            block = QuantumCircuit(n)
+            block.append(PauliEvolutionGate(_zz_operator(n, [((pos[a], pos[c]), jv) for (a, c), jv in pairs]), time=gamma), range(n))
+            routed = PassManager([FindCommutingPauliEvolutions(), Commuting2qGateRouter(strategy, colouring)]).run(block)
+            at = [pos.index(j) for j in range(n)]  # at[j]: the node at position j, through the SWAPs
+            for inst in routed.data:
+                if inst.operation.name == "swap":
+                    j, k = (routed.find_bit(q).index for q in inst.qubits)
+                    at[j], at[k] = at[k], at[j]
+            # SWAPs as three CNOTs: at optimization_level >= 2 qiskit's ElidePermutations would
+            # otherwise remove every SWAP as a relabelling, and SABRE would route all over again.
+            qc.compose(routed.decompose(gates_to_decompose=["swap"]), range(n), inplace=True)
+            pos = [at.index(v) for v in range(n)]
+        for v in range(n):
+            qc.rx(2 * beta, pos[v])
+    qc.barrier()
+    for v in range(n):
+        qc.measure(pos[v], v)
+    return qc
 
 
 def line_path(coupling_map, n: int) -> list[int]:
