@@ -28,8 +28,8 @@ Backends
     record of it says so. They run through the Aer noisy simulator that
     ``IQMFakeBackend.run`` builds, with ``seed_simulator`` from the solver's
     generator (``IQMFakeBackend.run`` passes no seed). Importing iqm-client's
-    qiskit adapter builds every fake backend (seconds), so the tests use
-    the next backend instead and run these behind the ``slow`` marker.
+    qiskit adapter builds every fake backend's noise model, so the fast
+    tests use the next backend and run these behind the ``slow`` marker.
 ``"generic-9q"``
     A small offline stand-in without iqm-client: qiskit's ``GenericBackendV2``
     with IQM's native gates ``r``, ``cz``, ``measure`` on a 3 x 3 square
@@ -132,8 +132,9 @@ class IqmUnavailableError(RuntimeError):
     """The requested IQM backend cannot be used here; ``reason`` (also the message) says why.
 
     Raised without credentials, and when the server cannot be reached within
-    the retries and the timeout. Callers (the registry, divide-and-conquer,
-    a sweep) turn it into status ``unavailable``.
+    the retries and the timeout: the dedicated exception for callers (the
+    registry, divide-and-conquer, a sweep) to report as status
+    ``unavailable`` with ``reason``, rather than as an error.
     """
 
     def __init__(self, reason: str):

@@ -59,6 +59,17 @@ __all__ = [
 ]
 
 
+def _check_angles(model, gammas, betas) -> tuple[np.ndarray, np.ndarray]:
+    """``model`` an Ising, ``gammas`` and ``betas`` two 1-D float arrays of one length p."""
+    if not isinstance(model, Ising):
+        raise TypeError(f"model: expected an Ising, got {type(model).__name__}")
+    g = np.atleast_1d(np.asarray(gammas, dtype=np.float64))
+    b = np.atleast_1d(np.asarray(betas, dtype=np.float64))
+    if g.ndim != 1 or g.shape != b.shape:
+        raise ValueError("gammas, betas: expected two 1-D arrays of the same length")
+    return g, b
+
+
 def qaoa_circuit(model: Ising, gammas, betas, *, measure: bool = False, parametrized: bool = False):
     """The QAOA circuit of ``model`` with bound angles (or Parameters if ``parametrized``).
 
@@ -77,12 +88,7 @@ def qaoa_circuit(model: Ising, gammas, betas, *, measure: bool = False, parametr
     from qiskit import QuantumCircuit
     from qiskit.circuit import ParameterVector
 
-    if not isinstance(model, Ising):
-        raise TypeError(f"model: expected an Ising, got {type(model).__name__}")
-    g = np.atleast_1d(np.asarray(gammas, dtype=np.float64))
-    b = np.atleast_1d(np.asarray(betas, dtype=np.float64))
-    if g.ndim != 1 or g.shape != b.shape:
-        raise ValueError("gammas, betas: expected two 1-D arrays of the same length")
+    g, b = _check_angles(model, gammas, betas)
     p = len(g)
     if parametrized:
         gp, bp = ParameterVector("gamma", p), ParameterVector("beta", p)
@@ -143,12 +149,7 @@ def swap_network_circuit(model: Ising, gammas, betas):
         SwapStrategy,
     )
 
-    if not isinstance(model, Ising):
-        raise TypeError(f"model: expected an Ising, got {type(model).__name__}")
-    g = np.atleast_1d(np.asarray(gammas, dtype=np.float64))
-    b = np.atleast_1d(np.asarray(betas, dtype=np.float64))
-    if g.ndim != 1 or g.shape != b.shape:
-        raise ValueError("gammas, betas: expected two 1-D arrays of the same length")
+    g, b = _check_angles(model, gammas, betas)
     n = model.n
     if n < 3:  # a line of 1 or 2 qubits already couples every pair
         return qaoa_circuit(model, g, b, measure=True)

@@ -9,6 +9,7 @@ sockets opened and closed in the test.
 """
 
 import json
+import os
 import socket
 import time
 
@@ -131,23 +132,42 @@ def _hardware_env(monkeypatch, url):
     monkeypatch.setenv("IQM_TOKEN", TOKEN)
 
 
-def test_closed_port_is_unavailable_with_the_reason_and_no_token(monkeypatch):
-    pytest.importorskip("iqm.qiskit_iqm")
+@pytest.fixture(params=["requests", pytest.param("iqm-client", marks=pytest.mark.slow)])
+def client(request, monkeypatch):
+    """How the solver reaches the server. ``iqm-client``: the real ``IQMProvider`` (slow: importing
+    the adapter builds every fake backend). ``requests``: the same HTTP library, called directly
+    in place of loading the backend, so the fast suite exercises the solver's retry, timeout and
+    message handling against the same local sockets without that import."""
+    if request.param == "iqm-client":
+        pytest.importorskip("iqm.qiskit_iqm")  # imported outside the timeout, as the solver does
+        return request.param
+    import requests
+
+    def load(name):
+        assert name == "iqm"
+        requests.get(os.environ["IQM_SERVER_URL"] + "/api/v1/quantum-computers",
+                     headers={"Authorization": f"Bearer {os.environ['IQM_TOKEN']}"}, timeout=120)
+        raise AssertionError("the local server answered")
+
+    monkeypatch.setattr(iqm, "load_backend", load)
+    monkeypatch.setattr(iqm, "_import_ok", lambda module, load=True: None)
+    return request.param
+
+
+def test_closed_port_is_unavailable_with_the_reason_and_no_token(monkeypatch, client):
     _hardware_env(monkeypatch, f"http://127.0.0.1:{_free_port()}")
     solver = iqm.make_qaoa_iqm("iqm", retries=1, timeout=10)  # building touches no network
     with pytest.raises(iqm.IqmUnavailableError) as exc:
         solver(five_cycle(), np.random.default_rng(0))
     msg = str(exc.value)
     assert "unreachable after 2 attempt(s)" in msg and "127.0.0.1" in msg
-    assert "ConnectionError" in msg or "refused" in msg.lower()
+    assert "ConnectionError" in msg and "refused" in msg.lower()
     assert TOKEN not in msg and TOKEN not in repr(exc.value.__dict__)
-    assert exc.value.__cause__ is None or TOKEN not in str(exc.value.__cause__)
+    assert exc.value.__cause__ is None and exc.value.__context__ is None
 
 
-def test_silent_server_ends_within_the_timeout(monkeypatch):
+def test_silent_server_ends_within_the_timeout(monkeypatch, client):
     """A server that accepts connections but never answers: the attempt ends at ``timeout``."""
-    pytest.importorskip("iqm.qiskit_iqm")  # imported outside the timeout, as the solver does
-
     srv = socket.socket()
     srv.bind(("127.0.0.1", 0))
     srv.listen(8)  # the kernel completes the handshake; nobody ever reads or answers
@@ -242,23 +262,29 @@ def test_hardware_path_records_qpu_seconds_job_ids_and_times(monkeypatch):
     assert TOKEN not in json.dumps(i)
 
 
-def test_generic_run_transpiles_runs_and_prunes_with_the_seed():
+@pytest.mark.parametrize("backend", ["generic-9q", pytest.param("fake-garnet", marks=pytest.mark.slow)])
+def test_noisy_run_transpiles_runs_and_prunes_with_the_seed(backend):
+    """generic-9q in the fast suite; iqm-client's fake Garnet (slow: its import builds every noise model)."""
+    if backend.startswith("fake-"):
+        pytest.importorskip("iqm.qiskit_iqm.fake_backends")
     sub = five_cycle()
-    solver = iqm.make_qaoa_iqm("generic-9q", shots=300)
+    solver = iqm.make_qaoa_iqm(backend, shots=300)
     a = solver(sub, np.random.default_rng(1))
     b = solver(sub, np.random.default_rng(1))
     assert sub.is_independent(np.isin(np.arange(5), a.nodes))
     assert np.array_equal(a.nodes, b.nodes) and a.info["fraction_independent"] == b.info["fraction_independent"]
     i = a.info
-    assert i["backend"] == "generic-9q" and i["routing"] == "swap-network" and i["optimization_level"] == 3
+    assert i["backend"] == backend and i["routing"] == "swap-network" and i["optimization_level"] == 3
     assert i["qpu_seconds"] is None and i["job_ids"] == [] and i["calibration_set_id"] is None  # nothing ran on a QPU
+    assert (i["gate_ns_per_shot"] > 0) if backend.startswith("fake-") else i["gate_ns_per_shot"] is None
     assert set(i["gate_counts"]) <= {"r", "cz", "measure", "barrier"} and i["gate_counts"]["cz"] == i["two_qubit_gates"]
     assert i["two_qubit_gates"] >= i["ideal_two_qubit_gates"] == 10
-    assert len(i["physical_qubits"]) == 5 and max(i["physical_qubits"]) < 9
+    n_dev = 9 if backend == "generic-9q" else 20
+    assert len(i["physical_qubits"]) == 5 and max(i["physical_qubits"]) < n_dev
     assert 0 <= i["p_optimum"] <= 1 and 0 < i["p_optimum_ideal"] <= 1
     assert i["best_weight"] <= i["optimum_weight"] == 11
     with pytest.raises(ValueError, match="max_qubits"):
-        iqm.make_qaoa_iqm("generic-9q", max_qubits=4)(sub, np.random.default_rng(0))
+        iqm.make_qaoa_iqm(backend, max_qubits=4)(sub, np.random.default_rng(0))
 
 
 def test_iqm_info_reaches_the_dnc_round_log():
@@ -335,26 +361,6 @@ def test_gate_time_per_shot_is_the_critical_path():
 
 
 # --- iqm-client's own fake backends (slow: importing them builds every noise model) ------------
-
-
-@pytest.mark.slow
-def test_fake_garnet_run_on_5_node_subgraph():
-    pytest.importorskip("iqm.qiskit_iqm.fake_backends")
-    sub = five_cycle()
-    solver = iqm.make_qaoa_iqm("fake-garnet", shots=300)
-    a = solver(sub, np.random.default_rng(1))
-    b = solver(sub, np.random.default_rng(1))
-    assert sub.is_independent(np.isin(np.arange(5), a.nodes))
-    assert np.array_equal(a.nodes, b.nodes) and a.info["fraction_independent"] == b.info["fraction_independent"]
-    info = a.info
-    assert info["backend"] == "fake-garnet" and info["calibration_set_id"] is None
-    assert info["qpu_seconds"] is None and info["job_ids"] == [] and info["gate_ns_per_shot"] > 0
-    assert info["two_qubit_gates"] >= 10 and info["depth"] > 0  # at least two CZ per edge
-    assert len(info["physical_qubits"]) == 5 and max(info["physical_qubits"]) < 20
-    assert 0 <= info["p_optimum"] <= 1 and 0 < info["p_optimum_ideal"] <= 1
-    assert info["best_weight"] <= info["optimum_weight"] == 11
-    with pytest.raises(ValueError, match="max_qubits"):
-        iqm.make_qaoa_iqm("fake-garnet", max_qubits=4)(sub, np.random.default_rng(0))
 
 
 @pytest.mark.slow
