@@ -90,6 +90,11 @@ from .qaoa import check_solver_call, linear_ramp, optimum_mask, solve_samples, t
 from .qaoa_qiskit import aer_run_counts, counts_to_samples, line_path, qaoa_circuit, swap_network_circuit
 from .registry import Availability
 
+try:  # the registry's run-time "cannot run here" exception, which solve() reports as unavailable
+    from .registry import UnavailableError as _Unavailable
+except ImportError:  # a registry without one: a plain RuntimeError until it has
+    _Unavailable = RuntimeError
+
 __all__ = [
     "FAKE_BACKENDS",
     "GENERIC_BACKEND",
@@ -128,7 +133,7 @@ ROUTINGS = ("swap-network", "sabre")
 _ENV = ("IQM_SERVER_URL", "IQM_QUANTUM_COMPUTER", "IQM_TOKEN", "IQM_TOKENS_FILE")
 
 
-class IqmUnavailableError(RuntimeError):
+class IqmUnavailableError(_Unavailable):
     """The requested IQM backend cannot be used here; ``reason`` (also the message) says why.
 
     Raised without credentials, and when the server cannot be reached within
