@@ -118,10 +118,14 @@ def _fill_from_result(rec: Record, result) -> None:
     cycles = (result.raw or {}).get("cycles")
     if isinstance(cycles, int) and not isinstance(cycles, bool):
         rec.cycles = cycles
-    rec.qpu_seconds = _num(getattr(result, "qpu_seconds", 0.0)) or 0.0
+    qpu = getattr(result, "qpu_seconds", 0.0)
+    rec.qpu_seconds = None if qpu is None else (_num(qpu) or 0.0)  # None: a quantum backend that did not say
     if getattr(result, "cpu_seconds", 0.0):
         rec.cpu_seconds = _num(result.cpu_seconds)
     rec.extra.update(_scalar_extras(result.raw))
+    ids = (result.raw or {}).get("job_ids")
+    if isinstance(ids, list) and ids:
+        rec.extra["job_ids"] = [str(j) for j in ids[:1000]]
     rounds = (result.raw or {}).get("rounds")
     if isinstance(rounds, list) and rounds and all(isinstance(r, dict) for r in rounds):
         # totals over the outer loop's rounds (subgraph iterations, pool sizes, seconds per stage)
@@ -236,6 +240,6 @@ def _execute_here(spec: RunSpec) -> dict:
     rec.wall_seconds = time.perf_counter() - t0
     if rec.cpu_seconds is None:
         rec.cpu_seconds = time.process_time() - c0
-    if rec.qpu_seconds is None:
-        rec.qpu_seconds = 0.0
+    if rec.qpu_seconds is None and rec.status in ("error", "unavailable"):
+        rec.qpu_seconds = 0.0  # nothing ran on a QPU
     return rec.to_dict()

@@ -154,6 +154,13 @@ def _table(header: list[str], rows: list[list[str]]) -> list[str]:
     return out + [""]
 
 
+def _qpu(values: list) -> str:
+    """QPU seconds of a group: "none" when a quantum backend did not report them, "-" when classical."""
+    if any(v is None for v in values):
+        return "none"
+    return _ms(values, 2) if any(values) else "-"
+
+
 def _method_table(data: ReportData) -> list[str]:
     bounds = data.best_bounds()
     groups: dict[tuple[str, str], list[Record]] = defaultdict(list)
@@ -174,7 +181,7 @@ def _method_table(data: ReportData) -> list[str]:
             _ms([r.empty_km for r in ok]), _fmt(best, 0), _ms([r.trains for r in ok], 2),
             _ms([r.wall_seconds for r in ok], 2),
             _ms([100 * g for g in gaps], 2) if gaps else "-",
-            _ms([r.qpu_seconds for r in ok], 2) if any(r.qpu_seconds for r in ok) else "-",
+            _qpu([r.qpu_seconds for r in ok]),
         ])
     return _table(["instance", "method", "ok/runs", "empty km (mean +- SEM)", "best empty km",
                    "trains (mean +- SEM)", "seconds (mean +- SEM)", "gap to best bound, %", "QPU s"], rows)

@@ -40,8 +40,12 @@ SUBGRAPH_SOLVERS = {
     "qaoa-p5": "sampler",
     "qaoa-iqm": "sampler",
 }
-#: solvers whose conformance run belongs in the slow set (noisy simulation)
-SLOW = {"qaoa-iqm"}
+#: factory options of the fast conformance run (qaoa-iqm: the small generic stand-in backend,
+#: not iqm-client's fake devices, whose noisy simulation belongs in the slow set)
+SOLVER_OPTIONS = {"qaoa-iqm": {"backend": "generic-9q", "shots": 500}}
+#: largest subgraph a solver takes in this run (generic-9q has 9 qubits)
+MAX_K = {"qaoa-iqm": 9}
+SLOW: set[str] = set()
 
 #: generate_sized(trips, stations, seed) with a complete plan (checked by the brute force)
 INSTANCES = [(6, 3, 1), (7, 3, 4), (8, 4, 0), (10, 4, 3)]
@@ -146,8 +150,10 @@ def _random_subgraphs(n: int = 6):
 @pytest.mark.parametrize("name", [_param(n) for n in sorted(SUBGRAPH_SOLVERS)])
 def test_subgraph_solver(name):
     _skip_unavailable(name)
-    solver = registry.get_subgraph_solver(name).load()()
+    solver = registry.get_subgraph_solver(name).load()(**SOLVER_OPTIONS.get(name, {}))
     for sub in _random_subgraphs():
+        if sub.k > MAX_K.get(name, sub.k):
+            continue
         a = solver(sub, np.random.default_rng(3))
         b = solver(sub, np.random.default_rng(3))
         nodes = np.asarray(a.nodes, dtype=np.int64)
