@@ -8,6 +8,16 @@ to ``benchmark.extra_info``:
   20-qubit, p = 5 circuit with 10,000 shots, in the same run (``speedup``),
   plus the exact-probability total variation distance between the two; on
   G(20, 0.3) and on a divide-and-conquer subgraph of the paper-sized instance.
+- ``test_peers``: ours against qulacs, qsim, PennyLane Lightning and Aer
+  (:mod:`rsbench.sim_peers`), each gate by gate and with the cost layer as
+  one diagonal operator where it offers one, at 16, 20, 24 and 26 qubits,
+  p = 5, the full state plus 10,000 samples, on the paper-190 "full-trips"
+  subgraph and on G(n, 0.3), timed in the same process (min of N interleaved
+  rounds), every peer's state checked against ours first; peak RSS of each.
+- ``test_peers_single_precision``: the peers that offer complex64 (qsim
+  only has it), beside ours in double precision.
+- ``test_peer_fusion``: qulacs' and qsim's fusion sizes at 20 qubits (it
+  chose :data:`rsbench.sim_peers.DEFAULT_FUSION`).
 - ``test_qokit_peer``: QOKit as a second peer, when it is installed.
 - ``test_scaling``: our p = 5 run plus 10,000 samples at 12 .. 26 qubits
   (Aer alongside up to 20 qubits).
@@ -21,6 +31,9 @@ to ``benchmark.extra_info``:
 
 from __future__ import annotations
 
+import gc
+import os
+import re
 import time
 from functools import lru_cache
 
@@ -29,6 +42,7 @@ import pytest
 
 from rsbench.formulations import qubo
 from rsbench.formulations.subgraph import Subgraph
+from rsbench import sim_peers
 from rsbench.solvers import qaoa, qaoa_qiskit, qaoa_sim
 
 SHOTS = 10_000
@@ -105,6 +119,176 @@ def test_sim_vs_aer_20q_p5(benchmark, graph):
         speedup=aer / ours,
         tvd_exact=float(0.5 * np.abs(probs_ours - probs_aer).sum()),
     )
+
+
+# --- speed peers (rsbench.sim_peers) ------------------------------------------------
+
+PEER_QUBITS = [16, 20, pytest.param(24, marks=pytest.mark.slow), pytest.param(26, marks=pytest.mark.slow)]
+PEER_ROUNDS = {16: 7, 20: 5, 24: 2, 26: 2}
+#: A runner whose first round takes longer than this gets no second round.
+LONG_ROUND_SECONDS = 60.0
+#: A peer form projected to take longer than this per round (build plus run) is not run;
+#: the projection is its time at the largest size already run in this process, x 2^(extra qubits).
+MAX_PROJECTED_SECONDS = 120.0
+_PEER_SECONDS: dict = {}  # (graph, label) -> (qubits, build + min run seconds), for the projection
+
+
+def _peak_reset() -> float:
+    """Reset this process's peak RSS (``/proc/self/clear_refs``); return the current RSS in MiB."""
+    gc.collect()
+    with open("/proc/self/clear_refs", "w") as f:
+        f.write("5")
+    return _status_mib("VmRSS")
+
+
+def _status_mib(key: str) -> float:
+    with open("/proc/self/status") as f:
+        return int(re.search(rf"{key}:\s+(\d+)", f.read()).group(1)) / 1024
+
+
+def _workload(graph: str, n: int):
+    sub = gnp_subgraph(n, 0.3, seed=n) if graph == "gnp-0.3" else paper_subgraphs(n, 1)[0]
+    m = qubo.ising(sub)
+    ang = qaoa.linear_ramp(m, 5)
+    return sub, m, ang["gammas"], ang["betas"]
+
+
+@lru_cache(maxsize=1)
+def _warm_everything() -> bool:
+    """One run of ours and of every available peer form at 12 qubits: imports, numba kernels
+    (loaded from the cache or compiled), Aer's and Lightning's first-call costs, before any clock."""
+    _, m, g, b = _workload("gnp-0.3", 12)
+    _ours(m, g, b, SHOTS, 0)
+    for peer in sim_peers.PEERS:
+        if sim_peers.availability(peer):
+            for mode in sim_peers.MODES[peer]:
+                for prec in sim_peers.PRECISIONS[peer]:
+                    sim_peers.build(peer, m, g, b, mode=mode, precision=prec).sample(SHOTS, 0)
+    return True
+
+
+def _check(run, ours_psi, ours_probs, tol) -> dict:
+    """Fidelity and TVD of the peer's final state against ours; fails the benchmark when off."""
+    psi = run.state()
+    fid = abs(np.vdot(ours_psi, psi)) ** 2
+    tvd = 0.5 * float(np.abs(ours_probs - (psi.real**2 + psi.imag**2)).sum())
+    del psi
+    if not (abs(1 - fid) <= tol and tvd <= tol):
+        raise AssertionError(f"{run.peer}/{run.mode}: state differs from ours (1 - fidelity {1 - fid:.2e}, TVD {tvd:.2e})")
+    return {"one_minus_fidelity": float(1 - fid), "tvd": tvd}
+
+
+def _compare(benchmark, graph, n, precision_of_peers):
+    """Build, check, then time ours and every peer in interleaved rounds; fill ``extra_info``."""
+    _warm_everything()
+    sub, m, g, b = _workload(graph, n)
+    diag = qubo.diagonal(m)
+    st = qaoa_sim.evolve(m, g, b)
+    ours_psi, ours_probs = st.amplitudes(), st.probabilities()
+    del st
+    runners = {"ours": None}
+    info = {"peers": {}, "skipped": {}}
+    for peer in sim_peers.PEERS:
+        av = sim_peers.availability(peer)
+        offered = sim_peers.PRECISIONS[peer]  # qsim, single only, runs beside the double-precision peers
+        precs = [p for p in offered if p == precision_of_peers] or (offered[:1] if precision_of_peers == "double" else [])
+        if not precs:
+            info["skipped"][peer] = f"{peer} offers only {offered}"
+        for mode in sim_peers.MODES[peer]:
+            for prec in precs:
+                label = f"{peer}/{mode}/{prec}"
+                if not av:
+                    info["skipped"][label] = av.reason
+                    continue
+                if (graph, label) in _PEER_SECONDS:
+                    n0, sec = _PEER_SECONDS[(graph, label)]
+                    if sec * 2 ** (n - n0) > MAX_PROJECTED_SECONDS:
+                        info["skipped"][label] = f"projected {sec * 2 ** (n - n0):.0f} s (build + run: {sec:.1f} s at {n0} qubits x 2^{n - n0})"
+                        continue
+                run = sim_peers.build(peer, m, g, b, mode=mode, precision=prec, diag=diag)
+                entry = {"build_seconds": run.build_seconds, "settings": run.settings}
+                entry.update(_check(run, ours_psi, ours_probs, 1e-10 if prec == "double" else 1e-4))
+                info["peers"][label] = entry
+                runners[label] = run
+    del ours_psi, ours_probs
+    times = {label: [] for label in runners}
+    for r in range(PEER_ROUNDS[n]):
+        for label, run in runners.items():
+            if r > 0 and times[label][0] > LONG_ROUND_SECONDS:
+                continue
+            base = _peak_reset() if r == 0 else None
+            t = time.perf_counter()
+            if run is None:
+                _ours(m, g, b, SHOTS, r)
+            else:
+                run.sample(SHOTS, r)
+            times[label].append(time.perf_counter() - t)
+            if base is not None:
+                peak = _status_mib("VmHWM")
+                mem = {"peak_rss_mib": peak, "peak_rss_added_mib": peak - base}
+                (info.setdefault("ours", {}) if run is None else info["peers"][label]).update(mem)
+    ours = min(times["ours"])
+    for label, ts in times.items():
+        if label != "ours":
+            e = info["peers"][label]
+            _PEER_SECONDS[(graph, label)] = (n, min(ts) + e["build_seconds"])
+            e.update(seconds=min(ts), rounds=len(ts), ratio=min(ts) / ours, ratio_with_build=(min(ts) + e["build_seconds"]) / ours)
+    info["ours"].update(seconds=ours, rounds=len(times["ours"]))
+    double = [e["seconds"] for lab, e in info["peers"].items() if lab.endswith("/double")]
+    benchmark.pedantic(_ours, args=(m, g, b, SHOTS, 0), rounds=1, iterations=1)
+    benchmark.extra_info.update(
+        graph=graph,
+        qubits=n,
+        couplings=int(len(sub.edges)),
+        p=5,
+        shots=SHOTS,
+        **info,
+        fastest_double_peer=min(double) if double else None,
+        ratio_to_fastest_double_peer=min(double) / ours if double else None,
+        versions=sim_peers.versions(),
+        load_average=_loadavg(),
+        omp_wait_policy=os.environ.get("OMP_WAIT_POLICY"),
+    )
+
+
+def _loadavg() -> list[float]:
+    with open("/proc/loadavg") as f:
+        return [float(x) for x in f.read().split()[:3]]
+
+
+@pytest.mark.parametrize("n", PEER_QUBITS)
+@pytest.mark.parametrize("graph", ["paper-190-full-trips", "gnp-0.3"])
+def test_peers(benchmark, graph, n):
+    """Ours against every peer in double precision (qsim, single only, alongside), same process."""
+    _compare(benchmark, graph, n, "double")
+
+
+@pytest.mark.parametrize("n", [20, pytest.param(26, marks=pytest.mark.slow)])
+def test_peers_single_precision(benchmark, n):
+    """The complex64 forms of Lightning and Aer (and qsim) against ours in complex128, on G(n, 0.3)."""
+    _compare(benchmark, "gnp-0.3", n, "single")
+
+
+@pytest.mark.parametrize("peer,sizes", [("qulacs", (0, 1, 2, 3, 4)), ("qsim", (2, 3, 4, 5, 6))])
+def test_peer_fusion(benchmark, peer, sizes):
+    """Min of 3 runs per fusion size (qulacs block size, 0 = no fusion; qsim max_fused_gate_size)
+    on the 20-qubit paper-190 subgraph, gate by gate; the fastest is :data:`sim_peers.DEFAULT_FUSION`."""
+    if not sim_peers.availability(peer):
+        pytest.skip(sim_peers.availability(peer).reason)
+    _warm_everything()
+    _, m, g, b = _workload("paper-190-full-trips", 20)
+    table = {}
+    for f in sizes:
+        run = sim_peers.build(peer, m, g, b, fusion=f)
+        ts = []
+        for r in range(3):
+            t = time.perf_counter()
+            run.sample(SHOTS, r)
+            ts.append(time.perf_counter() - t)
+        table[f] = {"seconds": min(ts), "build_seconds": run.build_seconds, **run.settings}
+    benchmark.pedantic(_ours, args=(m, g, b, SHOTS, 0), rounds=1, iterations=1)
+    best = min(table, key=lambda f: table[f]["seconds"])
+    benchmark.extra_info.update(peer=peer, table=table, fastest=best, default=sim_peers.DEFAULT_FUSION[peer], load_average=_loadavg())
 
 
 def test_qokit_peer(benchmark):

@@ -7,33 +7,7 @@ from scipy import stats
 from rsbench.formulations import qubo
 from rsbench.formulations.subgraph import Subgraph
 from rsbench.solvers import qaoa_qiskit, qaoa_sim
-
-
-def random_ising(rng, n, p=0.4):
-    pairs = np.array([(i, j) for i in range(n) for j in range(i + 1, n) if rng.random() < p], dtype=np.int64)
-    pairs = pairs.reshape(-1, 2)
-    return qubo.Ising(rng.normal(size=n), pairs, rng.normal(size=len(pairs)), rng.normal())
-
-
-def reference_state(model, gammas, betas):
-    """Obvious simulator: dense diagonal phase, then exp(-i b X) qubit by qubit via reshape."""
-    n = model.n
-    e = np.empty(2**n)
-    step = min(2**n, 2**18)
-    for lo in range(0, 2**n, step):  # the energy formula, in blocks to bound memory
-        z = 1.0 - 2.0 * ((np.arange(lo, lo + step)[:, None] >> np.arange(n)[None, :]) & 1)
-        eb = model.offset + z @ model.h
-        if model.edges.size:
-            eb = eb + np.sum(model.couplings * z[:, model.edges[:, 0]] * z[:, model.edges[:, 1]], axis=1)
-        e[lo : lo + step] = eb
-    psi = np.full(2**n, 2 ** (-n / 2), dtype=complex)
-    for g, b in zip(gammas, betas):
-        psi = psi * np.exp(-1j * g * e)
-        u = np.array([[np.cos(b), -1j * np.sin(b)], [-1j * np.sin(b), np.cos(b)]])
-        for q in range(n):
-            t = psi.reshape(2 ** (n - q - 1), 2, 2**q)
-            psi = np.einsum("ab,xbq->xaq", u, t).reshape(-1)
-    return psi
+from tests.oracles.qaoa_ref import random_ising, reference_state
 
 
 def tvd(p, q):
