@@ -12,8 +12,15 @@ to ``benchmark.extra_info``:
   (:mod:`rsbench.sim_peers`), each gate by gate and with the cost layer as
   one diagonal operator where it offers one, at 16, 20, 24 and 26 qubits,
   p = 5, the full state plus 10,000 samples, on the paper-190 "full-trips"
-  subgraph and on G(n, 0.3), timed in the same process (min of N interleaved
-  rounds), every peer's state checked against ours first; peak RSS of each.
+  subgraph and on G(n, 0.3), timed in the same process (min of N rounds,
+  each peer's alternating with ours), every peer's state checked against ours first; peak RSS of each.
+  A peer form projected (from a smaller size in the same process) past
+  ``MAX_PROJECTED_SECONDS`` (``RSBENCH_PEER_MAX_SECONDS``) is recorded as not
+  run, with the projection; ``RSBENCH_PEERS`` selects forms. On a
+  shared host run it with ``OMP_WAIT_POLICY=passive`` (recorded in
+  ``extra_info``): every OpenMP runtime in the process reads it when it
+  loads (numba's, which ours runs on, and each peer's), and spinning
+  threads otherwise lose their share of an oversubscribed CPU.
 - ``test_peers_single_precision``: the peers that offer complex64 (qsim
   only has it), beside ours in double precision.
 - ``test_peer_fusion``: qulacs' and qsim's fusion sizes at 20 qubits (it
@@ -124,12 +131,15 @@ def test_sim_vs_aer_20q_p5(benchmark, graph):
 # --- speed peers (rsbench.sim_peers) ------------------------------------------------
 
 PEER_QUBITS = [16, 20, pytest.param(24, marks=pytest.mark.slow), pytest.param(26, marks=pytest.mark.slow)]
-PEER_ROUNDS = {16: 7, 20: 5, 24: 2, 26: 2}
+PEER_ROUNDS = {16: 5, 20: 3, 24: 2, 26: 2}  # per peer form, each beside a run of ours
 #: A runner whose first round takes longer than this gets no second round.
-LONG_ROUND_SECONDS = 60.0
+LONG_ROUND_SECONDS = 30.0
 #: A peer form projected to take longer than this per round (build plus run) is not run;
 #: the projection is its time at the largest size already run in this process, x 2^(extra qubits).
-MAX_PROJECTED_SECONDS = 120.0
+MAX_PROJECTED_SECONDS = float(os.environ.get("RSBENCH_PEER_MAX_SECONDS", "120"))
+#: ``RSBENCH_PEERS="lightning/diagonal/double,..."`` runs only the forms listed (the rest are
+#: recorded as not selected): for a single large size without the smaller ones before it.
+SELECTED_FORMS = [f for f in os.environ.get("RSBENCH_PEERS", "").split(",") if f]
 _PEER_SECONDS: dict = {}  # (graph, label) -> (qubits, build + min run seconds), for the projection
 
 
@@ -178,62 +188,73 @@ def _check(run, ours_psi, ours_probs, tol) -> dict:
     return {"one_minus_fidelity": float(1 - fid), "tvd": tvd}
 
 
+def _forms(precision_of_peers: str):
+    """``(peer, mode, precision)`` to run: each peer's forms in that precision; in double
+    precision qsim (single only) runs alongside, in single precision qulacs (double only) does not."""
+    for peer in sim_peers.PEERS:
+        offered = sim_peers.PRECISIONS[peer]
+        precs = [p for p in offered if p == precision_of_peers] or (offered[:1] if precision_of_peers == "double" else [])
+        for mode in sim_peers.MODES[peer]:
+            for prec in precs:
+                yield peer, mode, prec
+
+
+def _timed(func, times: list, mem: dict | None = None) -> None:
+    """Append the seconds of ``func()`` to ``times``; with ``mem``, record the peak RSS it reached."""
+    base = _peak_reset() if mem is not None else 0.0
+    t = time.perf_counter()
+    func()
+    times.append(time.perf_counter() - t)
+    if mem is not None:
+        peak = _status_mib("VmHWM")
+        mem.update(peak_rss_mib=peak, peak_rss_added_mib=peak - base)
+
+
 def _compare(benchmark, graph, n, precision_of_peers):
-    """Build, check, then time ours and every peer in interleaved rounds; fill ``extra_info``."""
+    """Ours against every peer form, one peer at a time (its rounds alternate with ours), so
+    only one peer's circuit and state are in memory; build, check, time, free; fill ``extra_info``."""
     _warm_everything()
     sub, m, g, b = _workload(graph, n)
     diag = qubo.diagonal(m)
     st = qaoa_sim.evolve(m, g, b)
     ours_psi, ours_probs = st.amplitudes(), st.probabilities()
     del st
-    runners = {"ours": None}
-    info = {"peers": {}, "skipped": {}}
-    for peer in sim_peers.PEERS:
+    info = {"peers": {}, "skipped": {}, "ours": {}}
+    ours_times: list = []
+    _timed(lambda: _ours(m, g, b, SHOTS, 0), ours_times, info["ours"])
+    rounds = PEER_ROUNDS[n]
+    for peer, mode, prec in _forms(precision_of_peers):
+        label = f"{peer}/{mode}/{prec}"
         av = sim_peers.availability(peer)
-        offered = sim_peers.PRECISIONS[peer]  # qsim, single only, runs beside the double-precision peers
-        precs = [p for p in offered if p == precision_of_peers] or (offered[:1] if precision_of_peers == "double" else [])
-        if not precs:
-            info["skipped"][peer] = f"{peer} offers only {offered}"
-        for mode in sim_peers.MODES[peer]:
-            for prec in precs:
-                label = f"{peer}/{mode}/{prec}"
-                if not av:
-                    info["skipped"][label] = av.reason
-                    continue
-                if (graph, label) in _PEER_SECONDS:
-                    n0, sec = _PEER_SECONDS[(graph, label)]
-                    if sec * 2 ** (n - n0) > MAX_PROJECTED_SECONDS:
-                        info["skipped"][label] = f"projected {sec * 2 ** (n - n0):.0f} s (build + run: {sec:.1f} s at {n0} qubits x 2^{n - n0})"
-                        continue
-                run = sim_peers.build(peer, m, g, b, mode=mode, precision=prec, diag=diag)
-                entry = {"build_seconds": run.build_seconds, "settings": run.settings}
-                entry.update(_check(run, ours_psi, ours_probs, 1e-10 if prec == "double" else 1e-4))
-                info["peers"][label] = entry
-                runners[label] = run
-    del ours_psi, ours_probs
-    times = {label: [] for label in runners}
-    for r in range(PEER_ROUNDS[n]):
-        for label, run in runners.items():
-            if r > 0 and times[label][0] > LONG_ROUND_SECONDS:
+        if not av:
+            info["skipped"][label] = av.reason
+            continue
+        if SELECTED_FORMS and label not in SELECTED_FORMS:
+            info["skipped"][label] = "not selected (RSBENCH_PEERS)"
+            continue
+        if (graph, label) in _PEER_SECONDS:
+            n0, sec = _PEER_SECONDS[(graph, label)]
+            if sec * 2 ** (n - n0) > MAX_PROJECTED_SECONDS:
+                info["skipped"][label] = f"projected {sec * 2 ** (n - n0):.0f} s (build + run: {sec:.1f} s at {n0} qubits x 2^{n - n0})"
                 continue
-            base = _peak_reset() if r == 0 else None
-            t = time.perf_counter()
-            if run is None:
-                _ours(m, g, b, SHOTS, r)
-            else:
-                run.sample(SHOTS, r)
-            times[label].append(time.perf_counter() - t)
-            if base is not None:
-                peak = _status_mib("VmHWM")
-                mem = {"peak_rss_mib": peak, "peak_rss_added_mib": peak - base}
-                (info.setdefault("ours", {}) if run is None else info["peers"][label]).update(mem)
-    ours = min(times["ours"])
-    for label, ts in times.items():
-        if label != "ours":
-            e = info["peers"][label]
-            _PEER_SECONDS[(graph, label)] = (n, min(ts) + e["build_seconds"])
-            e.update(seconds=min(ts), rounds=len(ts), ratio=min(ts) / ours, ratio_with_build=(min(ts) + e["build_seconds"]) / ours)
-    info["ours"].update(seconds=ours, rounds=len(times["ours"]))
+        run = sim_peers.build(peer, m, g, b, mode=mode, precision=prec, diag=diag)
+        e = {"build_seconds": run.build_seconds, "settings": run.settings}
+        e.update(_check(run, ours_psi, ours_probs, 1e-10 if prec == "double" else 1e-4))
+        times: list = []
+        for r in range(rounds):
+            if r > 0 and times[0] > LONG_ROUND_SECONDS:
+                break
+            _timed(lambda: run.sample(SHOTS, r), times, e if r == 0 else None)
+            _timed(lambda: _ours(m, g, b, SHOTS, r), ours_times)
+        e.update(seconds=min(times), rounds=len(times))
+        info["peers"][label] = e
+        _PEER_SECONDS[(graph, label)] = (n, min(times) + run.build_seconds)
+        del run
+    del ours_psi, ours_probs
+    ours = min(ours_times)
+    info["ours"].update(seconds=ours, rounds=len(ours_times))
+    for e in info["peers"].values():
+        e.update(ratio=e["seconds"] / ours, ratio_with_build=(e["seconds"] + e["build_seconds"]) / ours)
     double = [e["seconds"] for lab, e in info["peers"].items() if lab.endswith("/double")]
     benchmark.pedantic(_ours, args=(m, g, b, SHOTS, 0), rounds=1, iterations=1)
     benchmark.extra_info.update(

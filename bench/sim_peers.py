@@ -237,7 +237,11 @@ def _lightning(model, gammas, betas, mode, diag, fusion, precision):
     n = model.n
     fields, pairs = _terms(model)
     wires = list(range(n))[::-1]  # wire label = qubit; the first wire is the most significant bit
-    phases = [scipy.sparse.diags(ph, format="csr") for ph in _phases(model, gammas, diag)] if mode == "diagonal" else None
+    phases = None
+    if mode == "diagonal":  # CSR diagonals sharing one index array (2^n non-zeros each)
+        size = 1 << n
+        idx = np.arange(size + 1, dtype=np.int32)
+        phases = [scipy.sparse.csr_matrix((ph, idx[:size], idx), shape=(size, size)) for ph in _phases(model, gammas, diag)]
 
     def ops():
         for i in range(n):
