@@ -35,8 +35,10 @@ ci-fresh:
 	cd "$$tmp/rsbench" && NUMBA_CACHE_DIR="$$tmp/numba-cache" $(MAKE) --no-print-directory test PY=$(PY); \
 	echo "ci-fresh: passed in $$(( $$(date +%s) - start )) s (fresh clone of $$(git -C "$(CURDIR)" rev-parse --short HEAD), empty numba cache)"
 
+# Passive OpenMP waiting for every runtime in the process (ours and the simulator
+# peers alike): on a shared 2-core host, spinning waits cost the simulator 2.7x.
 bench: $(STAMP)
-	$(PYTEST) --benchmark-only bench/
+	OMP_WAIT_POLICY=passive $(PYTEST) --benchmark-only bench/
 
 # The committed reference report (resumable: rerun to finish an interrupted sweep).
 report-reference: $(STAMP)
