@@ -73,6 +73,9 @@ __all__ = [
     "MAX_DIAGONAL_QUBITS",
     "to_sparse_pauli_op",
     "to_quadratic_program",
+    "selection_masks",
+    "basis_states",
+    "masks_to_nodes",
     "bits_to_nodes",
     "nodes_to_bits",
     "count_key_to_bits",
@@ -342,23 +345,82 @@ def to_quadratic_program(sub: Subgraph, lam: float | None = None, name: str = "m
 
 
 # --- bitstrings, node sets, plans --------------------------------------------
+#
+# Two encodings of a node set, one pair of conversions between them (in
+# qiskit-optimization's convert / interpret style):
+#
+# - a *basis state* ``b`` (what a sampler measures): bit ``i`` is qubit ``i``,
+#   and bit 0 means node ``i`` is selected (the paper's (z + 1)/2 = 1);
+# - a *selection mask* ``m`` (what pruning and completion work on): bit ``i``
+#   set means node ``i`` is selected.
+#
+# :func:`selection_masks` interprets basis states as masks, :func:`basis_states`
+# converts masks back; both are ``x XOR (2^k - 1)``.
+
+
+def _full(k: int) -> int:
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k <= 63:
+        raise ValueError(f"k: expected a whole number 0 <= k <= 63, got {k!r}")
+    return (1 << int(k)) - 1
+
+
+def _bit_array(x, k: int, what: str) -> np.ndarray:
+    a = np.asarray(x, dtype=np.int64)
+    if a.size and (a.min() < 0 or (k < 63 and int(a.max()) >> k)):
+        raise ValueError(f"{what}: expected integers in [0, 2^{k})")
+    return a
+
+
+def selection_masks(states, k: int) -> np.ndarray:
+    """Interpret measured basis states (bit 0 = selected) as selection masks (bit 1 = selected).
+
+    >>> selection_masks([0b000, 0b010], 3).tolist()   # all nodes; nodes 0 and 2
+    [7, 5]
+    """
+    full = _full(k)
+    return np.bitwise_xor(_bit_array(states, k, "states"), np.int64(full))
+
+
+def basis_states(masks, k: int) -> np.ndarray:
+    """Convert selection masks (bit 1 = selected) to the basis states that measure them.
+
+    The inverse of :func:`selection_masks`.
+
+    >>> basis_states([7, 5], 3).tolist()
+    [0, 2]
+    """
+    full = _full(k)
+    return np.bitwise_xor(_bit_array(masks, k, "masks"), np.int64(full))
+
+
+def masks_to_nodes(mask: int, k: int) -> np.ndarray:
+    """Local indices of the nodes a selection mask selects (its set bits), ascending.
+
+    >>> masks_to_nodes(0b101, 3).tolist()
+    [0, 2]
+    """
+    _full(k)
+    m = int(mask)
+    if m < 0 or m >> k:
+        raise ValueError(f"mask: expected 0 <= mask < 2^{k}, got {m}")
+    return np.flatnonzero((m >> np.arange(k)) & 1)
 
 
 def bits_to_nodes(b: int, k: int) -> np.ndarray:
     """Local indices of the nodes selected by basis state ``b`` (bit 0 = selected)."""
-    if k < 0 or k > 63:
-        raise ValueError(f"k: expected 0 <= k <= 63, got {k}")
     b = int(b)
+    if not 0 <= k <= 63:
+        raise ValueError(f"k: expected 0 <= k <= 63, got {k}")
     if b < 0 or b >> k:
         raise ValueError(f"b: expected 0 <= b < 2^{k}, got {b}")
-    return np.flatnonzero(((b >> np.arange(k)) & 1) == 0)
+    return masks_to_nodes(int(selection_masks(b, k)), k)
 
 
 def nodes_to_bits(nodes, k: int) -> int:
     """Inverse of :func:`bits_to_nodes`: the basis state selecting exactly ``nodes``."""
-    sel = np.zeros(k, dtype=bool)
-    sel[np.asarray(nodes, dtype=np.int64)] = True
-    return int(np.sum((~sel).astype(np.int64) << np.arange(k)))
+    idx = np.asarray(nodes, dtype=np.int64)
+    mask = int(np.bitwise_or.reduce(np.int64(1) << idx)) if idx.size else 0
+    return int(basis_states(mask, k))
 
 
 def count_key_to_bits(key: str) -> int:

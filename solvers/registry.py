@@ -96,6 +96,7 @@ SUBGRAPH_SOLVERS: dict[str, SolverSpec] = _specs(
     SolverSpec("random", "solvers.subgraph:make_random", "uniform random samples, each pruned, best kept"),
     SolverSpec("qaoa-p1", "solvers.qaoa:make_qaoa_p1", "QAOA p=1, analytic angles, fast simulator, pruned samples"),
     SolverSpec("qaoa-p5", "solvers.qaoa:make_qaoa_p5", "QAOA p=5, linear-ramp angles, fast simulator, pruned samples"),
+    SolverSpec("sa", "solvers.sa:make_sa", "simulated annealing (dwave-samplers) on the same QUBO, pruned reads", check="solvers.sa:sa_availability"),
     SolverSpec(
         "qaoa-iqm",
         "solvers.iqm:make_qaoa_iqm",

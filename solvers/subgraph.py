@@ -13,7 +13,8 @@ to an independent set of its local nodes (see :mod:`rsbench.solvers.registry`).
 - ``random``: ``shots`` (10,000) uniformly random node sets (each node in
   with probability 1/2), each pruned to an independent set by the paper's
   procedure (:func:`rsbench.solvers.pruning.prune_to_independent`, here in a
-  batch version checked against it), the heaviest kept.
+  batch version checked against it), optionally completed
+  (``complete="greedy"``), the heaviest kept (:mod:`rsbench.solvers.sampling`).
 
 Nodes with :math:`w \\le 0` never raise the weight of an independent set, so
 the exact solvers leave them out (a zero-weight node could be added without
@@ -25,18 +26,21 @@ needs integer weights: Subgraph weights are integers by construction.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import networkx as nx
 import numpy as np
 
 from ..formulations.subgraph import Subgraph, SubgraphSolution
 from ._highs import new_highs
-from .prune_batch import prune_rows
+from .sampling import COMPLETIONS, DEFAULT_SHOTS, SamplingSolver, build_options, check_whole
 
 __all__ = [
     "make_exact_clique",
     "make_exact_ilp",
     "make_random",
+    "RandomOptions",
+    "RandomSolver",
     "exact_clique_mwis",
     "solve_mwis_highs",
 ]
@@ -105,33 +109,47 @@ def make_exact_ilp(*, time_limit: float | None = None, **options):
 
 
 # --------------------------------------------------------------------------- random
-def make_random(*, shots: int = 10_000, **options):
-    """Factory of the ``random`` solver: ``shots`` uniform samples, pruned, best kept.
+@dataclass(frozen=True)
+class RandomOptions:
+    """Options of the ``random`` solver.
 
-    Ties between equally heavy pruned sets go to the first sample drawn.
+    Parameters
+    ----------
+    shots : int
+        Uniformly random node sets per subgraph (each node in with probability 1/2).
+    complete : {"none", "greedy"}
+        ``"greedy"`` extends each pruned set to a maximal one
+        (:mod:`rsbench.solvers.sampling`).
     """
-    _no_options("random", options)
-    if isinstance(shots, bool) or not isinstance(shots, (int, np.integer)) or shots < 1:
-        raise ValueError(f"random: shots: expected a whole number >= 1, got {shots!r}")
 
-    def solver(sub: Subgraph, rng) -> SubgraphSolution:
-        t0 = time.perf_counter()
-        rng = np.random.default_rng(rng)
-        masks = rng.random((int(shots), sub.k)) < 0.5
-        pruned, ind = prune_rows(sub, masks)
-        weights = pruned.astype(np.int64) @ sub.weights
-        best = int(np.argmax(weights))
-        return SubgraphSolution(
-            np.flatnonzero(pruned[best]),
-            {
-                "seconds": time.perf_counter() - t0,
-                "shots": int(shots),
-                "fraction_independent": float(ind.mean()),
-                "best_weight": int(weights[best]),
-            },
-        )
+    shots: int = DEFAULT_SHOTS
+    complete: str = "none"
 
-    return solver
+    def __post_init__(self):
+        check_whole("random: shots", self.shots)
+        if self.complete not in COMPLETIONS:
+            raise ValueError(f"random: complete: expected one of {', '.join(COMPLETIONS)}, got {self.complete!r}")
+
+
+class RandomSolver(SamplingSolver):
+    """``shots`` uniform node sets, pruned (and completed), the heaviest kept; ties to the first drawn."""
+
+    name = "random"
+    ties = "first-drawn"
+
+    def sample(self, sub: Subgraph, rng: np.random.Generator) -> tuple[np.ndarray, dict]:
+        rows = rng.random((int(self.options.shots), sub.k)) < 0.5
+        return rows.astype(np.int64) @ (np.int64(1) << np.arange(sub.k, dtype=np.int64)), {}
+
+
+def make_random(options: RandomOptions | None = None, **overrides) -> RandomSolver:
+    """Factory of the ``random`` solver; ``options`` (:class:`RandomOptions`) with keyword overrides.
+
+    >>> g = Subgraph(np.array([3, 4, 3]), np.array([[0, 1], [1, 2]]))
+    >>> make_random(shots=50)(g, np.random.default_rng(0)).nodes.tolist()
+    [0, 2]
+    """
+    return RandomSolver(build_options(RandomOptions, options, overrides, "random"))
 
 
 # --------------------------------------------------------------------------- MWIS by HiGHS
