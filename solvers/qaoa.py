@@ -51,26 +51,36 @@ and returns the heaviest; ``info`` records ``shots``,
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import minimize, minimize_scalar
 
-from ..formulations.qubo import Ising, bits_to_nodes, diagonal, ising
-from ..formulations.subgraph import Subgraph, SubgraphSolution
+from ..formulations.qubo import Ising, bits_to_nodes, default_lambda, diagonal, ising, selection_masks
+from ..formulations.subgraph import Subgraph
 from . import qaoa_sim
-from .prune_batch import mask_weights, prune_masks
+from .prune_batch import complete_masks, mask_weights, prune_masks
+from .sampling import COMPLETIONS, DEFAULT_SHOTS, SamplingSolver, build_options, check_solver_call, check_whole, finish
 
 __all__ = [
     "DEFAULT_DELTAS",
     "DEFAULT_SHOTS",
+    "OBJECTIVES",
+    "ANGLE_METHODS",
     "p1_expectation",
     "p1_coefficients",
     "train_p1",
     "linear_ramp",
     "optimise_angles",
-    "Angles",
+    "Target",
+    "final_weights",
+    "train_angles",
+    "transfer_angles",
+    "choose_angles",
+    "check_solver_call",
     "QaoaConfig",
+    "P1_DEFAULTS",
+    "P5_DEFAULTS",
     "QaoaSolver",
     "make_qaoa_p1",
     "make_qaoa_p5",
@@ -78,7 +88,6 @@ __all__ = [
     "solve_samples",
 ]
 
-DEFAULT_SHOTS = 10_000
 #: (Delta_beta, Delta_gamma) of the p=5 linear ramp on the normalised H.
 DEFAULT_DELTAS = (0.3, 0.6)
 
@@ -236,10 +245,10 @@ def optimise_angles(model: Ising, gammas0, betas0, *, maxiter: int = 200, diag: 
     return {"gammas": r.x[:p] / s, "betas": r.x[p:], "gamma_norm": r.x[:p], "energy": float(r.fun), "evaluations": int(r.nfev), "scale": s}
 
 
-# --- samplers -------------------------------------------------------------------
+# --- training targets beyond <H> ---------------------------------------------
 
 
-def optimum_mask(sub: Subgraph, diag_or_none=None) -> np.ndarray:
+def optimum_mask(sub: Subgraph) -> np.ndarray:
     """Boolean mask over basis states: the optimal independent sets (brute force, 2^k).
 
     Uses a penalty ``lam = sum |w| + 1`` so every dependent state lies above
@@ -250,60 +259,144 @@ def optimum_mask(sub: Subgraph, diag_or_none=None) -> np.ndarray:
     return d == d.min()
 
 
-def solve_samples(sub: Subgraph, states: np.ndarray) -> tuple[np.ndarray, dict]:
-    """Prune sampled basis states (bit 0 = selected) and keep the heaviest independent set.
+def final_weights(sub: Subgraph, complete: str = "none") -> np.ndarray:
+    """Weight of every basis state after pruning (and completion, ties by index): ``W[b]``, 2^k int64.
 
-    Returns the local nodes and ``{"fraction_independent", "best_weight", "distinct_samples"}``.
-    Ties between equal weights go to the smallest pruned mask value
-    (deterministic for given samples).
+    The table behind ``objective="best"``; ``O(2^k k^2)``.
     """
-    k = sub.k
-    full = (1 << k) - 1
-    uniq, counts = np.unique(states, return_counts=True)
-    sel = np.bitwise_xor(uniq, full)  # bit 0 = selected, so flip
-    pruned, indep = prune_masks(sub, sel)
-    w = mask_weights(sub, pruned)
-    best_w = w.max()
-    best = int(pruned[w == best_w].min())
-    nodes = np.flatnonzero((best >> np.arange(k)) & 1)
-    info = {
-        "fraction_independent": float(counts[indep].sum() / counts.sum()),
-        "best_weight": int(best_w),
-        "distinct_samples": int(len(uniq)),
-    }
-    return nodes, info
+    states = np.arange(1 << sub.k, dtype=np.int64)
+    final, _ = prune_masks(sub, selection_masks(states, sub.k))
+    if complete == "greedy":
+        final = complete_masks(sub, final, np.arange(sub.k))
+    return mask_weights(sub, final)
 
 
-@dataclass(frozen=True)
-class Angles:
-    """How angles are chosen: ``"analytic"`` (p=1 only), ``"ramp"``, or ``"cobyla"`` (from the ramp/analytic start)."""
+class Target:
+    """A training target on the exact distribution ``|psi|^2`` of one subgraph (lower is better).
 
-    method: str = "ramp"
-    deltas: tuple[float, float] = DEFAULT_DELTAS
-    cobyla_maxiter: int = 200
+    - ``"energy"``: ``<H> / s`` (``s`` = :attr:`Ising.scale`);
+    - ``"cvar"``: ``CVaR_alpha / s``, the mean energy of the lowest
+      ``alpha``-fraction of the probability mass (Barkoutsos et al. 2020);
+      with energies sorted ascending, ``E_(1) <= E_(2) <= ...`` and their
+      probabilities ``p_(j)``, the level ``J`` where the cumulative mass
+      ``P_J`` first reaches ``alpha``:
+      ``CVaR = (sum_{j<J} p_(j) E_(j) + (alpha - P_{J-1}) E_(J)) / alpha``;
+    - ``"best"``: ``-E[max of m shots of W] / max W``, the expected best
+      final weight of ``m = best_of`` shots (:func:`final_weights`, same
+      formula as :func:`rsbench.solvers.sampling.expected_best_of`), as a
+      fraction of the optimum.
+    """
 
-    def __post_init__(self):
-        if self.method not in ("analytic", "ramp", "cobyla"):
-            raise ValueError(f"angles: expected 'analytic', 'ramp' or 'cobyla', got {self.method!r}")
+    def __init__(self, sub: Subgraph, model: Ising, objective: str, *, alpha: float = 0.1, best_of: int = 100,
+                 complete: str = "none"):
+        if objective not in OBJECTIVES:
+            raise ValueError(f"objective: expected one of {', '.join(OBJECTIVES)}, got {objective!r}")
+        self.objective, self.alpha, self.best_of = objective, float(alpha), int(best_of)
+        if objective == "best":
+            v = final_weights(sub, complete).astype(np.float64)
+            v /= max(v.max(), 1.0)
+            v = -v  # lower is better, like the energies
+        else:
+            v = diagonal(model) / model.scale
+        if objective == "energy":
+            self.values, self.order = v, None
+        else:
+            self.order = np.argsort(v, kind="stable")
+            self.values = v[self.order]
+
+    def __call__(self, probs: np.ndarray) -> float:
+        if self.order is None:
+            return float(np.dot(probs, self.values))
+        p = probs[self.order]
+        F = np.cumsum(p)
+        if self.objective == "cvar":
+            J = int(np.searchsorted(F, self.alpha))
+            J = min(J, len(F) - 1)
+            below = F[J - 1] if J else 0.0
+            return float((np.dot(p[:J], self.values[:J]) + (self.alpha - below) * self.values[J]) / self.alpha)
+        # "best": values are -W ascending, i.e. W descending; P(max >= W_j) = 1 - (1 - F_j)^m
+        F[-1] = 1.0
+        tail = 1.0 - (1.0 - np.concatenate([[0.0], F[:-1]])) ** self.best_of
+        reach = 1.0 - (1.0 - F) ** self.best_of
+        return float(np.dot(self.values, reach - tail))
+
+
+def train_angles(problems, gamma_norm0, betas0, *, maxiter: int = 100) -> dict:
+    """COBYLA on the mean of the targets of ``problems`` over shared *normalised* angles.
+
+    ``problems`` is a list of ``(model, target)``; the raw angles of each are
+    ``gamma_norm / model.scale`` and ``betas``. Returns ``gamma_norm``,
+    ``betas``, ``objective`` (the mean target at the end), ``start_objective``
+    and ``evaluations``.
+    """
+    g0 = np.asarray(gamma_norm0, dtype=float)
+    b0 = np.asarray(betas0, dtype=float)
+    p = len(g0)
+    buffers = [None] * len(problems)
+
+    def f(x):
+        tot = 0.0
+        for i, (model, target) in enumerate(problems):
+            buffers[i] = qaoa_sim.evolve(model, x[:p] / model.scale, x[p:], state=buffers[i])
+            tot += target(buffers[i].probabilities())
+        return tot / len(problems)
+
+    x0 = np.concatenate([g0, b0])
+    f0 = f(x0)
+    r = minimize(f, x0, method="COBYLA", options={"maxiter": int(maxiter), "rhobeg": 0.1})
+    x, fx = (r.x, float(r.fun)) if r.fun <= f0 else (x0, f0)
+    return {"gamma_norm": x[:p], "betas": x[p:], "objective": fx, "start_objective": f0, "evaluations": int(r.nfev)}
+
+
+# --- options --------------------------------------------------------------------
+
+#: training targets (:class:`Target`); "energy" is the paper's <H>
+OBJECTIVES = ("energy", "cvar", "best")
+ANGLE_METHODS = ("analytic", "ramp", "cobyla", "transfer")
 
 
 @dataclass(frozen=True)
 class QaoaConfig:
-    """Options of the simulated QAOA subgraph solvers.
+    """Options of the simulated QAOA subgraph solvers (defaults: :data:`P1_DEFAULTS`, :data:`P5_DEFAULTS`).
 
     Parameters
     ----------
     p : int
         Layers.
     angles : str
-        ``"analytic"`` (p = 1), ``"ramp"`` or ``"cobyla"``.
+        ``"analytic"`` (p = 1, Ozaeta et al.), ``"ramp"`` (linear ramp),
+        ``"cobyla"`` (COBYLA per subgraph from that start), or
+        ``"transfer"`` (normalised angles trained once on the transfer set
+        and reused on every subgraph; module docstring).
+    objective : {"energy", "cvar", "best"}
+        What training minimises (:class:`Target`). With ``"energy"`` the
+        analytic / ramp angles need no training; ``"cvar"`` and ``"best"``
+        train by COBYLA from them, per subgraph up to ``train_max_k`` nodes,
+        or once with ``angles="transfer"``.
+    alpha : float
+        CVaR fraction, ``0 < alpha <= 1``.
+    best_of : int
+        ``m`` of the ``"best"`` target (expected best of ``m`` shots).
+    train_maxiter : int
+        COBYLA iterations for ``"cvar"``, ``"best"`` and ``"transfer"`` (and
+        ``cobyla_maxiter`` for ``angles="cobyla"``).
+    train_max_k : int
+        Largest subgraph trained on its own statevector (2^k per evaluation);
+        larger ones need ``angles="transfer"``.
+    transfer_k, transfer_count, transfer_seed : int
+        The transfer set: ``transfer_count`` subgraphs of ``transfer_k``
+        nodes that divide-and-conquer hands out on paper-190 (first round,
+        "full-trips", exact subgraph solver, tie seeds from ``transfer_seed``;
+        :func:`rsbench.solvers.subgraph.dnc_subgraphs`).
     shots : int
         Samples per subgraph (paper: 10,000).
-    lam : float, optional
-        Edge penalty; default ``4 max |w|`` (:func:`rsbench.formulations.qubo.default_lambda`).
+    lam, lam_factor : float, optional
+        Edge penalty: ``lam`` absolute, or ``lam_factor * max |w|``; default
+        ``4 max |w|`` (the paper's).
+    complete : {"none", "greedy"}
+        Greedy completion of each pruned sample (:mod:`rsbench.solvers.sampling`).
     deltas : (float, float)
         Linear-ramp ``(Delta_beta, Delta_gamma)``.
-    cobyla_maxiter : int
     p_optimum_max_k : int
         Largest subgraph for which the exact optimum is brute-forced for ``p_optimum``.
     max_qubits : int
@@ -312,91 +405,192 @@ class QaoaConfig:
 
     p: int = 1
     angles: str = "analytic"
+    objective: str = "energy"
+    alpha: float = 0.1
+    best_of: int = 100
+    train_maxiter: int = 100
+    train_max_k: int = 22
+    transfer_k: int = 12
+    transfer_count: int = 4
+    transfer_seed: int = 1000
     shots: int = DEFAULT_SHOTS
     lam: float | None = None
+    lam_factor: float | None = None
+    complete: str = "none"
     deltas: tuple[float, float] = DEFAULT_DELTAS
     cobyla_maxiter: int = 200
     p_optimum_max_k: int = 20
     max_qubits: int = 26
-    extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        if int(self.p) != self.p or self.p < 1:
-            raise ValueError(f"p: expected a positive integer, got {self.p!r}")
-        Angles(self.angles)
+        check_whole("p", self.p)
+        if self.angles not in ANGLE_METHODS:
+            raise ValueError(f"angles: expected one of {', '.join(map(repr, ANGLE_METHODS))}, got {self.angles!r}")
         if self.angles == "analytic" and self.p != 1:
             raise ValueError(f"angles='analytic' needs p=1, got p={self.p}")
-        if int(self.shots) != self.shots or self.shots < 1:
-            raise ValueError(f"shots: expected a positive integer, got {self.shots!r}")
-        if self.lam is not None and not (np.isfinite(self.lam) and self.lam > 0):
-            raise ValueError(f"lam: expected a positive number, got {self.lam!r}")
+        if self.objective not in OBJECTIVES:
+            raise ValueError(f"objective: expected one of {', '.join(OBJECTIVES)}, got {self.objective!r}")
+        if not (isinstance(self.alpha, (int, float)) and 0 < self.alpha <= 1):
+            raise ValueError(f"alpha: expected 0 < alpha <= 1, got {self.alpha!r}")
+        for name in ("best_of", "train_maxiter", "shots", "cobyla_maxiter", "transfer_count"):
+            check_whole(name, getattr(self, name))
+        check_whole("transfer_k", self.transfer_k, 2)
+        check_whole("transfer_seed", self.transfer_seed, 0)
+        check_whole("train_max_k", self.train_max_k, 1)
+        check_whole("p_optimum_max_k", self.p_optimum_max_k, 0)
+        if self.lam is not None and self.lam_factor is not None:
+            raise ValueError("lam, lam_factor: give at most one")
+        for name in ("lam", "lam_factor"):
+            v = getattr(self, name)
+            if v is not None and not (np.isfinite(v) and v > 0):
+                raise ValueError(f"{name}: expected a positive number, got {v!r}")
+        if self.complete not in COMPLETIONS:
+            raise ValueError(f"complete: expected one of {', '.join(COMPLETIONS)}, got {self.complete!r}")
         if len(self.deltas) != 2:
             raise ValueError("deltas: expected (Delta_beta, Delta_gamma)")
         if not 1 <= self.max_qubits <= qaoa_sim.MAX_QUBITS:
             raise ValueError(f"max_qubits: expected 1..{qaoa_sim.MAX_QUBITS}, got {self.max_qubits}")
 
+    def penalty(self, sub: Subgraph) -> float | None:
+        """The ``lam`` to build ``sub``'s Hamiltonian with (None: the default)."""
+        if self.lam_factor is not None:
+            return self.lam_factor * default_lambda(sub.weights) / 4
+        return self.lam
 
-def choose_angles(model: Ising, cfg: QaoaConfig, diag: np.ndarray | None = None) -> dict:
-    """Angles for ``model`` per ``cfg`` (raw gammas, betas and training details)."""
-    if cfg.angles == "analytic":
-        return train_p1(model)
-    start = train_p1(model) if cfg.p == 1 else linear_ramp(model, cfg.p, cfg.deltas)
-    if cfg.angles == "ramp":
+
+#: defaults of ``qaoa-p1`` (analytic angles) and ``qaoa-p5`` (linear ramp), written once
+P1_DEFAULTS = QaoaConfig(p=1, angles="analytic")
+P5_DEFAULTS = QaoaConfig(p=5, angles="ramp")
+
+
+# --- angles ---------------------------------------------------------------------
+
+
+def schedule_angles(model: Ising, cfg: QaoaConfig) -> dict:
+    """The untrained start: analytic p = 1 angles, or the linear ramp."""
+    return train_p1(model) if cfg.p == 1 else linear_ramp(model, cfg.p, cfg.deltas)
+
+
+_TRANSFER: dict[tuple, dict] = {}
+
+
+def transfer_angles(cfg: QaoaConfig) -> dict:
+    """Normalised angles trained once on the transfer set for ``cfg`` (cached per process).
+
+    Returns ``gamma_norm``, ``betas``, ``objective``, ``seconds`` (the training
+    time, including drawing the set), ``cached`` and ``transfer_set`` (what
+    it was trained on).
+    """
+    key = (cfg.p, cfg.objective, cfg.alpha, cfg.best_of, cfg.train_maxiter, cfg.transfer_k, cfg.transfer_count,
+           cfg.transfer_seed, cfg.lam, cfg.lam_factor, cfg.complete, tuple(cfg.deltas))
+    if key in _TRANSFER:
+        return {**_TRANSFER[key], "cached": True}
+    from .subgraph import dnc_subgraphs
+
+    t0 = time.perf_counter()
+    subs = dnc_subgraphs(cfg.transfer_k, cfg.transfer_count, seed=cfg.transfer_seed)
+    problems, starts = [], []
+    for sub in subs:
+        model = ising(sub, cfg.penalty(sub))
+        problems.append((model, Target(sub, model, cfg.objective, alpha=cfg.alpha, best_of=cfg.best_of,
+                                       complete=cfg.complete)))
+        starts.append(schedule_angles(model, cfg))
+    g0 = np.mean([s["gamma_norm"] for s in starts], axis=0)
+    b0 = np.mean([s["betas"] for s in starts], axis=0)
+    r = train_angles(problems, g0, b0, maxiter=cfg.train_maxiter)
+    out = {
+        "gamma_norm": r["gamma_norm"],
+        "betas": r["betas"],
+        "objective": r["objective"],
+        "seconds": time.perf_counter() - t0,
+        "transfer_set": f"paper-190 seed 0, first-round dnc subgraphs, full-trips, k={cfg.transfer_k}, "
+                        f"{len(subs)} subgraphs from tie seeds >= {cfg.transfer_seed}",
+    }
+    _TRANSFER[key] = out
+    return {**out, "cached": False}
+
+
+def choose_angles(model: Ising, cfg: QaoaConfig, sub: Subgraph) -> dict:
+    """Raw angles for ``model`` per ``cfg``, and training details."""
+    if cfg.angles == "transfer":
+        t = transfer_angles(cfg)
+        s = model.scale
+        return {"gammas": t["gamma_norm"] / s, "betas": t["betas"], "gamma_norm": t["gamma_norm"], "scale": s,
+                "transfer_seconds": t["seconds"], "transfer_cached": t["cached"], "transfer_set": t["transfer_set"],
+                "train_objective": t["objective"]}
+    start = schedule_angles(model, cfg)
+    if cfg.objective == "energy":
+        if cfg.angles == "cobyla":
+            out = optimise_angles(model, start["gammas"], start["betas"], maxiter=cfg.cobyla_maxiter)
+            out["start"] = {"gammas": start["gammas"].tolist(), "betas": start["betas"].tolist()}
+            return out
         return start
-    out = optimise_angles(model, start["gammas"], start["betas"], maxiter=cfg.cobyla_maxiter, diag=diag)
-    out["start"] = {"gammas": start["gammas"].tolist(), "betas": start["betas"].tolist()}
-    return out
+    if sub.k > cfg.train_max_k:
+        raise ValueError(f"subgraph: {sub.k} nodes exceed train_max_k={cfg.train_max_k} for objective="
+                         f"{cfg.objective!r}; use angles='transfer' or a larger train_max_k")
+    target = Target(sub, model, cfg.objective, alpha=cfg.alpha, best_of=cfg.best_of, complete=cfg.complete)
+    r = train_angles([(model, target)], start["gamma_norm"], start["betas"], maxiter=cfg.train_maxiter)
+    s = model.scale
+    return {"gammas": r["gamma_norm"] / s, "betas": r["betas"], "gamma_norm": r["gamma_norm"], "scale": s,
+            "train_objective": r["objective"], "start_objective": r["start_objective"],
+            "evaluations": r["evaluations"]}
 
 
-def check_solver_call(sub, rng) -> None:
-    """The arguments of a subgraph solver call: a Subgraph and a numpy Generator."""
-    if not isinstance(sub, Subgraph):
-        raise TypeError(f"sub: expected a Subgraph, got {type(sub).__name__}")
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng: expected a numpy Generator, got {type(rng).__name__}")
+# --- samplers -------------------------------------------------------------------
 
 
-class QaoaSolver:
+def solve_samples(sub: Subgraph, states: np.ndarray, *, complete: str = "none",
+                  rng: np.random.Generator | None = None) -> tuple[np.ndarray, dict]:
+    """Prune (and complete) sampled basis states (bit 0 = selected) and keep the heaviest independent set.
+
+    For solvers that measure basis states (``qaoa-iqm``): the states become
+    selection masks (:func:`rsbench.formulations.qubo.selection_masks`), then
+    :func:`rsbench.solvers.sampling.finish`. Returns the local nodes and
+    ``{"fraction_independent", "best_weight", "mean_weight", "distinct_samples", "complete"}``.
+    Ties between equal weights go to the smallest final mask (deterministic
+    for given samples).
+    """
+    out = finish(sub, selection_masks(states, sub.k), complete=complete, rng=rng, ties="smallest-mask")
+    return out.nodes, out.info()
+
+
+class QaoaSolver(SamplingSolver):
     """Simulated QAOA subgraph solver: ``solver(sub, rng) -> SubgraphSolution``."""
 
-    def __init__(self, config: QaoaConfig):
-        self.config = config
+    name = "qaoa"
+    ties = "smallest-mask"
 
     def __repr__(self) -> str:
-        c = self.config
-        return f"QaoaSolver(p={c.p}, angles={c.angles!r}, shots={c.shots})"
+        c = self.options
+        return f"QaoaSolver(p={c.p}, angles={c.angles!r}, objective={c.objective!r}, shots={c.shots})"
 
-    def __call__(self, sub: Subgraph, rng: np.random.Generator) -> SubgraphSolution:
-        check_solver_call(sub, rng)
-        cfg = self.config
-        t0 = time.perf_counter()
+    @property
+    def config(self) -> QaoaConfig:
+        return self.options
+
+    def sample(self, sub: Subgraph, rng: np.random.Generator) -> tuple[np.ndarray, dict]:
+        cfg = self.options
         k = sub.k
-        base = {"solver": "qaoa", "p": cfg.p, "angles_method": cfg.angles, "shots": cfg.shots, "k": k}
-        if k == 0:
-            return SubgraphSolution(np.zeros(0, dtype=np.int64), {**base, "seconds": 0.0})
         if k > cfg.max_qubits:
             raise ValueError(f"subgraph: {k} nodes exceed max_qubits={cfg.max_qubits}")
-        model = ising(sub, cfg.lam)
-        need_diag = cfg.angles == "cobyla"
-        diag = diagonal(model) if need_diag else None
-        ang = choose_angles(model, cfg, diag)
+        t0 = time.perf_counter()
+        model = ising(sub, cfg.penalty(sub))
+        ang = choose_angles(model, cfg, sub)
         t1 = time.perf_counter()
         state = qaoa_sim.evolve(model, ang["gammas"], ang["betas"])
         probs = state.probabilities()
         del state
         t2 = time.perf_counter()
         states = qaoa_sim.sample(probs, cfg.shots, rng)
-        nodes, pinfo = solve_samples(sub, states)
-        t3 = time.perf_counter()
-        p_opt = None
-        opt_w = None
+        p_opt = opt_w = None
         if k <= cfg.p_optimum_max_k:
             om = optimum_mask(sub)
             p_opt = float(probs[om].sum())
             opt_w = int(sub.weight_of(bits_to_nodes(int(np.flatnonzero(om)[0]), k)))
         info = {
-            **base,
-            **pinfo,
+            "p": cfg.p,
+            "angles_method": cfg.angles,
+            "objective": cfg.objective,
             "p_optimum": p_opt,
             "optimum_weight": opt_w,
             "lam": float(model.lam),
@@ -407,14 +601,22 @@ class QaoaSolver:
             "deltas": list(cfg.deltas) if cfg.angles == "ramp" else None,
             "seconds_angles": t1 - t0,
             "seconds_simulate": t2 - t1,
-            "seconds_sample_prune": t3 - t2,
-            "seconds": time.perf_counter() - t0,
         }
-        return SubgraphSolution(nodes.astype(np.int64), info)
+        for key in ("train_objective", "start_objective", "evaluations", "transfer_seconds", "transfer_cached",
+                    "transfer_set"):
+            if key in ang:
+                info[key] = ang[key]
+        if cfg.objective == "cvar":
+            info["alpha"] = cfg.alpha
+        return selection_masks(states, k), info
 
 
-def make_qaoa_p1(**options) -> QaoaSolver:
-    """QAOA p=1 with analytic angles (Ozaeta et al.); options as :class:`QaoaConfig`.
+def _make(defaults: QaoaConfig, options: QaoaConfig | None, overrides: dict, where: str) -> QaoaSolver:
+    return QaoaSolver(build_options(QaoaConfig, defaults if options is None else options, overrides, where))
+
+
+def make_qaoa_p1(options: QaoaConfig | None = None, **overrides) -> QaoaSolver:
+    """QAOA p=1 with analytic angles (Ozaeta et al.); ``options`` (default :data:`P1_DEFAULTS`) with overrides.
 
     >>> from rsbench.formulations.subgraph import Subgraph
     >>> solver = make_qaoa_p1(shots=200)
@@ -423,13 +625,9 @@ def make_qaoa_p1(**options) -> QaoaSolver:
     >>> sol.nodes.tolist(), sol.info["optimum_weight"]
     ([0, 2], 6)
     """
-    options.setdefault("p", 1)
-    options.setdefault("angles", "analytic")
-    return QaoaSolver(QaoaConfig(**options))
+    return _make(P1_DEFAULTS, options, overrides, "qaoa-p1")
 
 
-def make_qaoa_p5(**options) -> QaoaSolver:
-    """QAOA p=5 with linear-ramp angles (Montanez-Barrera et al.); options as :class:`QaoaConfig`."""
-    options.setdefault("p", 5)
-    options.setdefault("angles", "ramp")
-    return QaoaSolver(QaoaConfig(**options))
+def make_qaoa_p5(options: QaoaConfig | None = None, **overrides) -> QaoaSolver:
+    """QAOA p=5 with linear-ramp angles (Montanez-Barrera et al.); ``options`` (default :data:`P5_DEFAULTS`)."""
+    return _make(P5_DEFAULTS, options, overrides, "qaoa-p5")

@@ -43,6 +43,7 @@ __all__ = [
     "RandomSolver",
     "exact_clique_mwis",
     "solve_mwis_highs",
+    "dnc_subgraphs",
 ]
 
 
@@ -150,6 +151,50 @@ def make_random(options: RandomOptions | None = None, **overrides) -> RandomSolv
     [0, 2]
     """
     return RandomSolver(build_options(RandomOptions, options, overrides, "random"))
+
+
+# --------------------------------------------------------------------------- test subgraphs
+_POOLS: dict = {}
+
+
+def dnc_subgraphs(k: int, count: int, *, seed: int = 0, preset: str = "paper-190", select: str = "full-trips",
+                  max_seeds: int = 200) -> list[Subgraph]:
+    """``count`` distinct subgraphs of ``k`` nodes as divide-and-conquer hands them to its solver.
+
+    Runs Algorithm 1 (:func:`rsbench.solvers.dnc.dnc_mwis`, selection
+    ``select``, the exact subgraph solver) on the first-round mode-1 pool of
+    the generated ``preset`` (instance seed 0) with tie seeds ``seed``,
+    ``seed + 1``, ... and records every subgraph of exactly ``k`` nodes it
+    is handed, skipping node sets seen before, until ``count`` are found.
+    The test and training sets of the QAOA levers (README "QAOA levers").
+    """
+    from ..formulations.conflict import ConflictGraph
+    from .dnc import dnc_mwis
+
+    k = check_whole("k", k)
+    count = check_whole("count", count)
+    if preset not in _POOLS:
+        from ..formulations.enumerate import enumerate_cycles
+        from ..instances.generator import generate
+
+        inst = generate(preset, seed=0)
+        _POOLS[preset] = enumerate_cycles(inst.timetable, inst.params, mode=1)
+    pool = _POOLS[preset]
+    out: list[Subgraph] = []
+    seen: set[bytes] = set()
+
+    def record(sub: Subgraph, rng=None) -> SubgraphSolution:
+        key = np.sort(sub.nodes).tobytes()
+        if sub.k == k and key not in seen and len(out) < count:
+            seen.add(key)
+            out.append(sub)
+        return SubgraphSolution(exact_clique_mwis(sub))
+
+    for s in range(int(seed), int(seed) + max_seeds):
+        dnc_mwis(ConflictGraph(pool), k=k, select=select, solver=record, seed=s)
+        if len(out) >= count:
+            return out
+    raise ValueError(f"dnc_subgraphs: only {len(out)} distinct subgraphs of k={k} in {max_seeds} seeds")
 
 
 # --------------------------------------------------------------------------- MWIS by HiGHS
