@@ -254,7 +254,7 @@ def diagonal_tables(model: Ising) -> tuple[np.ndarray, np.ndarray]:
             block = J[np.ix_(qc, qd)]  # (|c|, |d|), a in chunk c < b in chunk d
             if np.any(block):
                 # u: chunk d, v: chunk c; two pairwise contractions (a three-operand einsum
-                # runs as one 256 x 8 x 8 x 256 loop, 8 ms of a 20-qubit QAOA run)
+                # would run as one 256 x 8 x 8 x 256 loop)
                 zb = np.einsum("ub,ab->ua", z[:, : qd.size], block)
                 Q[p] = np.einsum("ua,va->uv", zb, z[:, : qc.size])
     return L, Q

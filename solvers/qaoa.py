@@ -38,14 +38,30 @@ COBYLA
 :func:`optimise_angles` minimises the statevector energy from any start
 (scipy's COBYLA), for comparison with the two schedules.
 
+Training targets beyond <H>
+---------------------------
+With the paper's ``lambda = 4 max w`` the penalty dominates ``<H>``, so a
+lower ``<H>`` mostly means smaller sets. ``objective=`` chooses what COBYLA
+minimises instead, on the exact distribution ``|psi|^2`` (:class:`Target`):
+``"cvar"``, the CVaR-alpha of the energy (Barkoutsos et al. 2020: the mean
+of the lowest ``alpha`` of the probability mass), or ``"best"``, minus the
+expected best final weight of ``best_of`` shots (the weight each basis state
+keeps after pruning, :func:`final_weights`), as a fraction of the optimum.
+Training starts at the analytic p = 1 angles or the ramp; each evaluation
+costs one statevector, so it runs per subgraph only up to ``train_max_k``
+qubits. ``angles="transfer"`` trains once, on the mean target over a few
+divide-and-conquer subgraphs of paper-190 (:func:`transfer_angles`), and
+reuses the normalised angles on every subgraph (``gamma = gamma_norm / s``).
+
 Samplers
 --------
-Each solver draws ``shots`` samples (10,000 by default), prunes each to an
-independent set (:mod:`rsbench.solvers.prune_batch`, the paper's procedure)
-and returns the heaviest; ``info`` records ``shots``,
-``fraction_independent`` (raw samples already independent),
-``p_optimum`` (exact probability mass on the optimal independent sets, for
-``k <= p_optimum_max_k``), the angles and the seconds.
+Each solver draws ``shots`` samples (10,000 by default) and hands them to
+:func:`rsbench.solvers.sampling.finish`: prune each to an independent set
+(the paper's procedure), optionally complete it (``complete="greedy"``),
+return the heaviest. ``info`` records ``shots``, ``fraction_independent``
+(raw samples already independent), ``mean_weight``, ``p_optimum`` (exact
+probability mass on the optimal independent sets, for ``k <=
+p_optimum_max_k``), the angles, the training details and the seconds.
 """
 
 from __future__ import annotations

@@ -178,3 +178,39 @@ def test_bad_inputs_are_named():
         qubo.Ising(np.zeros(2), np.array([[1, 0]]), np.zeros(1))
     with pytest.raises(TypeError, match="Subgraph"):
         qubo.ising("not a subgraph")
+
+
+@pytest.mark.parametrize("factor", [0.2501, 0.5, 1.0, 1.5, 2.0, 4.0])
+@pytest.mark.parametrize("seed,k,low", SUBGRAPHS)
+def test_any_lambda_above_quarter_max_w_keeps_ground_states_independent(factor, seed, k, low):
+    """The lambda ablation's range: with 4 lambda > max w every ground state is an optimal independent set."""
+    sub = random_subgraph(np.random.default_rng(seed), k, low=low)
+    maxw = max(int(np.abs(sub.weights).max()), 1)
+    d = qubo.diagonal(sub, lam=factor * maxw)  # non-integer lambda: compare up to rounding
+    for b in np.flatnonzero(d <= d.min() + 1e-9):
+        assert sub.is_independent(selection_of(b, k))
+    assert -d.min() == pytest.approx(brute_mwis(sub))
+
+
+def test_lambda_below_quarter_max_w_can_make_the_ground_state_dependent():
+    # a heavy edge and a light edge: 4 lambda below the heavy weights but above the light ones
+    sub = Subgraph(np.array([10, 10, 1, 1]), np.array([[0, 1], [2, 3]]))
+    d = qubo.diagonal(sub, lam=0.2 * 10)  # edge penalty 8 < 10
+    ground = selection_of(int(np.argmin(d)), 4)
+    assert ground.tolist() == [True, True, True, False] or ground.tolist() == [True, True, False, True]
+    assert not sub.is_independent(ground)
+
+
+def test_selection_masks_and_basis_states_are_one_inverse_pair():
+    rng = np.random.default_rng(0)
+    for k in (1, 5, 20, 63):
+        states = rng.integers(0, 2 ** min(k, 62), 50)
+        masks = qubo.selection_masks(states, k)
+        assert qubo.basis_states(masks, k).tolist() == states.tolist()
+        for b, m in zip(states[:5], masks[:5]):
+            assert qubo.masks_to_nodes(m, k).tolist() == np.flatnonzero(selection_of(int(b), k)).tolist()
+            assert qubo.bits_to_nodes(b, k).tolist() == qubo.masks_to_nodes(m, k).tolist()
+    with pytest.raises(ValueError, match="states"):
+        qubo.selection_masks([8], 3)
+    with pytest.raises(ValueError, match="k: expected"):
+        qubo.basis_states([1], 64)

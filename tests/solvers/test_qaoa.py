@@ -138,3 +138,94 @@ def test_registry_names_resolve_and_options_validated():
         qaoa.make_qaoa_p1(max_qubits=3)(sub, np.random.default_rng(0))
     empty = Subgraph(np.zeros(0, dtype=np.int64), np.zeros((0, 2)))
     assert qaoa.make_qaoa_p1()(empty, np.random.default_rng(0)).nodes.size == 0
+
+
+# ------------------------------------------------------------------ levers: targets, transfer, options
+
+
+def cvar_reference(probs, energies, alpha):
+    """Mean of the lowest alpha of the mass, written out: walk the states in energy order."""
+    left, tot = alpha, 0.0
+    for b in sorted(range(len(energies)), key=lambda b: energies[b]):
+        take = min(probs[b], left)
+        tot += take * energies[b]
+        left -= take
+        if left <= 1e-15:
+            break
+    return tot / alpha
+
+
+@pytest.mark.parametrize("alpha", [0.01, 0.1, 0.5, 1.0])
+def test_cvar_target_equals_plain_reference(alpha):
+    sub = random_subgraph(np.random.default_rng(11), 7)
+    m = qubo.ising(sub)
+    probs = qaoa_sim.evolve(m, [0.3 / m.scale], [-0.4]).probabilities()
+    target = qaoa.Target(sub, m, "cvar", alpha=alpha)
+    d = qubo.diagonal(m) / m.scale
+    assert target(probs) == pytest.approx(cvar_reference(probs, d, alpha), rel=1e-12)
+    if alpha == 1.0:
+        assert target(probs) == pytest.approx(float(probs @ d))
+
+
+def test_best_target_is_expected_best_of_pruned_weights():
+    from rsbench.solvers.sampling import expected_best_of
+
+    sub = random_subgraph(np.random.default_rng(12), 8)
+    m = qubo.ising(sub)
+    # W[b] written out with the plain pruning reference
+    W = np.array([sub.weight_of(prune_to_independent(sub, qubo.bits_to_nodes(b, sub.k))) for b in range(2**sub.k)])
+    assert qaoa.final_weights(sub).tolist() == W.tolist()
+    probs = qaoa_sim.evolve(m, [0.2 / m.scale], [-0.5]).probabilities()
+    for n in (1, 7, 100):
+        t = qaoa.Target(sub, m, "best", best_of=n)
+        assert -t(probs) == pytest.approx(expected_best_of(W, probs, n) / W.max(), rel=1e-9)
+
+
+@pytest.mark.parametrize("objective", ["cvar", "best"])
+def test_trained_objective_improves_its_target(objective):
+    sub = random_subgraph(np.random.default_rng(13), 9)
+    sol = qaoa.make_qaoa_p5(objective=objective, shots=500, train_maxiter=40)(sub, np.random.default_rng(0))
+    assert sol.info["objective"] == objective
+    assert sol.info["train_objective"] <= sol.info["start_objective"]
+    assert sub.is_independent(np.isin(np.arange(sub.k), sol.nodes))
+    with pytest.raises(ValueError, match="train_max_k"):
+        qaoa.make_qaoa_p1(objective=objective, train_max_k=5)(sub, np.random.default_rng(0))
+
+
+def test_transfer_trains_once_and_reports_its_set_and_time():
+    opts = dict(objective="cvar", angles="transfer", transfer_k=6, transfer_count=2, train_maxiter=20, shots=200)
+    solver = qaoa.make_qaoa_p1(**opts)
+    sub = random_subgraph(np.random.default_rng(14), 8)
+    a = solver(sub, np.random.default_rng(0))
+    b = qaoa.make_qaoa_p1(**opts)(random_subgraph(np.random.default_rng(15), 9), np.random.default_rng(0))
+    assert "k=6" in a.info["transfer_set"] and a.info["transfer_seconds"] > 0
+    assert b.info["transfer_cached"] and b.info["transfer_seconds"] == a.info["transfer_seconds"]
+    # the same normalised angles on both subgraphs
+    assert a.info["gamma_norm"] == b.info["gamma_norm"] and a.info["betas"] == b.info["betas"]
+    assert a.info["gammas"][0] == pytest.approx(a.info["gamma_norm"][0] / a.info["scale"])
+
+
+def test_lam_factor_and_completion_and_unknown_options():
+    sub = random_subgraph(np.random.default_rng(16), 8)
+    maxw = int(sub.weights.max())
+    sol = qaoa.make_qaoa_p1(lam_factor=1.5, shots=200)(sub, np.random.default_rng(0))
+    assert sol.info["lam"] == pytest.approx(1.5 * maxw)
+    plain = qaoa.make_qaoa_p5(shots=300)(sub, np.random.default_rng(1))
+    done = qaoa.make_qaoa_p5(shots=300, complete="greedy")(sub, np.random.default_rng(1))
+    assert done.info["mean_weight"] >= plain.info["mean_weight"] and done.info["complete"] == "greedy"
+    with pytest.raises(ValueError, match="valid: p, angles, objective"):
+        qaoa.make_qaoa_p1(shot=5)
+    with pytest.raises(ValueError, match="lam, lam_factor"):
+        qaoa.make_qaoa_p1(lam=3, lam_factor=2)
+    with pytest.raises(ValueError, match="objective"):
+        qaoa.make_qaoa_p1(objective="p_opt")
+    with pytest.raises(ValueError, match="alpha"):
+        qaoa.make_qaoa_p1(objective="cvar", alpha=0)
+
+
+def test_solve_samples_completes_basis_states():
+    path = Subgraph(np.array([3, 4, 3]), np.array([[0, 1], [1, 2]]))
+    # 0b011 selects only node 2; completion adds node 0
+    nodes, info = qaoa.solve_samples(path, np.array([0b011]), complete="greedy", rng=np.random.default_rng(0))
+    assert nodes.tolist() == [0, 2] and info["complete"] == "greedy"
+    assert qaoa.solve_samples(path, np.array([0b011]))[0].tolist() == [2]
