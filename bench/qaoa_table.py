@@ -22,7 +22,8 @@ A variant and its completed twin share one set of samples (completion does
 not change what was sampled); each one's seconds count the whole sampling.
 
 ``python -m rsbench.qaoa_table --lambda-ablation [--k 12,20]`` writes
-``DIR/lambda-ablation.md``: ``qaoa-p1`` and ``qaoa-p5`` with the edge penalty
+``DIR/lambda-ablation.md`` (from ``lambda-ablation.json``, computed unless it
+exists or ``--force``): ``qaoa-p1`` and ``qaoa-p5`` with the edge penalty
 ``lambda = f max w`` for :data:`LAMBDA_FACTORS`, on 20 subgraphs per ``k``:
 the exact probability of the optimum and the same ratios.
 """
@@ -220,9 +221,14 @@ def main(argv=None) -> int:
     out = Path(a.out)
     cmd = "python -m rsbench.qaoa_table " + " ".join(sys.argv[1:] if argv is None else argv)
     if a.lambda_ablation:
-        res = run_lambda_ablation(ks, a.subgraphs or 20, progress=not a.no_progress)
-        atomic_write_text(out / "lambda-ablation.json", json.dumps(res, indent=1))
-        atomic_write_text(out / "lambda-ablation.md", f"Made by `{cmd}`.\n\n" + lambda_markdown(res, _machine()))
+        path = out / "lambda-ablation.json"
+        if a.force or not path.exists():
+            res = run_lambda_ablation(ks, a.subgraphs or 20, progress=not a.no_progress)
+            res = {"rows": res, "machine": _machine(), "command": cmd}
+            atomic_write_text(path, json.dumps(res, indent=1))
+        res = json.loads(path.read_text())
+        atomic_write_text(out / "lambda-ablation.md", f"Made by `{res['command']}`.\n\n"
+                          + lambda_markdown(res["rows"], res["machine"]))
     else:
         merged: dict = {"meta": {}, "rows": {}}
         for k in ks:

@@ -117,7 +117,8 @@ def expected_best_of(values, counts, m: int) -> float:
     F = np.cumsum(c[order]) / c.sum()
     F[-1] = 1.0
     prev = np.concatenate([[0.0], F[:-1]])
-    return float(np.sum(v[order] * (F**m - prev**m)))
+    e = float(np.sum(v[order] * (F**m - prev**m)))
+    return min(max(e, float(v.min())), float(v.max()))  # a convex combination: clip the rounding
 
 
 @dataclass(frozen=True, eq=False)

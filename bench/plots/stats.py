@@ -4,7 +4,10 @@ r"""The statistics the reports print: mean with standard error, and a linear fit
 standard deviation :math:`s` (``ddof=1``); :func:`linear_fit` wraps
 ``scipy.stats.linregress`` (least squares :math:`y = a + bx`, two-sided
 p-value of the t-test of :math:`b = 0` with :math:`n - 2` degrees of freedom,
-:math:`R^2 = r^2`).
+:math:`R^2 = r^2`); :func:`confidence_band` the pointwise confidence band of
+the fitted line, :math:`\hat y(x) \pm t_{n-2,(1+\gamma)/2}\, s
+\sqrt{1/n + (x - \bar x)^2 / S_{xx}}` with the residual standard error
+:math:`s` and :math:`S_{xx} = \sum (x_i - \bar x)^2`.
 
 Examples
 --------
@@ -26,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["mean_sem", "linear_fit", "LinearFit"]
+__all__ = ["mean_sem", "linear_fit", "LinearFit", "confidence_band"]
 
 
 def mean_sem(values) -> tuple[float, float]:
@@ -67,3 +70,31 @@ def linear_fit(x, y) -> LinearFit:
     r = linregress(xa, ya)
     return LinearFit(float(r.slope), float(r.intercept), float(r.rvalue**2), float(r.pvalue), float(r.stderr),
                      int(xa.size))
+
+
+def confidence_band(x, y, xs, level: float = 0.95) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The least-squares line of ``y`` on ``x`` at ``xs`` and its pointwise ``level`` confidence band.
+
+    Returns ``(fit, lower, upper)`` at ``xs`` (module docstring); needs three
+    points and two distinct x values.
+
+    >>> f, lo, hi = confidence_band([0, 1, 2, 3], [1.0, 2.9, 5.2, 6.9], [0.0, 1.5])
+    >>> bool(np.all(lo < f) and np.all(f < hi)), round(float(f[1]), 6)
+    (True, 4.0)
+    """
+    from scipy.stats import t as student_t
+
+    xa = np.asarray(x, dtype=float)
+    ya = np.asarray(y, dtype=float)
+    if xa.size < 3:
+        raise ValueError("confidence_band: need at least three points")
+    if not 0 < level < 1:
+        raise ValueError(f"confidence_band: level: expected 0 < level < 1, got {level!r}")
+    fit = linear_fit(xa, ya)
+    xs = np.asarray(xs, dtype=float)
+    yhat = fit.intercept + fit.slope * xs
+    resid = ya - (fit.intercept + fit.slope * xa)
+    s = math.sqrt(float(resid @ resid) / (xa.size - 2))
+    sxx = float(((xa - xa.mean()) ** 2).sum())
+    half = student_t.ppf((1 + level) / 2, xa.size - 2) * s * np.sqrt(1 / xa.size + (xs - xa.mean()) ** 2 / sxx)
+    return yhat, yhat - half, yhat + half
