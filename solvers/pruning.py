@@ -32,6 +32,17 @@ from ..formulations.subgraph import Subgraph
 __all__ = ["prune_to_independent", "complete_to_maximal"]
 
 
+def _as_mask(sub: Subgraph, selected) -> np.ndarray:
+    """A boolean mask of length ``k`` from a mask or an array of local indices (a copy)."""
+    sel = np.asarray(selected)
+    mask = np.zeros(sub.k, dtype=bool)
+    if sel.dtype == bool:
+        mask[:] = sel
+    else:
+        mask[sel.astype(np.int64)] = True
+    return mask
+
+
 def prune_to_independent(sub: Subgraph, selected) -> np.ndarray:
     """Return the pruned, independent subset of ``selected`` (local indices).
 
@@ -48,12 +59,7 @@ def prune_to_independent(sub: Subgraph, selected) -> np.ndarray:
     >>> prune_to_independent(g, np.array([True, True, True])).tolist()
     [0, 2]
     """
-    sel = np.asarray(selected)
-    mask = np.zeros(sub.k, dtype=bool)
-    if sel.dtype == bool:
-        mask[:] = sel
-    else:
-        mask[sel.astype(np.int64)] = True
+    mask = _as_mask(sub, selected)
     adj = sub.adjacency
     w = sub.weights.astype(np.float64)
     deg = (adj[mask][:, mask]).sum(axis=1) if mask.any() else np.zeros(0)
@@ -90,12 +96,7 @@ def complete_to_maximal(sub: Subgraph, selected, rank) -> np.ndarray:
     >>> complete_to_maximal(g, [3], np.arange(4)).tolist()
     [1, 3]
     """
-    sel = np.asarray(selected)
-    mask = np.zeros(sub.k, dtype=bool)
-    if sel.dtype == bool:
-        mask[:] = sel
-    else:
-        mask[sel.astype(np.int64)] = True
+    mask = _as_mask(sub, selected)
     rank = np.asarray(rank, dtype=np.int64)
     if rank.shape != (sub.k,) or sorted(rank.tolist()) != list(range(sub.k)):
         raise ValueError(f"rank: expected a permutation of 0..{sub.k - 1}")
