@@ -162,7 +162,7 @@ def table_markdown(table: dict, machine: str) -> str:
             lines.append(f"| {name} | {_f(_mean(rs, 'best'))} (worst {worst:.3f}) | {_f(_mean(rs, 'best_of_100'))} | "
                          f"{_f(_mean(rs, 'mean'))} | {_f(_mean(rs, 'share_optimal'))} | {_f(_mean(rs, 'p_optimum'), 4)} | "
                          f"{_f(_mean(rs, 'seconds'), 3)} |")
-        lines.append("")
+        lines += [""] + _verdict(rows) + [""]
     lines += [f"Machine: {machine}.", ""]
     transfer = {r.get("transfer_set") for rows in table["rows"].values() for rs in rows.values() for r in rs} - {None}
     secs = {round(r["transfer_seconds"], 2) for rows in table["rows"].values() for rs in rows.values() for r in rs
@@ -171,6 +171,27 @@ def table_markdown(table: dict, machine: str) -> str:
         lines += ["Transferred angles (k above `train_max_k`): trained once on " + "; ".join(sorted(transfer))
                   + f" in {', '.join(f'{s:g}' for s in sorted(secs))} s (not in the seconds column).", ""]
     return "\n".join(lines)
+
+
+def _verdict(rows: dict) -> list[str]:
+    """Which variant wins at this k, by the mean best of 100 shots (then the share of optimal shots)."""
+    score = {n: (_mean(rs, "best_of_100"), _mean(rs, "share_optimal")) for n, rs in rows.items()}
+    if not score:
+        return []
+    win = max(score, key=lambda n: score[n])
+    secs = {n: _mean(rs, "seconds") for n, rs in rows.items()}
+    out = [f"Winner by the mean best of 100 shots (then the share of optimal shots): **{win}**, "
+           f"{score[win][0]:.4f} and {score[win][1]:.3f}, in {secs[win]:.3g} s per subgraph."]
+    qaoa = {n: v for n, v in score.items() if n.startswith("qaoa")}
+    if qaoa:
+        qw = max(qaoa, key=lambda n: qaoa[n])
+        out.append(f"Best QAOA variant: **{qw}**, {qaoa[qw][0]:.4f} / {qaoa[qw][1]:.3f} in {secs[qw]:.3g} s.")
+    for ref in ("random", "random +greedy", "sa", "sa +greedy", "qaoa-p1", "qaoa-p5"):
+        if ref in score and qaoa:
+            out.append(f"Against `{ref}` ({score[ref][0]:.4f} / {score[ref][1]:.3f} in {secs[ref]:.3g} s): {qw} "
+                       f"{qaoa[qw][0] - score[ref][0]:+.4f} in the best of 100, {qaoa[qw][1] - score[ref][1]:+.3f} "
+                       f"in the share of optimal shots.")
+    return [" ".join(out)]
 
 
 def lambda_markdown(res: dict, machine: str) -> str:
