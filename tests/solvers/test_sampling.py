@@ -77,7 +77,7 @@ def test_expected_best_of_matches_block_maxima():
         for t in itertools.product(small_v, repeat=3)
     )
     assert sampling.expected_best_of(small_v, small_c, 3) == pytest.approx(brute)
-    sim = np.mean([rng.choice(pool, m).max() for _ in range(20000)])
+    sim = rng.choice(pool, (20000, m)).max(axis=1).mean()
     assert exact == pytest.approx(sim, rel=0.02)
 
 
