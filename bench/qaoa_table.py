@@ -22,8 +22,8 @@ A variant and its completed twin share one set of samples (completion does
 not change what was sampled); each one's seconds count the whole sampling.
 
 ``python -m rsbench.qaoa_table --lambda-ablation [--k 12,20]`` writes
-``DIR/lambda-ablation.md`` (from ``lambda-ablation.json``, computed unless it
-exists or ``--force``): ``qaoa-p1`` and ``qaoa-p5`` with the edge penalty
+``DIR/lambda-ablation.md`` (from ``lambda-ablation-k{K}.json``, each computed
+unless it exists or ``--force``): ``qaoa-p1`` and ``qaoa-p5`` with the edge penalty
 ``lambda = f max w`` for :data:`LAMBDA_FACTORS`, on 20 subgraphs per ``k``:
 the exact probability of the optimum and the same ratios.
 """
@@ -242,14 +242,19 @@ def main(argv=None) -> int:
     out = Path(a.out)
     cmd = "python -m rsbench.qaoa_table " + " ".join(sys.argv[1:] if argv is None else argv)
     if a.lambda_ablation:
-        path = out / "lambda-ablation.json"
-        if a.force or not path.exists():
-            res = run_lambda_ablation(ks, a.subgraphs or 20, progress=not a.no_progress)
-            res = {"rows": res, "machine": _machine(), "command": cmd}
-            atomic_write_text(path, json.dumps(res, indent=1))
-        res = json.loads(path.read_text())
-        atomic_write_text(out / "lambda-ablation.md", f"Made by `{res['command']}`.\n\n"
-                          + lambda_markdown(res["rows"], res["machine"]))
+        rows: dict = {}
+        machines, commands = [], []
+        for k in ks:
+            path = out / f"lambda-ablation-k{k}.json"
+            if a.force or not path.exists():
+                res = run_lambda_ablation([k], a.subgraphs or 20, progress=not a.no_progress)
+                atomic_write_text(path, json.dumps({"rows": res, "machine": _machine(), "command": cmd}, indent=1))
+            res = json.loads(path.read_text())
+            rows.update(res["rows"])
+            machines.append(f"k = {k}: {res['machine']}")
+            commands.append(res["command"])
+        atomic_write_text(out / "lambda-ablation.md", "Made by " + ", ".join(f"`{c}`" for c in dict.fromkeys(commands))
+                          + ".\n\n" + lambda_markdown(rows, "; ".join(machines)))
     else:
         merged: dict = {"meta": {}, "rows": {}}
         for k in ks:
