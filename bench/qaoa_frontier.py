@@ -65,6 +65,27 @@ def welch(a, b) -> tuple[float, float]:
     return float(a.mean() - b.mean()), p
 
 
+def solver_effect(k_a, y_a, k_b, y_b) -> tuple[float, float, float]:
+    """Least squares ``y = a + b k + c [run of a]`` over both sets of runs: ``(c, its standard error, p)``.
+
+    The pooled difference between two solvers at equal k (ANCOVA with a
+    common slope), two-sided t-test of ``c = 0``.
+    """
+    from scipy.stats import t as student_t
+
+    k = np.concatenate([np.asarray(k_a, float), np.asarray(k_b, float)])
+    y = np.concatenate([np.asarray(y_a, float), np.asarray(y_b, float)])
+    ind = np.concatenate([np.ones(len(k_a)), np.zeros(len(k_b))])
+    X = np.column_stack([np.ones_like(k), k, ind])
+    coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+    resid = y - X @ coef
+    dof = len(y) - 3
+    s2 = float(resid @ resid) / dof
+    se = math.sqrt(s2 * np.linalg.inv(X.T @ X)[2, 2])
+    p = float(2 * student_t.sf(abs(coef[2]) / se, dof))
+    return float(coef[2]), se, p
+
+
 def from_which_k(diffs: dict[int, tuple[float, float]], alpha: float = 0.05) -> int | None:
     """The smallest k from which every larger k shows fewer empty km (difference < 0) with p < alpha.
 
@@ -152,12 +173,17 @@ def build_frontier_report(results, out, *, min_runs: int = 20, command: str = ""
         better = [k for k, (d, p) in diffs.items() if d < 0 and p < 0.05]
         worse = [k for k, (d, p) in diffs.items() if d > 0 and p < 0.05]
         mean_d = float(np.mean([d for d, _ in diffs.values()]))
-        cmp_rows.append([s, ", ".join(map(str, sorted(diffs))), f"{mean_d:+,.0f}",
+        ka = [k for k in diffs for _ in full[(s, k)]]
+        kb = [k for k in diffs for _ in full[(BASELINE, k)]]
+        c, se, pc = solver_effect(ka, [r.empty_km for k in diffs for r in full[(s, k)]], kb,
+                                  [r.empty_km for k in diffs for r in full[(BASELINE, k)]])
+        cmp_rows.append([s, ", ".join(map(str, sorted(diffs))), f"{mean_d:+,.0f}", f"{c:+,.0f} +- {se:,.0f} (p = {pc:.2g})",
                          ", ".join(map(str, sorted(better))) or "none", ", ".join(map(str, sorted(worse))) or "none",
                          "-" if k0 is None else str(k0)])
         verdict.append(
             f"- **{s}** against `{BASELINE}` (Welch's t-test per k, >= {min_runs} runs a side): mean difference "
-            f"{mean_d:+,.0f} empty km over k = {min(diffs)}..{max(diffs)}; fewer empty km with p < 0.05 at "
+            f"{mean_d:+,.0f} empty km over k = {min(diffs)}..{max(diffs)} (pooled over k with a common slope: "
+            f"{c:+,.0f} +- {se:,.0f} km, p = {pc:.2g}); fewer empty km with p < 0.05 at "
             f"k = {', '.join(map(str, sorted(better))) or 'none'}, more at k = {', '.join(map(str, sorted(worse))) or 'none'}"
             f" ({len(sig)} of {len(diffs)} sizes significant); "
             + (f"better at every k from **k = {k0}** on." if k0 is not None else "no k from which it is better at every larger k."))
@@ -203,7 +229,8 @@ def build_frontier_report(results, out, *, min_runs: int = 20, command: str = ""
         lines += ["Cells with fewer than 20 runs (not in the fits): " + ", ".join(missing) + ".", ""]
     if cmp_rows:
         lines += ["### Each solver against random", ""] + _table(
-            ["solver", "k compared", "mean difference, km", "fewer km (p < 0.05) at k", "more km (p < 0.05) at k",
+            ["solver", "k compared", "mean difference, km", "pooled effect (common slope), km", "fewer km (p < 0.05) at k",
+             "more km (p < 0.05) at k",
              "better at every k from"], cmp_rows)
     # ------------------------------------------------------------------ the levers
     for name, title in (("qaoa-table.md", "## Per-subgraph comparison of the sampling solvers"),

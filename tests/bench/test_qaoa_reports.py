@@ -63,3 +63,14 @@ def test_table_rows_are_consistent_on_tiny_subgraphs(tmp_path):
 def test_table_cli_refuses_unknown_variant(capsys):
     assert qaoa_table.main(["--variants", "qaoa-p9"]) == 2
     assert "valid: random" in capsys.readouterr().err
+
+
+def test_solver_effect_recovers_a_known_offset():
+    rng = np.random.default_rng(1)
+    k = np.repeat([4, 8, 12, 16], 30)
+    ya = 20000 - 40 * k - 300 + rng.normal(0, 100, k.size)
+    yb = 20000 - 40 * k + rng.normal(0, 100, k.size)
+    c, se, p = qaoa_frontier.solver_effect(k, ya, k, yb)
+    assert abs(c + 300) < 4 * se and p < 1e-6
+    c0, se0, p0 = qaoa_frontier.solver_effect(k, yb, k, yb + rng.normal(0, 100, k.size))
+    assert abs(c0) < 4 * se0 and p0 > 1e-3
