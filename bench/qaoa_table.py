@@ -56,15 +56,15 @@ VARIANTS: dict[str, tuple[str, dict]] = {
 LAMBDA_FACTORS = (0.1, 0.25, 0.5, 1.0, 1.5, 2.0, 4.0)
 
 
-def _solver(name: str, options: dict, k: int):
+def _solver(name: str, options: dict, k: int, transfer_above: int | None = None):
+    """The solver of a variant; a trained objective above ``transfer_above`` nodes uses transferred angles."""
     from rsbench.solvers.dnc import make_subgraph_solver
+    from rsbench.solvers.qaoa import P1_DEFAULTS
 
     opts = dict(options)
-    if name.startswith("qaoa") and opts.get("objective", "energy") != "energy":
-        from rsbench.solvers.qaoa import P1_DEFAULTS
-
-        if k > P1_DEFAULTS.train_max_k:  # too large to train on its own statevector: transferred angles
-            opts["angles"] = "transfer"
+    limit = P1_DEFAULTS.train_max_k if transfer_above is None else transfer_above
+    if name.startswith("qaoa") and opts.get("objective", "energy") != "energy" and k > limit:
+        opts["angles"] = "transfer"  # too large (or too costly here) to train on its own statevector
     return make_subgraph_solver(name, **opts), opts
 
 
@@ -78,8 +78,14 @@ def _stats(out, opt: int, seconds: float) -> dict:
     }
 
 
-def run_table(ks=(12, 20, 26), n_subgraphs: int = 50, variants=None, progress: bool = True) -> dict:
-    """Every variant on ``n_subgraphs`` subgraphs per k; returns ``{k: {variant: [per-subgraph stats]}}``."""
+def run_table(ks=(12, 20, 26), n_subgraphs: int = 50, variants=None, progress: bool = True,
+              transfer_above: int | None = None) -> dict:
+    """Every variant on ``n_subgraphs`` subgraphs per k; returns ``{k: {variant: [per-subgraph stats]}}``.
+
+    Trained objectives (``cvar``, ``best``) train per subgraph up to
+    ``transfer_above`` nodes (default the solvers' ``train_max_k``) and use
+    transferred angles above.
+    """
     from tqdm import tqdm
 
     from rsbench.solvers.registry import availability
@@ -96,7 +102,7 @@ def run_table(ks=(12, 20, 26), n_subgraphs: int = 50, variants=None, progress: b
             solver_name, options = VARIANTS[name]
             if not availability(solver_name):
                 continue
-            solver, used = _solver(solver_name, options, k)
+            solver, used = _solver(solver_name, options, k, transfer_above)
             solver(subs[0], np.random.default_rng(10**6))  # compile and train any transfer angles off the clock
             for i, (sub, opt) in enumerate(tqdm(list(zip(subs, opts)), desc=f"k={k} {name}", disable=not progress,
                                                 file=sys.stderr, leave=False)):
@@ -159,7 +165,8 @@ def table_markdown(table: dict, machine: str) -> str:
                   "|---|---|---|---|---|---|---|"]
         for name, rs in rows.items():
             worst = min(r["best"] for r in rs)
-            lines.append(f"| {name} | {_f(_mean(rs, 'best'))} (worst {worst:.3f}) | {_f(_mean(rs, 'best_of_100'))} | "
+            tag = " [transferred angles]" if any(r.get("transfer_set") for r in rs) else ""
+            lines.append(f"| {name}{tag} | {_f(_mean(rs, 'best'))} (worst {worst:.3f}) | {_f(_mean(rs, 'best_of_100'))} | "
                          f"{_f(_mean(rs, 'mean'))} | {_f(_mean(rs, 'share_optimal'))} | {_f(_mean(rs, 'p_optimum'), 4)} | "
                          f"{_f(_mean(rs, 'seconds'), 3)} |")
         lines += [""] + _verdict(rows) + [""]
@@ -224,6 +231,9 @@ def main(argv=None) -> int:
     ap.add_argument("--variants", default=None, help=f"comma-separated, of: {', '.join(VARIANTS)}")
     ap.add_argument("--lambda-ablation", action="store_true", help="the penalty ablation instead of the table")
     ap.add_argument("--out", default="reports/qaoa-frontier", help="output folder")
+    ap.add_argument("--transfer-above", type=int, default=None,
+                    help="train cvar / best per subgraph only up to this k, transferred angles above "
+                         "(default: the solvers' train_max_k, 22)")
     ap.add_argument("--force", action="store_true", help="recompute a k whose qaoa-table-k{K}.json exists")
     ap.add_argument("--no-progress", action="store_true")
     a = ap.parse_args(argv)
@@ -260,7 +270,8 @@ def main(argv=None) -> int:
         for k in ks:
             path = out / f"qaoa-table-k{k}.json"
             if a.force or not path.exists():
-                res = run_table([k], a.subgraphs or 50, variants, progress=not a.no_progress)
+                res = run_table([k], a.subgraphs or 50, variants, progress=not a.no_progress,
+                                transfer_above=a.transfer_above)
                 res["machine"] = _machine()
                 atomic_write_text(path, json.dumps(res, indent=1))
             res = json.loads(path.read_text())
