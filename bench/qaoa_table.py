@@ -182,7 +182,8 @@ def table_markdown(table: dict, machine: str) -> str:
 
 def _verdict(rows: dict) -> list[str]:
     """Which variant wins at this k, by the mean best of 100 shots (then the share of optimal shots)."""
-    score = {n: (_mean(rs, "best_of_100"), _mean(rs, "share_optimal")) for n, rs in rows.items()}
+    # best of 100 to 4 decimals (a tie there is a tie), then the share of optimal shots
+    score = {n: (round(_mean(rs, "best_of_100"), 4), _mean(rs, "share_optimal")) for n, rs in rows.items()}
     if not score:
         return []
     win = max(score, key=lambda n: score[n])
