@@ -279,7 +279,9 @@ def main(argv=None) -> int:
             merged["meta"].update(res["meta"])
             merged["rows"].update(res["rows"])
             merged.setdefault("machines", []).append(f"k = {k}: {res.get('machine', '-')}")
-        atomic_write_text(out / "qaoa-table.md", f"Made by `{cmd}`.\n\n" + table_markdown(merged, "; ".join(merged["machines"])))
+        atomic_write_text(out / "qaoa-table.md", f"Assembled by `{cmd}` from `qaoa-table-k{{K}}.json` (a k whose file "
+                          "existed was not run again; the subgraph count of each k is in its heading).\n\n"
+                          + table_markdown(merged, "; ".join(merged["machines"])))
     return 0
 
 
