@@ -117,6 +117,7 @@ def _resolve(ref):
 EXTRAS = {
     "pyomo": "ilp", "pyscipopt": "ilp", "qiskit": "qaoa", "qiskit_aer": "qaoa", "qiskit_optimization": "qaoa",
     "iqm": "iqm", "dask": "dask", "distributed": "dask", "pandas": "gtfs", "matplotlib": "report",
+    "dwave": "anneal",
 }
 
 
@@ -179,11 +180,14 @@ METHODS: dict[str, SolverSpec] = _specs(
 SUBGRAPH_SOLVERS: dict[str, SolverSpec] = _specs(
     SolverSpec("exact-clique", "solvers.subgraph:make_exact_clique", "networkx max_weight_clique on the complement"),
     SolverSpec("exact-ilp", "solvers.subgraph:make_exact_ilp", "MWIS as an ILP in HiGHS"),
-    SolverSpec("random", "solvers.subgraph:make_random", "uniform random samples, each pruned, best kept"),
+    SolverSpec("random", "solvers.subgraph:make_random", "uniform random samples, each pruned, best kept",
+               options="solvers.subgraph:RandomOptions"),
     SolverSpec("qaoa-p1", "solvers.qaoa:make_qaoa_p1", "QAOA p=1, analytic angles, fast simulator, pruned samples",
                options="solvers.qaoa:QaoaConfig"),
     SolverSpec("qaoa-p5", "solvers.qaoa:make_qaoa_p5", "QAOA p=5, linear-ramp angles, fast simulator, pruned samples",
                options="solvers.qaoa:QaoaConfig"),
+    SolverSpec("sa", "solvers.sa:make_sa", "simulated annealing (dwave-samplers) on the same QUBO, pruned reads",
+               check="solvers.sa:sa_availability", options="solvers.sa:SaOptions"),
     SolverSpec(
         "qaoa-iqm",
         "solvers.iqm:make_qaoa_iqm",

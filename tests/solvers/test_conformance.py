@@ -39,6 +39,7 @@ SUBGRAPH_SOLVERS = {
     "qaoa-p1": "sampler",
     "qaoa-p5": "sampler",
     "qaoa-iqm": "sampler",
+    "sa": "sampler",
 }
 #: factory options of the fast conformance run (qaoa-iqm: the small generic stand-in backend,
 #: not iqm-client's fake devices, whose noisy simulation belongs in the slow set)
