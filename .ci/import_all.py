@@ -15,7 +15,7 @@ import sys
 
 #: top-level modules of the optional extras (ilp, qaoa, iqm, dask, gtfs, report, and test-only peers)
 OPTIONAL = {"pyomo", "pyscipopt", "qiskit", "qiskit_aer", "qiskit_optimization", "iqm", "dask", "distributed",
-            "pandas", "matplotlib"}
+            "pandas", "matplotlib", "dwave"}
 
 
 class _Hide:

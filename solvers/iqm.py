@@ -155,7 +155,7 @@ def _import_ok(module: str, *, load: bool = True) -> str | None:
         elif importlib.util.find_spec(module) is None:
             raise ImportError("not installed")
     except ImportError as exc:
-        return f"{module} cannot be imported ({exc}); install it with: pip install 'iqm-client[qiskit]'"
+        return f"{module} cannot be imported ({exc}); pip install 'rsbench[iqm]'"
     return None
 
 
