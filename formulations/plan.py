@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Union
 
-from ..instances.io import atomic_write_text
+from ..instances.files import atomic_write_text, load_json
 
 __all__ = ["EmptyLeg", "Leg", "Cycle", "Plan", "PlanFormatError", "write_json_atomic"]
 
@@ -132,11 +132,15 @@ class Plan:
             raise PlanFormatError(f"{where}: expected a JSON object")
         if obj.get("format") != PLAN_FORMAT:
             raise PlanFormatError(f"{where}.format: expected {PLAN_FORMAT!r}, got {obj.get('format')!r}")
-        if obj.get("version") != PLAN_VERSION:
+        if type(obj.get("version")) is not int or obj.get("version") != PLAN_VERSION:  # not 1.0 or true
             raise PlanFormatError(f"{where}.version: expected {PLAN_VERSION}, got {obj.get('version')!r}")
         if not isinstance(obj.get("cycles"), list):
             raise PlanFormatError(f"{where}.cycles: expected a list")
-        return cls(tuple(Cycle.from_json(c, f"{where}.cycles[{i}]") for i, c in enumerate(obj["cycles"])))
+        name = obj.get("instance", "")
+        if not isinstance(name, str):
+            raise PlanFormatError(f"{where}.instance: expected the instance's name, got {name!r}")
+        cycles = tuple(Cycle.from_json(c, f"{where}.cycles[{i}]") for i, c in enumerate(obj["cycles"]))
+        return cls(cycles, {"instance": name} if name else {})
 
     def save(self, path: str | os.PathLike, instance_name: str = "") -> None:
         write_json_atomic(path, self.to_json(instance_name))
@@ -144,13 +148,7 @@ class Plan:
     @classmethod
     def load(cls, path: str | os.PathLike) -> "Plan":
         path = Path(path)
-        try:
-            obj = json.loads(path.read_text())
-        except OSError as exc:
-            raise PlanFormatError(f"{path}: cannot read: {exc.strerror}") from None
-        except json.JSONDecodeError as exc:
-            raise PlanFormatError(f"{path}:{exc.lineno}:{exc.colno}: malformed JSON: {exc.msg}") from None
-        return cls.from_json(obj, where=str(path))
+        return cls.from_json(load_json(path, error=PlanFormatError), where=str(path))
 
 
 def write_json_atomic(path: str | os.PathLike, obj, indent: int | None = 1) -> None:

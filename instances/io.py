@@ -36,11 +36,11 @@ import io
 import json
 import os
 import re
-import tempfile
 from pathlib import Path
 from typing import Any
 
 from .errors import InstanceError
+from .files import atomic_write_text, load_json, read_text
 from .model import Instance, Network, Params, Timetable, Trip
 from .networks import hub_network
 
@@ -61,32 +61,6 @@ FORMAT = "rsbench-instance"
 VERSION = 1
 TRIP_FIELDS = ("id", "origin", "destination", "departure", "arrival", "km")
 PARAM_FIELDS = ("maintenance_station", "maintenance_minutes", "l_max_km", "min_turnaround", "threshold")
-
-
-def atomic_write_text(path: str | os.PathLike, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        os.fchmod(fd, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual mode
-        with os.fdopen(fd, "w", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 # JSON ----------------------------------------------------------------------
@@ -182,6 +156,8 @@ def _trip_from_json(t, where: str) -> Trip:
     if not isinstance(tid, (str, int)) or isinstance(tid, bool) or str(tid) == "":
         raise InstanceError(f"{where}.id: expected a non-empty string")
     tid = str(tid)
+    if tid != tid.strip():  # a CSV round trip trims cells: " t005" would become "t005"
+        raise InstanceError(f"{where}.id: expected no leading or trailing whitespace, got {tid!r}")
     where = f"{where} (id {tid!r})"
     vals = {}
     for key in ("origin", "destination"):
@@ -217,7 +193,7 @@ def instance_from_json(obj, source: str = "<json>") -> Instance:
     if fmt != FORMAT:
         raise InstanceError(f"{source}: format: expected {FORMAT!r}, got {fmt!r}")
     ver = obj.get("version")
-    if ver != VERSION:
+    if type(ver) is not int or ver != VERSION:  # 1.0 and true equal 1 in Python
         raise InstanceError(f"{source}: version: expected {VERSION}, got {ver!r}")
     name = obj.get("name", Path(source).stem)
     if not isinstance(name, str):
@@ -255,15 +231,7 @@ def instance_from_json(obj, source: str = "<json>") -> Instance:
 def load_instance(path: str | os.PathLike) -> Instance:
     """Read a JSON instance file."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise InstanceError(f"{path}: cannot read: {exc.strerror}") from None
-    try:
-        obj = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InstanceError(f"{path}:{exc.lineno}:{exc.colno}: malformed JSON: {exc.msg}") from None
-    return instance_from_json(obj, str(path))
+    return instance_from_json(load_json(path, error=InstanceError), str(path))
 
 
 def save_instance(inst: Instance, path: str | os.PathLike) -> None:
@@ -278,13 +246,22 @@ def save_instance(inst: Instance, path: str | os.PathLike) -> None:
 
 
 # CSV -------------------------------------------------------------------------
+#: a whole number in a CSV cell: ASCII digits only (no sign, ``_`` or other scripts' digits), at most 16
+_CSV_WHOLE = re.compile(r"[0-9]{1,16}")
+
+
+def _csv_whole(text: str, where: str) -> int:
+    if not _CSV_WHOLE.fullmatch(text):
+        if re.fullmatch(r"-[0-9]+", text):
+            raise InstanceError(f"{where}: expected a whole number >= 0, got {text}")
+        raise InstanceError(f"{where}: expected a whole number, got {text!r} (ASCII digits 0-9, at most 16)")
+    return int(text)
+
+
 def read_trips_csv(path: str | os.PathLike, network: Network, days: int) -> Timetable:
     """Read trips from CSV (see module docstring); errors name file and line."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise InstanceError(f"{path}: cannot read: {exc.strerror}") from None
+    text = read_text(path, error=InstanceError, bom=True)  # Excel writes a byte-order mark
     reader = csv.reader(io.StringIO(text))
     try:
         header = next(reader)
@@ -305,12 +282,7 @@ def read_trips_csv(path: str | os.PathLike, network: Network, days: int) -> Time
             raise InstanceError(f"{path}:{line}: expected {len(header)} fields, got {len(row)}")
         vals = {f: row[col[f]].strip() for f in TRIP_FIELDS}
         for f in ("departure", "arrival", "km"):
-            try:
-                vals[f] = int(vals[f])
-            except ValueError:
-                raise InstanceError(f"{path}:{line}: {f}: expected a whole number, got {vals[f]!r}") from None
-            if vals[f] < 0:
-                raise InstanceError(f"{path}:{line}: {f}: expected a whole number >= 0, got {vals[f]}")
+            vals[f] = _csv_whole(vals[f], f"{path}:{line}: {f}")
         for f in ("origin", "destination"):
             if vals[f] not in network:
                 raise InstanceError(
