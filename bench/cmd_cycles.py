@@ -44,14 +44,12 @@ def pool_stats(pool) -> dict:
 
 
 def run_cycles(args: argparse.Namespace) -> int:
-    from .cli import BadInput
+    from .cli import flag_seconds, flag_whole
     from .formulations.enumerate import EnumerationBudgetError, enumerate_cycles, warm_up
     from .instances.io import load_instance
 
-    if args.max_cycles is not None and args.max_cycles < 1:
-        raise BadInput(f"--max-cycles: expected a whole number >= 1, got {args.max_cycles}")
-    if args.max_seconds is not None and not args.max_seconds > 0:
-        raise BadInput(f"--max-seconds: expected a positive number, got {args.max_seconds}")
+    flag_whole(args.max_cycles, "--max-cycles", 1)
+    flag_seconds(args.max_seconds, "--max-seconds")
     inst = load_instance(args.file)
     jit_seconds = warm_up()
     t0 = time.perf_counter()

@@ -31,11 +31,20 @@ def _stop_map(items: list[str]) -> dict[str, str]:
     return out
 
 
+def _feed_files(feed: str) -> list[tuple[str, str]]:
+    from pathlib import Path
+
+    folder = Path(feed)
+    return [("feed file", str(p)) for p in sorted(folder.iterdir())] if folder.is_dir() else []
+
+
 def run(args: argparse.Namespace) -> int:
+    from .cli import check_outputs
     from .instances.gtfs import import_gtfs
     from .instances.io import atomic_write_text, save_instance
     from .instances.model import Params
 
+    check_outputs({"--out": args.out, "--report": args.report}, _feed_files(args.feed))
     params = Params(maintenance_station=args.maintenance_station) if args.maintenance_station else None
     inst, report = import_gtfs(
         args.feed,

@@ -14,9 +14,19 @@ suffix, a trips CSV on the built-in hubs given by ``--stations`` over
 ``--days`` days with paper-default parameters.
 
 Exit status 2 on bad input (bad arguments, unreadable or malformed files, an
-instance with a trip that no cycle can service); the message names the file,
-line or field, and nothing is written (``generate`` writes through a
-temporary file and a rename, so an existing output file stays untouched).
+instance with a trip that no cycle can service, an output that is the input,
+a folder that cannot be written); the message names the file, line or
+field, and nothing is written (every output goes through a temporary file
+and a rename, so an existing output file stays untouched).
+
+Ranges of the flags: ``--trips`` 2..10,000,000, ``--stations`` 2..13,
+``--days`` 1..3660 (ten years; :mod:`rsbench.sources`), ``--seed`` 0..2**63-1.
+
+``validate`` compares the plan's ``instance`` field with the instance's
+name and *warns* on stderr when they differ (``"instance_mismatch"`` in the
+``--json`` output); the exit status stays that of the validator, since a
+name is a label (a CSV instance is named after its file) and the validator
+judges the plan against the trips themselves.
 """
 
 from __future__ import annotations
@@ -25,15 +35,16 @@ import argparse
 import json
 import sys
 
-__all__ = ["register", "run_generate", "run_validate", "run_convert", "load_checked_instance"]
+from .sources import MAX_DAYS, MAX_SEED, MAX_TRIPS
+
+__all__ = ["register", "add_csv_options", "run_generate", "run_validate", "run_convert", "load_checked_instance"]
 
 
 def _load(path: str, stations: str | None, days: int | None, *, check: bool):
-    from .cli import BadInput
+    from .cli import BadInput, flag_whole
     from .instances.io import load_instance_file
 
-    if days is not None and days < 1:
-        raise BadInput(f"--days: expected a whole number >= 1, got {days}")
+    flag_whole(days, "--days", 1, MAX_DAYS)
     if str(path).lower().endswith(".csv") and (not stations or days is None):
         raise BadInput(f"{path}: a trips CSV needs --stations CODES and --days D")
     if not str(path).lower().endswith(".csv") and (stations or days is not None):
@@ -47,25 +58,20 @@ def load_checked_instance(path: str, stations: str | None = None, days: int | No
 
 
 def run_generate(args: argparse.Namespace) -> int:
-    from .cli import BadInput
+    from .cli import BadInput, flag_whole
     from .instances.generator import PRESETS, generate, generate_sized
     from .instances.io import save_instance
 
     sized = args.trips is not None or args.stations is not None
     if args.preset and sized:
         raise BadInput("generate: give either --preset or --trips with --stations, not both")
-    if args.seed < 0:
-        raise BadInput(f"--seed: expected a whole number >= 0, got {args.seed}")
+    flag_whole(args.seed, "--seed", 0, MAX_SEED)
     if sized:
         if args.trips is None or args.stations is None:
             raise BadInput("generate: --trips and --stations go together; expected both")
-        if args.trips < 2:
-            raise BadInput(f"--trips: expected a whole number >= 2, got {args.trips}")
-        if not 2 <= args.stations <= 13:
-            raise BadInput(f"--stations: expected 2..13, got {args.stations}")
-        days = 2 if args.days is None else args.days
-        if days < 1:
-            raise BadInput(f"--days: expected a whole number >= 1, got {days}")
+        flag_whole(args.trips, "--trips", 2, MAX_TRIPS)
+        flag_whole(args.stations, "--stations", 2, 13)
+        days = 2 if args.days is None else flag_whole(args.days, "--days", 1, MAX_DAYS)
         inst = generate_sized(args.trips, args.stations, seed=args.seed, days=days)
     else:
         preset = args.preset or "paper-190"
@@ -93,8 +99,14 @@ def run_validate(args: argparse.Namespace) -> int:
     inst = load_checked_instance(args.instance, args.stations, args.days)
     plan = Plan.load(args.plan)
     rep = validate(plan, inst.timetable, inst.params)
+    made_for = plan.meta.get("instance")
+    mismatch = bool(made_for) and made_for != inst.name
+    if mismatch:
+        print(f"rsbench validate: warning: {args.plan} was made for instance {made_for!r}, "
+              f"{args.instance} is {inst.name!r}", file=sys.stderr)
     if args.json:
-        obj = {"instance": args.instance, "plan": args.plan, "n_trips": inst.timetable.n_trips}
+        obj = {"instance": args.instance, "plan": args.plan, "n_trips": inst.timetable.n_trips,
+               "instance_mismatch": {"plan": made_for, "instance": inst.name} if mismatch else None}
         obj.update(rep.to_json())
         print(json.dumps(obj))
     else:
@@ -117,8 +129,10 @@ def run_validate(args: argparse.Namespace) -> int:
 def run_convert(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from .cli import check_outputs
     from .instances.io import save_instance, write_trips_csv
 
+    check_outputs({"--out": args.out}, {"input": args.input})
     inst = load_checked_instance(args.input, args.stations, args.days)
     if Path(args.out).suffix.lower() == ".csv":
         write_trips_csv(inst.timetable, args.out)
@@ -127,7 +141,7 @@ def run_convert(args: argparse.Namespace) -> int:
     return 0
 
 
-def _add_csv_options(p) -> None:
+def add_csv_options(p) -> None:
     p.add_argument("--stations", metavar="CODES", help="for a trips CSV: comma-separated built-in hub codes")
     p.add_argument("--days", type=int, metavar="D", help="for a trips CSV: planning period in days")
 
@@ -155,7 +169,7 @@ def register(subparsers) -> None:
     v.add_argument("instance", metavar="FILE", help="instance JSON")
     v.add_argument("plan", metavar="PLAN", help="plan JSON (rsbench-plan)")
     v.add_argument("--json", action="store_true", help="print one JSON object")
-    _add_csv_options(v)
+    add_csv_options(v)
     v.set_defaults(func=run_validate)
 
     c = subparsers.add_parser(
@@ -165,5 +179,5 @@ def register(subparsers) -> None:
     )
     c.add_argument("input", metavar="FILE", help="instance JSON or trips CSV")
     c.add_argument("--out", required=True, metavar="FILE", help="output, .json or .csv (written atomically)")
-    _add_csv_options(c)
+    add_csv_options(c)
     c.set_defaults(func=run_convert)

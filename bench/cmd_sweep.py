@@ -18,16 +18,22 @@ from .cli import BadInput
 __all__ = ["register"]
 
 
-def _sweep(args) -> int:
-    from .sweep import ConfigError, SweepLockedError, load_config, run_sweep
+#: most local worker processes of ``rsbench sweep --workers``
+MAX_WORKERS = 256
 
+
+def _sweep(args) -> int:
+    from .cli import check_outputs, flag_whole
+    from .sweep import ConfigError, SweepLockedError, WorkerDiedError, load_config, run_sweep
+
+    flag_whole(args.workers, "--workers", 1, MAX_WORKERS)
+    check_outputs({"--out": args.out}, {"config": args.config})
     try:
         only = [n.strip() for n in args.only.split(",") if n.strip()] if args.only else None
         cfg = load_config(args.config, only=only)
     except ConfigError as exc:
         raise BadInput(str(exc)) from None
-    if args.workers < 1:
-        raise BadInput(f"--workers: expected a whole number >= 1, got {args.workers}")
+    check_outputs({"--out": args.out}, [("config", cfg.inputs[0])] + [("instance file", f) for f in cfg.inputs[1:]])
     if args.dry_run:
         for spec in cfg.runs:
             print(json.dumps(spec.to_dict(), sort_keys=True))
@@ -36,8 +42,11 @@ def _sweep(args) -> int:
     try:
         s = run_sweep(cfg, args.out, workers=args.workers, scheduler=args.scheduler,
                       progress=not args.no_progress, retry_errors=args.retry_errors)
-    except SweepLockedError as exc:
+    except (SweepLockedError, ConfigError) as exc:
         raise BadInput(str(exc)) from None
+    except WorkerDiedError as exc:
+        print(f"rsbench sweep: {exc}", file=sys.stderr)
+        return 1
     print(f"rsbench sweep: {s.total} runs: {s.skipped} already done, {s.ran} ran now ({s.errors} errors, "
           f"{s.unavailable} unavailable) in {s.seconds:.1f} s; {len(s.problems)} corrupt lines skipped; "
           f"results in {args.out}")
@@ -49,7 +58,7 @@ def _report(args) -> int:
 
     from .report import build_report
 
-    if not Path(args.results).is_file():
+    if not Path(args.results).exists():
         raise BadInput(f"{args.results}: no such results file")
     parts = ["rsbench", "report", args.results, "--out", args.out] + (["--title", args.title] if args.title else [])
     for n in args.note:
@@ -63,19 +72,40 @@ def _report(args) -> int:
     return 0
 
 
+#: ranges of the appendix flags: enumerated sizes, timetables per size, hours, trips per station of the
+#: estimate (its exact binomial sum grows with the square of n/m)
+MAX_APPENDIX_SIZE = 5000
+MAX_APPENDIX_SEEDS = 100
+HOURS_RANGE = (0.01, 1e5)
+MAX_TRIPS_PER_STATION = 1000
+
+
 def _sizes(text: str) -> list[int]:
     try:
         out = [int(x) for x in text.split(",") if x.strip()]
     except ValueError:
         raise BadInput(f"--sizes: expected comma-separated whole numbers, got {text!r}") from None
-    if any(n < 2 for n in out):
-        raise BadInput(f"--sizes: every size must be >= 2, got {text!r}")
+    if any(not 2 <= n <= MAX_APPENDIX_SIZE for n in out):
+        raise BadInput(f"--sizes: every size must be 2..{MAX_APPENDIX_SIZE}, got {text!r}")
     return out
 
 
 def _appendix(args) -> int:
     from .appendix import appendix_report
+    from .cli import flag_seconds, flag_whole
+    from .sources import MAX_SEED
 
+    flag_whole(args.stations, "--stations", 1, 13)
+    flag_whole(args.trips, "--trips", 1, MAX_TRIPS_PER_STATION * args.stations)
+    flag_whole(args.seed, "--seed", 0, MAX_SEED)
+    flag_whole(args.seeds, "--seeds", 1, MAX_APPENDIX_SEEDS)
+    flag_whole(args.max_cycles, "--max-cycles", 1)
+    flag_seconds(args.max_seconds, "--max-seconds")
+    lo, hi = HOURS_RANGE
+    for flag in ("active_hours", "trip_hours", "horizon_hours", "min_trip_hours"):
+        v = getattr(args, flag)
+        if not lo <= v <= hi:  # also refuses nan
+            raise BadInput(f"--{flag.replace('_', '-')}: expected hours in {lo:g}..{hi:g}, got {v!r}")
     sizes = [] if args.no_enumerate else _sizes(args.sizes)
     try:
         rep = appendix_report(args.trips, args.stations, args.active_hours, args.trip_hours, args.horizon_hours,

@@ -9,7 +9,10 @@ Reading (:func:`read_text`, :func:`load_json`):
   line and offset;
 - JSON must parse, nest at most :data:`MAX_DEPTH` levels (deeper input
   would exhaust Python's recursion limit in the parser or later) and hold
-  no integer with more digits than Python converts (4300).
+  no integer with more digits than Python converts (4300), or than the
+  caller allows (``max_digits``: an instance file's numbers have at most 16
+  digits, so they fit the int64 arrays they go into; the error names the
+  field).
 
 Writing (:func:`atomic_write_text`, :func:`atomic_write_files`):
 
@@ -99,31 +102,92 @@ def read_text(path: str | os.PathLike, *, error: type[Exception], bom: bool = Fa
                     "expected a UTF-8 file") from None
 
 
-def _check_tree(obj, where: str, error: type[Exception]) -> None:
-    """Refuse nesting deeper than MAX_DEPTH (iterative walk, so no recursion of its own)."""
-    stack = [(obj, 1)]
+def _max_depth_bound(text: str) -> int:
+    """An upper bound on the nesting depth of a JSON text (brackets in strings count too), at C speed."""
+    import numpy as np
+
+    brackets = text.encode("utf-8", "surrogatepass").translate(None, _NOT_BRACKETS)
+    if not brackets:
+        return 0
+    a = np.frombuffer(brackets, dtype=np.uint8)
+    return int(np.cumsum(np.where((a == 0x5B) | (a == 0x7B), 1, -1)).max())
+
+
+_NOT_BRACKETS = bytes(c for c in range(256) if c not in b"[]{}")
+
+
+def _walk(obj, skip: tuple[str, ...]):
+    """Every ``(path, value, depth)`` of a parsed document, iteratively (top-level keys in ``skip`` left out)."""
+    stack = [("", obj, 0)]
     while stack:
-        node, depth = stack.pop()
-        if isinstance(node, (dict, list)):
-            if depth > MAX_DEPTH:
-                raise error(f"{where}: nested more than {MAX_DEPTH} levels deep; expected a flatter document")
-            stack.extend((v, depth + 1) for v in (node.values() if isinstance(node, dict) else node))
+        where, node, depth = stack.pop()
+        yield where, node, depth
+        if isinstance(node, dict):
+            stack.extend((f"{where}.{k}" if where else str(k), v, depth + 1) for k, v in node.items()
+                         if not (depth == 0 and k in skip))
+        elif isinstance(node, list):
+            stack.extend((f"{where}[{i}]", v, depth + 1) for i, v in enumerate(node))
 
 
-def load_json(path: str | os.PathLike, *, error: type[Exception]) -> object:
-    """Parse the JSON file ``path`` (see the module docstring); ``error`` naming the file, line and column."""
+class _TooLong(Exception):
+    """An integer literal with more digits than allowed (not a ValueError, which json would report)."""
+
+
+class _Literal(str):
+    """An integer literal kept as text while the offending field is looked for."""
+
+
+def load_json(path: str | os.PathLike, *, error: type[Exception], max_digits: int | None = None,
+              skip: tuple[str, ...] = ()) -> object:
+    """Parse the JSON file ``path`` (see the module docstring); ``error`` naming the file, line and column.
+
+    With ``max_digits``, an integer with more digits is refused, naming its
+    field (``trips[3].km``); the top-level keys in ``skip`` (free-form
+    provenance such as ``meta``) may hold any integer of up to 4300 digits.
+    """
     text = read_text(path, error=error)
+
+    def too_long(literal: str) -> bool:
+        return len(literal) - literal.startswith("-") > max_digits
+
+    def whole(literal: str) -> int:
+        if too_long(literal):
+            raise _TooLong
+        return int(literal)
+
+    bad = None
     try:
-        obj = json.loads(text)
+        try:
+            obj = json.loads(text, parse_int=whole if max_digits else None)
+        except _TooLong:  # again, keeping long literals as text, to name the field
+            obj = json.loads(text, parse_int=lambda s: _Literal(s) if too_long(s) else int(s))
+            hits = [(w, v) for w, v, _ in _walk(obj, ()) if isinstance(v, _Literal)]
+            outside = [(w, v) for w, v in hits if w.split(".")[0].split("[")[0] not in skip]
+            if outside:
+                bad = outside[-1]  # the walk is last-in first-out: the last hit comes first in the file
+            else:
+                obj = json.loads(text)  # the long numbers are all in the free-form part
     except json.JSONDecodeError as exc:
         raise error(f"{path}:{exc.lineno}:{exc.colno}: malformed JSON: {exc.msg}") from None
     except RecursionError:
         raise error(f"{path}: malformed JSON: nested too deeply for the parser; expected at most "
                     f"{MAX_DEPTH} levels") from None
-    except ValueError as exc:  # an integer of more than 4300 digits
-        raise error(f"{path}: malformed JSON: {exc}") from None
-    _check_tree(obj, str(path), error)
+    except ValueError:  # an integer of more than 4300 digits
+        raise error(f"{path}: malformed JSON: an integer of more than 4300 digits") from None
+    if bad is not None:
+        raise error(f"{path}: {bad[0]}: {_short(bad[1])} has more than {max_digits} digits; "
+                    f"expected a whole number below 10**{max_digits}")
+    if _max_depth_bound(text) > MAX_DEPTH:
+        for where, node, depth in _walk(obj, ()):  # exact, only when the cheap bound says it may be too deep
+            if depth >= MAX_DEPTH and isinstance(node, (dict, list)):
+                raise error(f"{path}: {where}: nested more than {MAX_DEPTH} levels deep; expected a flatter "
+                            "document")
     return obj
+
+
+def _short(v) -> str:
+    text = str(v)
+    return text if len(text) <= 24 else f"{text[:10]}...{text[-4:]} ({len(text.lstrip('-'))} digits)"
 
 
 def same_file(a: str | os.PathLike, b: str | os.PathLike) -> bool:

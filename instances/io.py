@@ -231,7 +231,9 @@ def instance_from_json(obj, source: str = "<json>") -> Instance:
 def load_instance(path: str | os.PathLike) -> Instance:
     """Read a JSON instance file."""
     path = Path(path)
-    return instance_from_json(load_json(path, error=InstanceError), str(path))
+    # at most 16 digits, as in a CSV cell, so every number fits the int64 arrays; meta is free-form
+    obj = load_json(path, error=InstanceError, max_digits=16, skip=("meta",))
+    return instance_from_json(obj, str(path))
 
 
 def save_instance(inst: Instance, path: str | os.PathLike) -> None:

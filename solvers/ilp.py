@@ -200,6 +200,9 @@ class _Raw:
     extra: dict
 
 
+#: HiGHS ``random_seed`` and SCIP ``randomization/randomseedshift`` are in ``[0, 2**31)``: seeds are taken modulo
+SOLVER_SEEDS = 2**31
+
 #: native option names of the common options: (presets, time, gap, threads, seed)
 _OPTION_NAMES = {
     "highs": ("HiGHS", "time_limit", "mip_rel_gap", "threads", "random_seed"),
@@ -220,7 +223,7 @@ def _solver_options(solver, time_limit, mip_rel_gap, threads, seed, preset, opti
         opts[k_gap] = float(mip_rel_gap)
     if threads is not None:
         opts[k_threads] = int(threads)
-    opts[k_seed] = int(seed)
+    opts[k_seed] = int(seed) % SOLVER_SEEDS  # both take 31-bit seeds; a method's seed may go to 2**63
     opts.update(options or {})
     return opts
 
@@ -450,7 +453,8 @@ def solve_pool(
     threads : int, optional
         HiGHS ``threads`` / SCIP ``lp/threads``.
     seed : int
-        HiGHS ``random_seed`` / SCIP ``randomization/randomseedshift``.
+        HiGHS ``random_seed`` / SCIP ``randomization/randomseedshift``
+        (modulo ``2**31``, their range).
     preset : str
         A key of ``HIGHS_PRESETS`` or ``SCIP_PRESETS``, or ``"auto"``
         (``AUTO_PRESET[solver]``).
