@@ -15,11 +15,21 @@ method and compiles its kernels on a tiny instance
 a timeout never counts imports or JIT compilation. A child that dies (say,
 killed by the kernel's OOM killer) gives an ``error`` record with its exit
 code, never a crash of the sweep.
+
+Every process the harness forks (this child, and the sweep's pool workers)
+calls :func:`die_with_parent` first: on Linux the kernel sends it SIGKILL
+when its parent dies (``PR_SET_PDEATHSIG``), elsewhere a thread watching
+the parent's pid ends it within a second. So ``kill -9`` of a sweep leaves
+no worker behind, with its memory and its copy of the results file.
 """
 
 from __future__ import annotations
 
 import math
+import os
+import signal
+import sys
+import threading
 import time
 import traceback
 from pathlib import Path
@@ -28,10 +38,45 @@ from .records import Record, RunSpec, utc_now
 from .sources import build_instance
 from .sweep_config import HARNESS_OPTIONS, MEMORY_OPTION, TIMEOUT_OPTION
 
-__all__ = ["execute", "WARM_UP_TIMEOUT"]
+__all__ = ["execute", "die_with_parent", "WARM_UP_TIMEOUT"]
 
 #: seconds a child may spend on imports and compilation before its run starts
 WARM_UP_TIMEOUT = 900.0
+
+
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def _watch_parent(parent: int, interval: float) -> None:
+    while True:
+        time.sleep(interval)
+        if os.getppid() != parent:
+            os._exit(1)
+
+
+def die_with_parent(parent: int, *, interval: float = 0.5) -> str:
+    """End this (forked) process when the process ``parent`` dies; returns how (``"pdeathsig"`` or ``"watch"``).
+
+    Linux: ``prctl(PR_SET_PDEATHSIG, SIGKILL)`` through ctypes, then a check
+    that the parent did not die before the call. Elsewhere, or if prctl
+    fails: a daemon thread that polls :func:`os.getppid` every ``interval``
+    seconds and exits when the parent is gone (the process was reparented).
+    """
+    how = "watch"
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            if libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0:
+                how = "pdeathsig"
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:  # the parent died before we could ask
+        os._exit(1)
+    if how == "watch":
+        threading.Thread(target=_watch_parent, args=(parent, interval), daemon=True, name="rsbench-parent-watch").start()
+    return how
 
 
 def _solve(instance, method: str, *, seed: int = 0, **options):
@@ -147,8 +192,9 @@ def execute(spec_dict: dict) -> dict:
     return _execute_in_child(spec)
 
 
-def _child(spec_dict: dict, conn) -> None:
+def _child(spec_dict: dict, conn, parent: int) -> None:
     try:
+        die_with_parent(parent)
         spec = RunSpec.from_dict(spec_dict)
         gb = spec.options.get(MEMORY_OPTION)
         if gb is not None:
@@ -177,7 +223,7 @@ def _execute_in_child(spec: RunSpec) -> dict:
     ctx = mp.get_context("fork")
     recv, send = ctx.Pipe(duplex=False)
     started = utc_now()
-    proc = ctx.Process(target=_child, args=(spec.to_dict(), send), daemon=False)
+    proc = ctx.Process(target=_child, args=(spec.to_dict(), send, os.getpid()), daemon=False)
     proc.start()
     send.close()
     out, timed_out, t0 = None, False, time.perf_counter()

@@ -33,6 +33,7 @@ import dataclasses
 import functools
 import hashlib
 import json
+import math
 import os
 import platform
 import socket
@@ -188,13 +189,58 @@ def git_commit() -> str:
         return "unknown"
 
 
+#: magnitude limit of every whole number in a record (int64, like every figure it reports)
+_INT_LIMIT = 2**63
+_SCALARS = (str, int, float, bool, type(None))
+
+
+def _bad_number(v) -> bool:
+    """True for a bool, an int beyond int64, or a float that is not finite."""
+    if isinstance(v, bool):
+        return True
+    if isinstance(v, int):
+        return not -_INT_LIMIT < v < _INT_LIMIT
+    if isinstance(v, float):
+        return not math.isfinite(v)
+    return False
+
+
 def _check_type(obj: dict, name: str, types, where: str, optional: bool = True) -> None:
     v = obj.get(name)
     if v is None and optional:
         return
     allowed = types if isinstance(types, tuple) else (types,)
-    if not isinstance(v, allowed) or (isinstance(v, bool) and bool not in allowed):
-        raise RecordError(f"{where}.{name}: expected {types}, got {v!r}")
+    numeric = any(t in (int, float) for t in allowed)
+    ok = isinstance(v, allowed) and not (isinstance(v, bool) and bool not in allowed)
+    if ok and numeric and isinstance(v, (int, float)) and not isinstance(v, bool) and _bad_number(v):
+        ok = False
+    if not ok:
+        names = " or ".join(t.__name__ for t in allowed)
+        shown = repr(v) if len(repr(v)) <= 60 else repr(v)[:57] + "..."
+        what = " (finite, within int64)" if numeric else ""
+        raise RecordError(f"{where}.{name}: expected {names}{what}, got {shown}")
+
+
+def _check_table(obj, where: str, *, scalars: bool, known: dict | None = None) -> None:
+    """A JSON object with string keys; with ``scalars``, flat (JSON scalar values, numbers finite)."""
+    if not isinstance(obj, dict):
+        raise RecordError(f"{where}: expected a table, got {type(obj).__name__}")
+    for key, v in obj.items():
+        if not isinstance(key, str):
+            raise RecordError(f"{where}: expected string keys, got {key!r}")
+        if scalars and (not isinstance(v, _SCALARS) or (isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                        and _bad_number(v))):
+            raise RecordError(f"{where}.{key}: expected a plain value (text, finite number, true/false or "
+                              f"null), got {type(v).__name__}")
+    for key, types in (known or {}).items():
+        _check_type(obj, key, types, where)
+
+
+#: option names every report reads, and their types (others are the method's business)
+_KNOWN_OPTIONS = {"k": int, "subgraph_solver": str, "select": str, "mode": int}
+#: ``instance_info`` and ``extra`` keys the reports read, and their types
+_KNOWN_INFO = {"name": str, "trips": int, "stations": int, "days": int, "sha256": str}
+_KNOWN_EXTRA = {"enumerate_seconds": (int, float), "solver_seconds": (int, float)}
 
 
 @dataclass(frozen=True)
@@ -226,15 +272,19 @@ class RunSpec:
         where = "run"
         if not isinstance(self.instance, dict) or not self.instance:
             raise RecordError(f"{where}.instance: expected a non-empty table, got {self.instance!r}")
+        _check_table(self.instance, f"{where}.instance", scalars=True)
         fields = {"method": self.method, "seed": self.seed, "options": self.options}
         _check_type(fields, "method", str, where, optional=False)
         _check_type(fields, "seed", int, where, optional=False)
+        if self.seed < 0 or not self.method:
+            raise RecordError(f"{where}: expected a method name and a seed >= 0, got {self.method!r}, {self.seed}")
         _check_type(fields, "options", dict, where, optional=False)
+        _check_table(self.options, f"{where}.options", scalars=False, known=_KNOWN_OPTIONS)
         d = self.to_dict()
         try:
             canonical_json(d)
-        except (TypeError, ValueError) as exc:
-            raise RecordError(f"{where}: parameters must be plain JSON values ({exc})") from None
+        except (TypeError, ValueError, RecursionError) as exc:
+            raise RecordError(f"{where}: parameters must be plain JSON values ({type(exc).__name__})") from None
 
     def to_dict(self) -> dict:
         return {
@@ -378,7 +428,7 @@ class Record:
         if not isinstance(obj, dict):
             raise RecordError(f"record: expected a JSON object, got {type(obj).__name__}")
         schema = obj.get("schema")
-        if isinstance(schema, bool) or schema not in (1, SCHEMA):
+        if type(schema) is not int or schema not in (1, SCHEMA):  # not true, not 2.0
             raise RecordError(f"record.schema: expected {SCHEMA} (or 1, read as {SCHEMA}), got {schema!r}")
         if schema == 1:
             obj = _from_schema_1(obj)
@@ -393,8 +443,12 @@ class Record:
             raise RecordError(f"record: unknown field(s) {sorted(unknown)}")
         for name, types, required in _OUTCOME_FIELDS:
             _check_type(obj, name, types, "record", optional=not required)
-        for name in ("instance_info", "extra", "versions", "machine"):
-            _check_type(obj, name, dict, "record")
+        for name, known in (("instance_info", _KNOWN_INFO), ("extra", _KNOWN_EXTRA), ("versions", None),
+                            ("machine", None)):
+            if obj.get(name) is not None:
+                _check_table(obj[name], f"record.{name}", scalars=True, known=known)
+        for name in ("commit", "started_at", "worker"):
+            _check_type(obj, name, str, "record")
         rec = cls(spec=spec, **{n: obj[n] for n in rec_names if n in obj})
         if "key" in obj and obj["key"] != rec.key:
             raise RecordError(f"record.key: {obj['key']!r} does not match its parameters (expected {rec.key!r})")
@@ -406,7 +460,14 @@ class Record:
             obj = json.loads(line)
         except json.JSONDecodeError as exc:
             raise RecordError(f"not JSON ({exc.msg} at column {exc.colno})") from None
-        return cls.from_dict(obj)
+        except RecursionError:
+            raise RecordError("not JSON this parser can read (nested too deeply)") from None
+        except ValueError as exc:  # an integer of more than 4300 digits
+            raise RecordError(f"not JSON this parser can read ({exc})") from None
+        try:
+            return cls.from_dict(obj)
+        except RecursionError:
+            raise RecordError("a value nested too deeply") from None
 
     def provenance(self) -> "Record":
         """Fill ``versions``, ``machine`` and ``commit`` from this process (in place)."""
@@ -452,11 +513,19 @@ def read_records(path: str | os.PathLike) -> tuple[list[Record], list[LineProble
     Blank lines are ignored; a line that is not a valid record (for example
     a last line cut short) is reported with its number and skipped.
     """
+    import stat
+
     path = Path(path)
     records: list[Record] = []
     problems: list[LineProblem] = []
-    if not path.exists():
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
         return records, problems
+    if not stat.S_ISREG(st.st_mode):  # /dev/zero would be read for ever
+        from .instances.files import file_kind
+
+        raise RecordError(f"{path}: it is {file_kind(st.st_mode)}; expected a results file")
     data = path.read_bytes()
     lines = data.split(b"\n")
     for no, raw in enumerate(lines, start=1):

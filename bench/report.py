@@ -17,7 +17,14 @@
   machine and package versions that made it.
 
 When a run key appears more than once (a run redone with
-``--retry-errors``), the last record counts.
+``--retry-errors``), the last record counts. A line that is not a record of
+the schema (not JSON, a wrong type, a number out of range) is listed with
+its number and left out.
+
+The files are written together or not at all
+(:func:`rsbench.instances.files.atomic_write_files`); ``out`` must be a
+folder (or not exist yet), and none of the files written may be the results
+file.
 """
 
 from __future__ import annotations
@@ -231,7 +238,16 @@ def _new_axes():
     return fig, fig.add_subplot(1, 1, 1)
 
 
-def _fig2(data: ReportData, inst: str, out: Path) -> tuple[str | None, list[str]]:
+def _save(fig, files: dict, name: str) -> None:
+    """Render ``fig`` as PNG into ``files[name]`` (written with the README, all or none)."""
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", bbox_inches="tight")
+    files[name] = buf.getvalue()
+
+
+def _fig2(data: ReportData, inst: str, out: dict) -> tuple[str | None, list[str]]:
     from .plots import plot_empty_km_vs_trains
 
     runs: dict[str, tuple[list, list]] = {}
@@ -258,14 +274,14 @@ def _fig2(data: ReportData, inst: str, out: Path) -> tuple[str | None, list[str]
     plot_empty_km_vs_trains(runs, bound=bound[0] if bound else None,
                             title=f"Empty km against trains, k = {FIG2_K} ({inst})", ax=ax)
     name = "fig2_empty_km_vs_trains.png"
-    fig.savefig(out / name, bbox_inches="tight")
+    _save(fig, out, name)
     rows = []
     for lab, group in sorted(chosen.items()):
         rows.append([lab, str(len(group)), _ms([r.empty_km for r in group]), _ms([r.trains for r in group], 2)])
     return name, _table(["method", "runs", "empty km (mean +- SEM)", "trains (mean +- SEM)"], rows)
 
 
-def _fig3(data: ReportData, inst: str, out: Path) -> tuple[str | None, list[str]]:
+def _fig3(data: ReportData, inst: str, out: dict) -> tuple[str | None, list[str]]:
     from .plots import plot_empty_km_vs_k
 
     for solver in EXACT_SOLVERS:
@@ -279,7 +295,7 @@ def _fig3(data: ReportData, inst: str, out: Path) -> tuple[str | None, list[str]
     ax, fit = plot_empty_km_vs_k([r.spec.option("k") for r in rs], [r.empty_km for r in rs],
                                  title=f"Empty km against subgraph size, {solver} ({inst})", ax=ax)
     name = "fig3_empty_km_vs_k.png"
-    fig.savefig(out / name, bbox_inches="tight")
+    _save(fig, out, name)
     ks = sorted({r.spec.option("k") for r in rs})
     lines = [
         f"Subgraph solver `{solver}`, {len(rs)} runs at k = {', '.join(map(str, ks))}.",
@@ -294,7 +310,7 @@ def _fig3(data: ReportData, inst: str, out: Path) -> tuple[str | None, list[str]
     return name, lines + _table(["k", "empty km (mean +- SEM)", "trains", "seconds"], rows)
 
 
-def _scaling(data: ReportData, out: Path) -> tuple[str | None, list[str]]:
+def _scaling(data: ReportData, out: dict) -> tuple[str | None, list[str]]:
     from .appendix import estimate, fit_growth, upper_bound
     from .plots import plot_cycle_scaling
 
@@ -326,7 +342,7 @@ def _scaling(data: ReportData, out: Path) -> tuple[str | None, list[str]]:
                        estimate=(est_n, est_c), exponent=fit.exponent if fit else None,
                        title=f"Cycle count against trips (m = {m0} stations, mode {mode0})", ax=ax)
     name = "cycle_scaling.png"
-    fig.savefig(out / name, bbox_inches="tight")
+    _save(fig, out, name)
     lines = []
     if fit:
         lines += [f"Log-log fit over {fit.n_points} complete counts: cycles ~ n^**{fit.exponent:.2f}** "
@@ -396,12 +412,16 @@ def build_report(
     import matplotlib
 
     matplotlib.use("Agg", force=False)
+    from .instances.files import atomic_write_files, same_file
+
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out}: is a file; expected a folder for README.md and the figures")
     data = load_report_data(results)
     if not data.records:
         raise ValueError(f"{results}: no readable records" + (f" ({len(data.problems)} corrupt lines)"
                                                               if data.problems else ""))
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    files: dict[str, bytes] = {}
     command = command or "rsbench " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     inst = data.main_instance()
     status = Counter(r.status for r in data.records)
@@ -415,7 +435,7 @@ def build_report(
 
     lines += ["## Fig. 2 analogue: empty km against trains", ""]
     if inst:
-        name, tab = _fig2(data, inst, out)
+        name, tab = _fig2(data, inst, files)
         if name:
             lines += [f"![Fig. 2 analogue]({name})", "",
                       f"Instance `{inst}`; divide-and-conquer at k = {FIG2_K} (a method that could not run at "
@@ -426,11 +446,11 @@ def build_report(
 
     lines += ["## Fig. 3 analogue: empty km against subgraph size", ""]
     if inst:
-        name, tab = _fig3(data, inst, out)
+        name, tab = _fig3(data, inst, files)
         lines += ([f"![Fig. 3 analogue]({name})", ""] if name else []) + tab
 
     lines += ["## Cycle-count scaling against the appendix", ""]
-    name, tab = _scaling(data, out)
+    name, tab = _scaling(data, files)
     lines += ([f"![cycle scaling]({name})", ""] if name else []) + tab
 
     lines += ["## Every method: mean and standard error", "",
@@ -443,8 +463,9 @@ def build_report(
               "Unavailable (a missing backend or credentials), error (the message), infeasible, or stopped by a "
               "limit without a plan of its own:", ""] + _failures_table(data)
     lines += ["## Provenance", ""] + _provenance(data, command)
-    from .instances.io import atomic_write_text
-
-    readme = out / "README.md"
-    atomic_write_text(readme, "\n".join(lines))
-    return readme
+    files["README.md"] = "\n".join(lines).encode("utf-8")
+    for name in files:
+        if same_file(out / name, results):
+            raise ValueError(f"--out {out}: would write {name} over the results file {results}; expected another folder")
+    atomic_write_files({out / name: content for name, content in files.items()})
+    return out / "README.md"

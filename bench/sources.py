@@ -13,8 +13,12 @@ one function pair plus one :func:`register_source` call (or one line in
 :data:`SOURCES`).
 
 Built-in sources: ``preset`` (:func:`rsbench.instances.generator.generate`),
-``trips`` (:func:`~rsbench.instances.generator.generate_sized`) and ``file``
-(:func:`rsbench.instances.io.load_instance`, with the file's sha256).
+``trips`` (:func:`~rsbench.instances.generator.generate_sized`: ``trips``
+2..10,000,000, ``stations`` 2..13, ``days`` 1..3660, ``seed`` 0..2**63-1, the
+ranges of ``rsbench generate``) and ``file``
+(:func:`rsbench.instances.io.load_instance`, with the file's sha256; the
+file is loaded once when the config is read, so a malformed one is a config
+error naming it, not an error record per run).
 """
 
 from __future__ import annotations
@@ -27,7 +31,15 @@ from typing import Callable
 
 from .records import RecordError, canonical_json, file_sha256
 
-__all__ = ["ConfigError", "SourceSpec", "SOURCES", "register_source", "expand_instances", "build_instance", "kind_of"]
+__all__ = ["ConfigError", "SourceSpec", "SOURCES", "register_source", "expand_instances", "build_instance", "kind_of",
+           "MAX_DAYS", "MAX_TRIPS", "MAX_SEED"]
+
+#: largest ``days`` of a generated instance (ten years), here and in ``rsbench generate``
+MAX_DAYS = 3660
+#: largest ``trips`` of a generated instance
+MAX_TRIPS = 10_000_000
+#: largest seed (numpy and every method take seeds below 2**63)
+MAX_SEED = 2**63 - 1
 
 
 class ConfigError(ValueError):
@@ -80,7 +92,7 @@ def _expand_preset(ent: dict, w: str, base: Path) -> list[dict]:
     name = ent["preset"]
     if not isinstance(name, str) or (presets and name not in presets):
         raise ConfigError(f"{w}.preset: unknown instance {name!r}; valid: {', '.join(presets)}")
-    return [{"preset": name, "seed": seed} for seed in ints(ent.get("seed", 0), f"{w}.seed", 0)]
+    return [{"preset": name, "seed": seed} for seed in ints(ent.get("seed", 0), f"{w}.seed", 0, MAX_SEED)]
 
 
 def _build_preset(spec: dict):
@@ -90,17 +102,19 @@ def _build_preset(spec: dict):
 
 
 def _expand_trips(ent: dict, w: str, base: Path) -> list[dict]:
+    from .sweep_config import MAX_RUNS
+
     if "stations" not in ent:
         raise ConfigError(f"{w}: generator parameters need 'stations' beside 'trips'")
-    out = []
-    for n, m, seed, d in itertools.product(
-        ints(ent["trips"], f"{w}.trips", 1),
-        ints(ent["stations"], f"{w}.stations", 2),
-        ints(ent.get("seed", 0), f"{w}.seed", 0),
-        ints(ent.get("days", 2), f"{w}.days", 1),
-    ):
-        out.append({"trips": n, "stations": m, "seed": seed, "days": d})
-    return out
+    axes = (
+        ints(ent["trips"], f"{w}.trips", 2, MAX_TRIPS),
+        ints(ent["stations"], f"{w}.stations", 2, 13),
+        ints(ent.get("seed", 0), f"{w}.seed", 0, MAX_SEED),
+        ints(ent.get("days", 2), f"{w}.days", 1, MAX_DAYS),
+    )
+    if len(axes[0]) * len(axes[1]) * len(axes[2]) * len(axes[3]) > MAX_RUNS:
+        raise ConfigError(f"{w}: more than {MAX_RUNS:,} instances; expected fewer (split the sweep)")
+    return [{"trips": n, "stations": m, "seed": seed, "days": d} for n, m, seed, d in itertools.product(*axes)]
 
 
 def _build_trips(spec: dict):
@@ -113,9 +127,16 @@ def _expand_file(ent: dict, w: str, base: Path) -> list[dict]:
     p = ent["file"]
     if not isinstance(p, str):
         raise ConfigError(f"{w}.file: expected a path, got {p!r}")
+    from .instances.errors import InstanceError
+    from .instances.io import load_instance
+
     path = (base / p).resolve()
     if not path.is_file():
         raise ConfigError(f"{w}.file: unknown instance: no such file {str(path)!r}")
+    try:
+        load_instance(path)
+    except InstanceError as exc:
+        raise ConfigError(f"{w}.file: {exc}") from None
     return [{"file": str(path), "sha256": file_sha256(path)}]
 
 

@@ -10,8 +10,21 @@ Each record is encoded first and written with a single ``os.write`` on a
 descriptor opened with ``O_APPEND``, then ``fsync``-ed, so a kill (even
 SIGKILL) leaves either the whole line or nothing. A rerun reads the file,
 skips every run whose key is already there, reports every unreadable line
-with its number (and skips it), and appends the rest. A second sweep on the
-same file is refused: the sweep holds ``fcntl.flock`` on ``RESULTS.lock``.
+(not JSON, or not a record of the schema: a wrong type, a number out of
+range) with its number and skips it, and appends the rest. A second sweep
+on the same file is refused: the sweep holds ``fcntl.flock`` on the results
+file itself, so the lock is the file's (its inode's), whichever name,
+symlink or hardlink reaches it. The results file must be a regular file (or
+not exist yet); it must not be the config or an instance file of the sweep
+(checked by ``rsbench sweep``).
+
+Processes: every process forked while a results file is open closes its
+copy of the descriptor (:func:`os.register_at_fork`), so only the sweep
+holds the lock; pool workers and run children die with their parent
+(:func:`rsbench.execute.die_with_parent`), so ``kill -9`` of a sweep leaves
+no process behind and the rerun resumes at once. A pool worker that dies
+(the kernel's OOM killer) stops the sweep with :class:`WorkerDiedError`; the
+runs it had not finished have no record and run on the next resume.
 
 Execution: serial in this process (``workers=1``), a local process pool
 (``workers=N``), or a Dask distributed cluster (``scheduler=ADDRESS`` or a
@@ -33,7 +46,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from .execute import execute
+from .execute import die_with_parent, execute
 from .records import LineProblem, Record, RunSpec, read_records
 from .sources import ConfigError, build_instance
 from .sweep_config import SweepConfig, load_config, parse_config
@@ -41,6 +54,7 @@ from .sweep_config import SweepConfig, load_config, parse_config
 __all__ = [
     "ConfigError",
     "SweepLockedError",
+    "WorkerDiedError",
     "SweepConfig",
     "SweepSummary",
     "LineProblem",
@@ -56,6 +70,26 @@ __all__ = [
 
 class SweepLockedError(RuntimeError):
     """Another sweep holds the lock on this results file."""
+
+
+class WorkerDiedError(RuntimeError):
+    """A process-pool worker died (killed, out of memory); the runs without a record run on resume."""
+
+
+#: descriptors of the open results files of this process, closed in every forked child
+_OPEN_FDS: set[int] = set()
+
+
+def _close_in_child() -> None:
+    for fd in list(_OPEN_FDS):
+        try:
+            os.close(fd)
+        except OSError:
+            pass
+    _OPEN_FDS.clear()
+
+
+os.register_at_fork(after_in_child=_close_in_child)
 
 
 @dataclass
@@ -75,7 +109,7 @@ class SweepSummary:
 
 
 class ResultsFile:
-    """An append-only JSONL results file held under an exclusive lock.
+    """An append-only JSONL results file held under an exclusive lock on the file itself.
 
     Use as a context manager; :meth:`append` writes one record as one line
     with a single ``os.write`` (``O_APPEND``) followed by ``fsync``.
@@ -83,52 +117,63 @@ class ResultsFile:
 
     def __init__(self, path: str | os.PathLike):
         self.path = Path(path)
-        self.lock_path = self.path.with_name(self.path.name + ".lock")
-        self._lock_fd: int | None = None
         self._fd: int | None = None
 
     def __enter__(self) -> "ResultsFile":
+        import stat
+
+        from .instances.files import file_kind
+
+        try:
+            st = os.stat(self.path)
+        except FileNotFoundError:
+            st = None
+        if st is not None and not stat.S_ISREG(st.st_mode):
+            raise ConfigError(f"{self.path}: it is {file_kind(st.st_mode)}; expected a results file (JSONL)")
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+        fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError as exc:
             os.close(fd)
             if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
-                raise SweepLockedError(
-                    f"{self.path}: another sweep is writing to this file (lock {self.lock_path} is held)"
-                ) from None
+                raise SweepLockedError(f"{self.path}: another sweep is writing to this file (it is locked)") from None
             raise
-        self._lock_fd = fd
-        self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
-        # a last line without its newline must not swallow the next record
-        size = os.fstat(self._fd).st_size
-        if size:
-            with open(self.path, "rb") as fh:
-                fh.seek(size - 1)
-                if fh.read(1) != b"\n":
-                    self._write(b"\n")
+        self._fd = fd
+        _OPEN_FDS.add(fd)
+        try:
+            # a last line without its newline must not swallow the next record
+            size = os.fstat(fd).st_size
+            if size:
+                with open(self.path, "rb") as fh:
+                    fh.seek(size - 1)
+                    if fh.read(1) != b"\n":
+                        self._write(b"\n")
+        except BaseException:
+            self.__exit__()
+            raise
         return self
 
     def __exit__(self, *exc) -> None:
         if self._fd is not None:
-            os.close(self._fd)
+            _OPEN_FDS.discard(self._fd)
+            os.close(self._fd)  # releases the lock
             self._fd = None
-        if self._lock_fd is not None:
-            fcntl.flock(self._lock_fd, fcntl.LOCK_UN)
-            os.close(self._lock_fd)
-            self._lock_fd = None
 
     def _write(self, data: bytes) -> None:
-        n = os.write(self._fd, data)
+        try:
+            n = os.write(self._fd, data)
+        except OSError as exc:
+            exc.filename = str(self.path)
+            raise
         if n != len(data):  # only on a full disk; a torn tail is then reported on read
-            raise OSError(errno.ENOSPC, f"{self.path}: short write ({n} of {len(data)} bytes)")
+            raise OSError(errno.ENOSPC, f"short write ({n} of {len(data)} bytes)", str(self.path))
         os.fsync(self._fd)
 
     @property
     def descriptors(self) -> tuple[int, ...]:
-        """The open descriptors (lock and results), for forked children to close."""
-        return tuple(fd for fd in (self._lock_fd, self._fd) if fd is not None)
+        """The open descriptor (the results file and its lock), which forked children close."""
+        return () if self._fd is None else (self._fd,)
 
     def read(self) -> tuple[list[Record], list[LineProblem]]:
         return read_records(self.path)
@@ -153,21 +198,26 @@ def _iter_serial(specs: list[RunSpec]):
         yield execute(s.to_dict())
 
 
-def _close_inherited(fds: tuple[int, ...]) -> None:
-    """Pool initializer: a forked worker must not keep the results file's lock alive."""
-    for fd in fds:
-        try:
-            os.close(fd)
-        except OSError:
-            pass
+def _worker_init(parent: int) -> None:
+    """Pool initializer: die with the sweep (the results file was closed at the fork)."""
+    _close_in_child()
+    die_with_parent(parent)
 
 
-def _iter_pool(specs: list[RunSpec], workers: int, inherited: tuple[int, ...] = ()):
-    with ProcessPoolExecutor(max_workers=workers, initializer=_close_inherited, initargs=(inherited,)) as ex:
+def _iter_pool(specs: list[RunSpec], workers: int):
+    from concurrent.futures.process import BrokenProcessPool
+
+    with ProcessPoolExecutor(max_workers=workers, initializer=_worker_init, initargs=(os.getpid(),)) as ex:
         futures = [ex.submit(execute, s.to_dict()) for s in specs]
         try:
             for fut in as_completed(futures):
-                yield fut.result()
+                try:
+                    yield fut.result()
+                except BrokenProcessPool:
+                    raise WorkerDiedError(
+                        "a worker process died (killed, or out of memory: see dmesg); the runs without a record "
+                        "run again on resume (options.max_memory_gb and options.timeout isolate such runs)"
+                    ) from None
         finally:
             for fut in futures:
                 fut.cancel()
@@ -240,7 +290,7 @@ def run_sweep(
         if scheduler is not None or client is not None:
             stream = _iter_dask(pending, scheduler, client)
         elif workers > 1 and len(pending) > 1:
-            stream = _iter_pool(pending, workers, rf.descriptors)
+            stream = _iter_pool(pending, workers)
         else:
             stream = _iter_serial(pending)
         with _progress(len(pending), progress, config.name or "sweep") as bar:

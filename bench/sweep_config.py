@@ -29,6 +29,15 @@ checked against the option's declared choices (``select``), registry names
 :mod:`rsbench.sources`. The harness options ``timeout`` (wall seconds before
 a run is killed) and ``max_memory_gb`` (address-space cap) go into
 ``options`` too.
+
+Before anything runs, every run's options are built through its method's
+options class (:func:`rsbench.solvers.options.make_options`, so an unknown
+name lists the valid ones and a bad value names the option), once per
+method and grid combination; ``solver_options`` of divide-and-conquer go
+through the subgraph solver's own factory. A sweep may have at most
+:data:`MAX_RUNS` runs (counted before anything is expanded, so ``seeds =
+{count = 100000000}`` is refused at once rather than expanded for minutes):
+split a larger one into several configs.
 """
 
 from __future__ import annotations
@@ -42,10 +51,13 @@ from pathlib import Path
 from typing import Iterable
 
 from .records import RunSpec
-from .sources import ConfigError, as_list, expand_instances, ints
+from .sources import MAX_SEED, ConfigError, as_list, expand_instances, ints
 
 __all__ = ["ConfigError", "SweepConfig", "parse_config", "load_config", "HARNESS_OPTIONS", "TIMEOUT_OPTION",
-           "MEMORY_OPTION", "GRID_ALIASES"]
+           "MEMORY_OPTION", "GRID_ALIASES", "MAX_RUNS"]
+
+#: most runs one sweep config may expand to
+MAX_RUNS = 100_000
 
 TOP_KEYS = ("name", "description", "defaults", "runs")
 #: short block keys for grid entries: block key -> option name
@@ -67,6 +79,8 @@ class SweepConfig:
     description: str
     runs: tuple[RunSpec, ...]
     source: str = ""
+    #: the files the sweep reads (the config and every instance file), which its results must not be
+    inputs: tuple[str, ...] = ()
 
 
 def _names(v, where: str, valid: list[str]) -> list[str]:
@@ -82,10 +96,12 @@ def _seeds(v, where: str) -> list[int]:
         unknown = set(v) - {"start", "count"}
         if unknown:
             raise ConfigError(f"{where}: unknown key {sorted(unknown)[0]!r}; valid: start, count")
-        start = ints(v.get("start", 0), f"{where}.start", 0)[0]
-        count = ints(v.get("count", 1), f"{where}.count", 1)[0]
+        start = ints(v.get("start", 0), f"{where}.start", 0, MAX_SEED)[0]
+        count = ints(v.get("count", 1), f"{where}.count", 1, MAX_RUNS)[0]
+        if start + count - 1 > MAX_SEED:
+            raise ConfigError(f"{where}: seeds up to {start + count - 1}; expected seeds <= {MAX_SEED}")
         return list(range(start, start + count))
-    return ints(v, where, 0)
+    return ints(v, where, 0, MAX_SEED)
 
 
 def _check_keys(obj: dict, valid: Iterable[str], where: str) -> None:
@@ -141,6 +157,46 @@ def _block_grid(block: dict, where: str, methods: list[str]) -> dict[str, list]:
     return grid
 
 
+def _check_run_options(method: str, options: dict, where: str) -> None:
+    """Build the method's options object from ``options`` (harness options apart); ConfigError naming the option."""
+    from .solvers.options import make_options
+    from .solvers.registry import get_method
+
+    spec = get_method(method)
+    cls = spec.options_class()
+    mine = {k: v for k, v in options.items() if k not in HARNESS_OPTIONS}
+    if cls is None:
+        from .solvers.api import method_options
+
+        bad = sorted(set(mine) - set(method_options(method)))
+        if bad:
+            raise ConfigError(f"{where}: method {method!r}: unknown option(s) {', '.join(bad)}; "
+                              f"valid: {', '.join(method_options(method))}")
+        return
+    try:
+        built = make_options(cls, None, mine)
+    except (ValueError, TypeError) as exc:
+        raise ConfigError(f"{where}: method {method!r}: {exc}") from None
+    solver_options = getattr(built, "solver_options", None)
+    if solver_options:
+        _check_solver_options(str(getattr(built, "subgraph_solver", "")), solver_options, where)
+
+
+def _check_solver_options(name: str, options: dict, where: str) -> None:
+    """Build the subgraph solver once with ``options`` (availability is the run's business, not the config's)."""
+    from .solvers.registry import UnavailableError, get_subgraph_solver
+
+    spec = get_subgraph_solver(name)
+    if not spec.availability():
+        return  # recorded as unavailable when it runs
+    try:
+        spec.load()(**options)
+    except (ValueError, TypeError) as exc:
+        raise ConfigError(f"{where}.solver_options: subgraph solver {name!r}: {exc}") from None
+    except (UnavailableError, ImportError, RuntimeError):
+        pass  # e.g. hardware without credentials: the run records it as unavailable
+
+
 def _key_defaults(method: str) -> dict:
     """Defaults of the options marked ``in_key`` (always written into a spec, e.g. enumerate's mode)."""
     return {n: f.default for n, f in _method_fields(method).items() if f.metadata.get("in_key")}
@@ -172,8 +228,6 @@ def parse_config(
     blocks = obj.get("runs")
     if not isinstance(blocks, list) or not blocks:
         raise ConfigError(f"{source}: expected at least one [[runs]] block")
-    specs: list[RunSpec] = []
-    seen: set[str] = set()
     names = [b.get("name") if isinstance(b, dict) else None for b in blocks]
     keep = None
     if only is not None:
@@ -182,6 +236,9 @@ def parse_config(
         for n in keep:
             if n not in valid_names:
                 raise ConfigError(f"only: unknown block name {n!r}; valid: {', '.join(valid_names) or '(no named blocks)'}")
+    plans = []  # (instances, [(method, grid keys)], grid, seeds, options) of the kept blocks
+    inputs = [source] if source != "<config>" else []
+    total = 0
     for b, block in enumerate(blocks):
         where = f"{source}: runs[{b}]"
         if not isinstance(block, dict):
@@ -191,6 +248,7 @@ def parse_config(
             if need not in block:
                 raise ConfigError(f"{where}: missing key {need!r}")
         instances = expand_instances(block["instances"], f"{where}.instances", base)
+        inputs += [i["file"] for i in instances if "file" in i]
         methods = _names(block["methods"], f"{where}.methods", list(METHODS))
         seeds = _seeds(block.get("seeds", [0]), f"{where}.seeds")
         options = block.get("options", {})
@@ -200,14 +258,32 @@ def parse_config(
         for key, what in ((TIMEOUT_OPTION, "seconds"), (MEMORY_OPTION, "GiB")):
             if key in options:
                 t = options[key]
-                if isinstance(t, bool) or not isinstance(t, (int, float)) or not t > 0:
-                    raise ConfigError(f"{where}.options.{key}: expected {what} > 0, got {t!r}")
+                if isinstance(t, bool) or not isinstance(t, (int, float)) or not 0 < t < float("inf"):
+                    raise ConfigError(f"{where}.options.{key}: expected finite {what} > 0, got {t!r}")
         grid = _block_grid(block, where, methods)
-        if keep is not None and block.get("name") not in keep:
-            continue  # checked above, not selected
-        for inst, method in itertools.product(instances, methods):
+        per_method = []
+        for method in methods:
             fields = _method_fields(method)
             mine = [n for n in grid if n in fields]
+            combos = 1
+            for n in mine:
+                combos *= len(grid[n])
+            total += len(instances) * combos * len(seeds) if keep is None or block.get("name") in keep else 0
+            if total > MAX_RUNS:
+                raise ConfigError(f"{where}: the sweep expands to more than {MAX_RUNS:,} runs; expected at most "
+                                  f"{MAX_RUNS:,} (split it into several configs)")
+            per_method.append((method, mine))
+        for method, mine in per_method:  # every option of every run, built once per combination
+            for values in itertools.product(*(grid[n] for n in mine)):
+                opts = {**_key_defaults(method), **options, **dict(zip(mine, values))}
+                _check_run_options(method, opts, f"{where}.options")
+        if keep is not None and block.get("name") not in keep:
+            continue  # checked above, not selected
+        plans.append((instances, per_method, grid, seeds, options))
+    specs: list[RunSpec] = []
+    seen: set[str] = set()
+    for instances, per_method, grid, seeds, options in plans:
+        for inst, (method, mine) in itertools.product(instances, per_method):
             for values, seed in itertools.product(itertools.product(*(grid[n] for n in mine)), seeds):
                 opts = {**_key_defaults(method), **options, **dict(zip(mine, values))}
                 spec = RunSpec(instance=inst, method=method, seed=seed, options=opts)
@@ -219,16 +295,22 @@ def parse_config(
         description=str(obj.get("description", "")),
         runs=tuple(specs),
         source=source,
+        inputs=tuple(dict.fromkeys(inputs)),
     )
 
 
 def load_config(path: str | os.PathLike, *, only: Iterable[str] | None = None) -> SweepConfig:
     """Read and check a TOML sweep config (paths in it are relative to its folder)."""
+    from .instances.files import read_text
+
     path = Path(path)
+    if not path.exists():
+        raise ConfigError(f"{path}: no such file")
+    text = read_text(path, error=ConfigError)
     try:
-        obj = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: no such file") from None
+        obj = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: not valid TOML: nested too deeply") from None
     return parse_config(obj, base=path.parent, source=str(path), only=only)

@@ -4,15 +4,16 @@ from __future__ import annotations
 
 import pytest
 
-from tests.bench.fakes import fake_solve, tiny_instance  # noqa: F401  (re-exported)
+from tests.bench.fakes import fake_solve, register_fake, tiny_instance  # noqa: F401  (re-exported)
 
 
 @pytest.fixture
 def fake(monkeypatch):
-    """Replace the harness's solve call by :func:`tests.bench.fakes.fake_solve`."""
+    """Replace the harness's solve call by :func:`tests.bench.fakes.fake_solve`, and register the method ``fake``."""
     import rsbench.execute as execute
 
     monkeypatch.setattr(execute, "_solve", fake_solve)
+    register_fake(monkeypatch)
     return fake_solve
 
 

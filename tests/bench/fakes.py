@@ -1,12 +1,18 @@
 """A fake planning method for harness tests: deterministic figures from the seed.
 
-It is registered only inside tests (the sweep's ``_solve`` indirection is
-replaced), so no real solver runs and the harness is tested on its own.
+Two ways in, both only inside tests: the sweep's ``_solve`` indirection is
+replaced by :func:`fake_solve` (so configs naming ``greedy`` or ``dnc`` run
+no real solver), and the method ``fake`` is registered with its own options
+class :class:`FakeOptions` (:func:`register_fake`), whose fields are the
+harness-test knobs (``delay``, ``fail``, ``plan_only``, ``die``,
+``alloc_gb``): the sweep's up-front option check refuses them for any other
+method, as it should.
 """
 
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 from rsbench.instances.model import Instance, Network, Timetable, Trip
 from rsbench.solvers.result import Result, Status
@@ -52,3 +58,48 @@ def fake_solve(instance, method, *, seed=0, **options):
                  "complete": True, "valid": True},
         raw={"rounds": 2, "big": list(range(3))},
     )
+
+
+@dataclass(frozen=True)
+class FakeOptions:
+    """Options of the ``fake`` method: what :func:`fake_solve` does besides returning figures."""
+
+    delay: float = 0.0
+    fail: bool = False
+    plan_only: int | None = None
+    die: bool = False
+    alloc_gb: float = 0.0
+    k: int | None = None
+
+    def __post_init__(self):
+        if isinstance(self.delay, bool) or not isinstance(self.delay, (int, float)) or self.delay < 0:
+            raise ValueError(f"delay: expected seconds >= 0, got {self.delay!r}")
+
+
+def run_fake(instance, *, seed: int = 0, options: FakeOptions | None = None, **overrides):
+    """The registered target of ``fake``: the figures of :func:`fake_solve` without its side effects.
+
+    The sweep tests replace the harness's ``_solve`` by :func:`fake_solve`,
+    which sleeps, fails or dies as asked; this target is what the run
+    child's warm-up calls (:func:`rsbench.solvers.warmup.warm_up`), which
+    must not sleep or die before the run's clock starts.
+    """
+    from rsbench.solvers.options import make_options
+
+    opts = make_options(FakeOptions, options, overrides)
+    given = {"k": opts.k} if opts.k is not None else {}
+    if opts.plan_only is not None:
+        given["plan_only"] = opts.plan_only
+    return fake_solve(instance, "fake", seed=seed, **given)
+
+
+def register_fake(monkeypatch=None):
+    """Register the method ``fake`` (with ``monkeypatch``: undone after the test)."""
+    from rsbench.solvers import registry
+
+    spec = registry.SolverSpec("fake", run_fake, "a fake method for harness tests", options=FakeOptions)
+    if monkeypatch is not None:
+        monkeypatch.setitem(registry.METHODS, "fake", spec)
+    else:
+        registry.register_method(spec)
+    return spec

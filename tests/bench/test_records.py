@@ -82,3 +82,63 @@ def test_schema_1_records_read_as_schema_2_with_the_dnc_fields_in_options():
     assert back.spec == new.spec and back.key == new.key
     plain = {**old, "subgraph_solver": None, "select": None, "k": None, "method": "greedy"}
     assert Record.from_dict(plain).spec.options == {"threshold": 40}
+
+
+# ---------------------------------------------------------------- records that do not follow the schema
+#: a field and a wrong value for it, each a line a resumed sweep and a report must skip, naming the line
+WRONG = [
+    ("options", "x"), ("options", [1, 2]), ("options", {"k": "twenty"}), ("options", {"k": True}),
+    ("options", {"subgraph_solver": 3}), ("instance", "paper-190"), ("instance", {}),
+    ("instance", {"preset": {"nested": 1}}), ("seed", -1), ("seed", 10**30), ("seed", 1.5), ("seed", "0"),
+    ("method", ""), ("method", 7), ("status", None), ("status", 5), ("wall_seconds", "fast"),
+    ("wall_seconds", 1e999), ("empty_km", 10**30), ("trains", 2.5), ("cycles", "many"), ("gap", -1e999),
+    ("instance_info", "x"), ("instance_info", {"trips": "190"}), ("instance_info", {"name": ["a"]}),
+    ("extra", []), ("extra", {"enumerate_seconds": "2"}), ("extra", {"nested": {"a": 1}}), ("versions", 1),
+    ("machine", {"cpu": {"a": 1}}), ("commit", 12), ("started_at", 3), ("schema", True), ("schema", 1.0),
+    ("key", 5),
+]
+
+
+@pytest.mark.parametrize("field, value", WRONG)
+def test_a_record_of_the_wrong_type_is_refused(field, value):
+    d = json.loads(_record().to_json())
+    d[field] = value
+    with pytest.raises(RecordError, match=field.split(".")[0] if field not in ("schema", "key") else field):
+        Record.from_json(json.dumps(d))
+
+
+def _bad_lines() -> list[str]:
+    good = json.loads(_record().to_json())
+    lines = []
+    for field, value in WRONG:
+        d = dict(good)
+        d[field] = value
+        lines.append(json.dumps(d))
+    digits = json.dumps(good).replace('"seed": 4', '"seed": ' + "9" * 5000)
+    nested = json.dumps(good).replace('"extra": {"rounds": 3}', '"extra": ' + "[" * 50_000 + "]" * 50_000)
+    return lines + [digits, nested, "[1, 2]", "null", '"text"', "\ufeff{}", "{" * 100_000]
+
+
+def test_every_bad_line_is_skipped_with_its_number_on_resume_and_in_the_report(tmp_path):
+    """The sweep's reader and the report skip each bad line, name its number, and keep every good record."""
+    from rsbench.records import read_records
+    from rsbench.report import build_report
+
+    pytest.importorskip("matplotlib")
+    bad = _bad_lines()
+    recs = []
+    for s in range(3):
+        spec = RunSpec(instance={"preset": "paper-190", "seed": 0}, method="greedy", seed=s)
+        recs.append(Record(spec=spec, status="feasible", wall_seconds=1.0, empty_km=800 + s, trains=30,
+                           instance_info={"name": "paper-190", "trips": 190}).provenance().to_json())
+    lines = [recs[0], *bad[: len(bad) // 2], recs[1], *bad[len(bad) // 2:], recs[2]]
+    path = tmp_path / "r.jsonl"
+    path.write_text("\n".join(lines) + "\n")
+    read, problems = read_records(path)
+    assert sorted(r.spec.seed for r in read) == [0, 1, 2]
+    expected = [i + 1 for i, line in enumerate(lines) if line not in recs]
+    assert [p.line for p in problems] == expected
+    readme = build_report(path, tmp_path / "rep").read_text()
+    for no in expected:
+        assert f"- line {no}: " in readme
+    assert "3 runs" in readme

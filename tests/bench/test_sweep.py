@@ -106,7 +106,7 @@ def test_sweep_runs_resumes_and_records_errors(tmp_path, instance_file, fake):
     s2 = run_sweep(cfg, out, progress=False)
     assert (s2.ran, s2.skipped) == (0, 15)
     # a failing run is a record with status error and the message
-    cfg3 = parse_config(_config(instance_file, methods=["greedy"], seeds=[7], options={"fail": True}))
+    cfg3 = parse_config(_config(instance_file, methods=["fake"], seeds=[7], options={"fail": True}))
     s3 = run_sweep(cfg3, out, progress=False)
     assert (s3.ran, s3.errors) == (1, 1)
     err = read_records(out)[0][-1]
@@ -165,47 +165,103 @@ DRIVER = textwrap.dedent(
     sys.path.insert(0, {root!r})
     import rsbench.execute as execute
     import rsbench.sweep as sweep
-    from tests.bench.fakes import fake_solve
+    from tests.bench.fakes import fake_solve, register_fake
     execute._solve = fake_solve
+    register_fake()
     cfg = sweep.parse_config({cfg!r})
     sweep.run_sweep(cfg, {out!r}, progress=False, workers={workers})
     """
 )
 
 
+def _session_members(sid: int) -> list[int]:
+    """Live (not zombie) processes of session ``sid``, read from /proc."""
+    out = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            stat = Path(f"/proc/{entry}/stat").read_text()
+        except OSError:
+            continue
+        fields = stat[stat.rindex(")") + 2:].split()  # state ppid pgrp session ...
+        if int(fields[3]) == sid and fields[0] != "Z":
+            out.append(int(entry))
+    return out
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc to find the sweep's processes")
 @pytest.mark.parametrize("workers", [1, 2])
 def test_sigkill_then_resume_loses_nothing_and_repeats_nothing(tmp_path, instance_file, fake, workers):
+    """``kill -9`` of the sweep alone (not its process group): within 10 s no worker of it is left,
+    the file holds whole records only, and the rerun does exactly the runs that are missing."""
     out = tmp_path / "r.jsonl"
-    cfg_obj = _config(instance_file, methods=["greedy"], seeds={"start": 0, "count": 40}, options={"delay": 0.02})
+    cfg_obj = _config(instance_file, methods=["fake"], seeds={"start": 0, "count": 40}, options={"delay": 0.02})
     script = tmp_path / "driver.py"
     script.write_text(DRIVER.format(root=str(ROOT), cfg=cfg_obj, out=str(out), workers=workers))
     proc = subprocess.Popen([sys.executable, str(script)], cwd=ROOT, start_new_session=True)
     try:
-        deadline = time.monotonic() + 30
+        deadline = time.monotonic() + 60
         while time.monotonic() < deadline:
             if out.exists() and out.read_text().count("\n") >= 8:
                 break
             time.sleep(0.005)
-        # serial: kill everything; pool: kill only the sweep, so its orphaned workers linger
-        (os.killpg if workers == 1 else os.kill)(proc.pid, signal.SIGKILL)
+        members = _session_members(proc.pid)
+        assert len(members) == workers + (1 if workers > 1 else 0), members  # the sweep and its pool
+        os.kill(proc.pid, signal.SIGKILL)  # the sweep only: its workers must follow by themselves
+        proc.wait(timeout=10)
+        deadline = time.monotonic() + 10
+        while _session_members(proc.pid) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert _session_members(proc.pid) == [], "pool workers outlived the killed sweep by 10 s"
     finally:
+        try:  # never leave a process behind, whatever failed above
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
         proc.wait(timeout=10)
     before, problems = read_records(out)
     assert not problems, problems
     assert 8 <= len(before) < 40, "the kill came too late to test anything"
-    try:  # orphaned pool workers must not hold the lock: resume at once
-        s = run_sweep(parse_config(cfg_obj), out, progress=False)
-    finally:
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
+    s = run_sweep(parse_config(cfg_obj), out, progress=False)  # nothing holds the lock: resume at once
     assert s.skipped == len(before) and s.ran == 40 - len(before)
     after, problems = read_records(out)
     assert not problems
     keys = [r.key for r in after]
     assert len(keys) == len(set(keys)) == 40
     assert sorted(r.spec.seed for r in after) == list(range(40))
+
+
+def test_die_with_parent_ends_an_orphan(tmp_path):
+    """The fallback (parent-pid watch) works too: a grandchild whose parent dies exits within a second."""
+    code = textwrap.dedent(
+        f"""
+        import os, sys, time
+        sys.path.insert(0, {str(ROOT)!r})
+        from rsbench.execute import die_with_parent
+        parent = os.getpid()
+        if os.fork() == 0:  # the child: watch the parent by polling only
+            import rsbench.execute as ex
+            ex.sys.platform = "watch-only"
+            assert die_with_parent(parent, interval=0.05) == "watch"
+            time.sleep(30)
+            os._exit(0)
+        time.sleep(0.5)
+        os._exit(0)  # the parent dies at once, leaving the child an orphan
+        """
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code], cwd=ROOT, start_new_session=True)
+    try:
+        proc.wait(timeout=30)
+        deadline = time.monotonic() + 10
+        while _session_members(proc.pid) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert _session_members(proc.pid) == []
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
 
 
 def test_process_pool_gives_the_same_records(tmp_path, instance_file, fake):
@@ -247,7 +303,7 @@ def test_record_lines_are_single_writes(tmp_path, instance_file, fake, monkeypat
 @pytest.mark.parametrize("stop, valid", [(0, True), (1, False)])
 def test_plan_figures_come_from_the_validator(tmp_path, instance_file, fake, stop, valid):
     out = tmp_path / "r.jsonl"
-    run_sweep(parse_config(_config(instance_file, methods=["greedy"], seeds=[0], options={"plan_only": stop})), out,
+    run_sweep(parse_config(_config(instance_file, methods=["fake"], seeds=[0], options={"plan_only": stop})), out,
               progress=False)
     rec = read_records(out)[0][0]
     assert (rec.valid, rec.complete, rec.trains, rec.empty_km, rec.full_km) == (valid, valid, 1, 0, 580)
@@ -310,7 +366,7 @@ def test_non_finite_raw_values_never_reach_a_record():
 def test_run_timeout_kills_a_run_and_records_a_limit(tmp_path, instance_file, fake):
     """A run that outlives ``options.timeout`` is killed and recorded as a limit;
     a run that finishes in time is recorded as usual (timeout not passed on)."""
-    slow = parse_config(_config(instance_file, methods=["greedy"], seeds=[0], options={"timeout": 1, "delay": 30}))
+    slow = parse_config(_config(instance_file, methods=["fake"], seeds=[0], options={"timeout": 1, "delay": 30}))
     quick = parse_config(_config(instance_file, methods=["greedy"], seeds=[1], options={"timeout": 30}))
     out = tmp_path / "r.jsonl"
     t0 = time.perf_counter()
@@ -330,7 +386,7 @@ def test_run_timeout_must_be_positive(instance_file):
 
 
 def test_a_run_whose_process_dies_is_an_error_record_not_a_crash(tmp_path, instance_file, fake):
-    cfg = parse_config(_config(instance_file, methods=["greedy"], seeds=[0, 1], options={"timeout": 60, "die": True}))
+    cfg = parse_config(_config(instance_file, methods=["fake"], seeds=[0, 1], options={"timeout": 60, "die": True}))
     out = tmp_path / "r.jsonl"
     s = run_sweep(cfg, out, workers=2, progress=False)
     recs, _ = read_records(out)
@@ -339,9 +395,91 @@ def test_a_run_whose_process_dies_is_an_error_record_not_a_crash(tmp_path, insta
 
 
 def test_memory_cap_turns_an_oversized_run_into_an_error(tmp_path, instance_file, fake):
-    cfg = parse_config(_config(instance_file, methods=["greedy"], seeds=[0],
+    cfg = parse_config(_config(instance_file, methods=["fake"], seeds=[0],
                                options={"max_memory_gb": 2, "alloc_gb": 4}))
     out = tmp_path / "r.jsonl"
     run_sweep(cfg, out, progress=False)
     (rec,), _ = read_records(out)
     assert rec.status == "error" and "MemoryError" in rec.message
+
+
+def test_wrong_typed_records_are_skipped_on_resume(tmp_path, instance_file, fake):
+    """Valid JSON of the wrong type (options a string, a 5000-digit seed) is a corrupt line, not a crash."""
+    out = tmp_path / "r.jsonl"
+    cfg = parse_config(_config(instance_file, methods=["greedy"]))
+    run_sweep(cfg, out, progress=False)
+    lines = out.read_text().splitlines()
+    d = json.loads(lines[0])
+    lines[0] = json.dumps({**d, "options": "x"})
+    lines.insert(1, json.dumps(d).replace(f'"seed": {d["seed"]}', '"seed": ' + "9" * 5000))
+    out.write_text("\n".join(lines) + "\n")
+    seen = []
+    s = run_sweep(cfg, out, progress=False, report_problem=seen.append)
+    assert [p.line for p in seen] == [1, 2]
+    assert "options: expected dict" in seen[0].message and "4300 digits" in seen[1].message
+    assert (s.ran, s.skipped) == (1, 2)  # the run of the bad first line is redone
+    assert sorted(r.spec.seed for r in read_records(out)[0]) == [0, 1, 2]
+
+
+@pytest.mark.parametrize("how", ["symlink", "hardlink"])
+def test_the_lock_is_the_files_not_the_names(tmp_path, instance_file, fake, how):
+    out = tmp_path / "r.jsonl"
+    out.write_text("")
+    other = tmp_path / "other.jsonl"
+    (os.symlink if how == "symlink" else os.link)(out, other)
+    with ResultsFile(out):
+        with pytest.raises(SweepLockedError, match="another sweep"):
+            run_sweep(parse_config(_config(instance_file, methods=["greedy"])), other, progress=False)
+    assert run_sweep(parse_config(_config(instance_file, methods=["greedy"])), other, progress=False).ran == 3
+    assert len(read_records(out)[0]) == 3  # written through the link, into the one file
+    if how == "symlink":
+        assert other.is_symlink()
+
+
+@pytest.mark.parametrize(
+    "block, match",
+    [
+        ({"methods": ["greedy"], "options": {"bogus": 1}}, r"method 'greedy': unknown option\(s\) bogus; valid: "),
+        ({"methods": ["greedy"], "options": {"threshold": -5}}, r"threshold: expected None or a whole number >= 0"),
+        ({"methods": ["enumerate"], "options": {"mode": 3}}, r"mode: expected 1 or 2, got 3"),
+        ({"methods": ["dnc"], "options": {"solver_options": {"shots": 0}}, "subgraph_solvers": ["random"]},
+         r"solver_options: subgraph solver 'random': .*shots"),
+        ({"methods": ["dnc"], "options": {"solver_options": {"nope": 1}}}, r"subgraph solver 'exact-clique'"),
+        ({"methods": ["greedy"], "options": {"timeout": float("inf")}}, r"options.timeout: expected finite seconds"),
+        ({"methods": ["greedy"], "options": {"max_memory_gb": -1}}, r"options.max_memory_gb: expected finite GiB"),
+        ({"methods": ["greedy"], "instances": [{"trips": 20, "stations": 14}]}, r"stations: .*<= 13, got 14"),
+        ({"methods": ["greedy"], "instances": [{"trips": 1, "stations": 5}]}, r"trips: .*>= 2"),
+        ({"methods": ["greedy"], "instances": [{"trips": 20, "stations": 5, "days": 10**9}]}, r"days: .*<= 3660"),
+        ({"methods": ["greedy"], "seeds": [2**70]}, r"seeds: .*<= 9223372036854775807"),
+        ({"methods": ["greedy"], "seeds": {"start": 0, "count": 100_000_000}}, r"seeds.count: .*<= 100000"),
+        ({"methods": ["greedy"], "seeds": {"start": 0, "count": 60_000},
+          "instances": [{"preset": "paper-190", "seed": [0, 1]}]}, r"more than 100,000 runs"),
+    ],
+)
+def test_options_and_values_are_checked_before_anything_runs(tmp_path, instance_file, fake, block, match):
+    cfg = _config(instance_file, **block)
+    with pytest.raises(ConfigError, match=match):
+        parse_config(cfg)
+
+
+def test_a_malformed_instance_file_is_a_config_error(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{")
+    with pytest.raises(ConfigError, match=r"instances\[0\].file: .*bad.json:1:2: malformed JSON"):
+        parse_config({"runs": [{"instances": [{"file": str(bad)}], "methods": ["greedy"]}]})
+
+
+def test_cli_sweep_checks_options_up_front(tmp_path, instance_file, fake, capsys):
+    from rsbench.cli import main
+
+    cfg = tmp_path / "s.toml"
+    cfg.write_text(f'[[runs]]\ninstances = [{{file = "{instance_file.name}"}}]\nmethods = ["greedy"]\n'
+                   'options = {bogus = 1}\n')
+    out = tmp_path / "r.jsonl"
+    assert main(["sweep", str(cfg), "--out", str(out), "--dry-run"]) == 2
+    assert "unknown option(s) bogus" in capsys.readouterr().err
+    assert not out.exists()
+    big = tmp_path / "big.toml"
+    big.write_text(cfg.read_text().replace("options = {bogus = 1}", "seeds = {count = 100000000}"))
+    assert main(["sweep", str(big), "--out", str(out), "--dry-run"]) == 2
+    assert "seeds.count" in capsys.readouterr().err
