@@ -102,6 +102,11 @@ def main(argv: list[str] | None = None) -> int:
     except _bad_input_types() as exc:
         print(f"rsbench {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # stdout closed early (`| head`): stop quietly, as other tools do
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except OSError as exc:  # a file that cannot be read or written: read-only folder, full disk, ...
         print(f"rsbench {args.command}: error: {_os_message(exc)}", file=sys.stderr)
         return 2

@@ -11,9 +11,19 @@ and by start station, the enumeration seconds (``jit_seconds``, loading or
 compiling the numba kernels first, apart) and the pool size in MB; ``--json``
 prints the same as one JSON object on stdout.
 
-Exit status: 0 done; 1 a budget (``--max-cycles``, ``--max-seconds``) was
-exceeded (the message says how many cycles were found by then); 2 bad input
-(unreadable or malformed instance file, bad arguments).
+Memory: the enumeration needs about :data:`BYTES_PER_CYCLE` bytes per cycle
+at its peak (buffers that double as they fill, then the pool; measured
+171-179 bytes per cycle in modes 1 and 2 on generated timetables of 60-5,000
+trips). Without ``--max-cycles`` the budget is the number of cycles that fit
+in ``--max-memory-gb`` (default: a quarter of the memory available now,
+at most :data:`DEFAULT_MAX_GB` GiB), said on stderr; past it the command
+stops with exit 1 instead of exhausting the machine. ``--progress`` (the
+default when stderr is a terminal) shows a bar of the first legs done.
+
+Exit status: 0 done; 1 a budget (``--max-cycles``, the memory budget,
+``--max-seconds``) was exceeded (the message says how many cycles were
+found by then); 2 bad input (unreadable or malformed instance file, bad
+arguments).
 """
 
 from __future__ import annotations
@@ -23,7 +33,37 @@ import json
 import sys
 import time
 
-__all__ = ["register", "run_cycles", "pool_stats"]
+__all__ = ["register", "run_cycles", "pool_stats", "memory_budget", "BYTES_PER_CYCLE", "DEFAULT_MAX_GB"]
+
+#: peak bytes per enumerated cycle (measured at most 179, with room for the buffers' doubling)
+BYTES_PER_CYCLE = 256
+#: largest default memory budget of the enumeration, GiB
+DEFAULT_MAX_GB = 2.0
+
+
+def _available_bytes() -> int | None:
+    """``MemAvailable`` of /proc/meminfo (or free physical pages elsewhere), in bytes."""
+    import os
+
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def memory_budget(max_memory_gb: float | None = None) -> tuple[int, float]:
+    """``(max_cycles, GiB)``: the cycles that fit in ``max_memory_gb`` GiB (default: see the module docstring)."""
+    if max_memory_gb is None:
+        avail = _available_bytes()
+        max_memory_gb = DEFAULT_MAX_GB if avail is None else min(DEFAULT_MAX_GB, avail / 4 / 2**30)
+    return max(1, int(max_memory_gb * 2**30) // BYTES_PER_CYCLE), max_memory_gb
 
 
 def pool_stats(pool) -> dict:
@@ -50,7 +90,16 @@ def run_cycles(args: argparse.Namespace) -> int:
 
     flag_whole(args.max_cycles, "--max-cycles", 1)
     flag_seconds(args.max_seconds, "--max-seconds")
+    flag_seconds(args.max_memory_gb, "--max-memory-gb")
     inst = load_instance(args.file)
+    max_cycles, hint = args.max_cycles, ""
+    if max_cycles is None or args.max_memory_gb is not None:
+        by_memory, gb = memory_budget(args.max_memory_gb)
+        if max_cycles is None or by_memory < max_cycles:
+            max_cycles = by_memory
+            hint = (f" (the memory budget: {gb:.3g} GiB at {BYTES_PER_CYCLE} bytes per cycle; "
+                    "change it with --max-memory-gb or --max-cycles)")
+    progress = sys.stderr.isatty() if args.progress is None else args.progress
     jit_seconds = warm_up()
     t0 = time.perf_counter()
     try:
@@ -58,14 +107,14 @@ def run_cycles(args: argparse.Namespace) -> int:
             inst.timetable,
             inst.params,
             args.mode,
-            max_cycles=args.max_cycles,
+            max_cycles=max_cycles,
             max_seconds=args.max_seconds,
-            progress=args.progress,
+            progress=progress,
         )
     except EnumerationBudgetError as exc:
         if args.json:
             print(json.dumps({"instance": inst.name, "mode": args.mode, "error": str(exc), "found": exc.found}))
-        print(f"rsbench cycles: {exc}", file=sys.stderr)
+        print(f"rsbench cycles: {exc}{hint}", file=sys.stderr)
         return 1
     seconds = time.perf_counter() - t0
     out = {"instance": inst.name, "mode": args.mode, "trips": inst.timetable.n_trips}
@@ -93,7 +142,11 @@ def register(subparsers) -> None:
     p.add_argument("file", metavar="FILE", help="instance JSON file")
     p.add_argument("--mode", type=int, choices=(1, 2), default=1, help="1: trips only; 2: with empty legs (default 1)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("--max-cycles", type=int, default=None, metavar="N", help="stop with exit 1 after more than N cycles")
+    p.add_argument("--max-cycles", type=int, default=None, metavar="N",
+                   help="stop with exit 1 after more than N cycles (default: what fits in --max-memory-gb)")
+    p.add_argument("--max-memory-gb", type=float, default=None, metavar="G",
+                   help=f"memory budget in GiB (default: a quarter of the available memory, at most {DEFAULT_MAX_GB:g})")
     p.add_argument("--max-seconds", type=float, default=None, metavar="S", help="stop with exit 1 after S seconds")
-    p.add_argument("--progress", action="store_true", help="progress bar on stderr")
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                   help="progress bar on stderr (default: when stderr is a terminal)")
     p.set_defaults(func=run_cycles)

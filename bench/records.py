@@ -447,6 +447,9 @@ class Record:
                             ("machine", None)):
             if obj.get(name) is not None:
                 _check_table(obj[name], f"record.{name}", scalars=True, known=known)
+        for pkg, version in (obj.get("versions") or {}).items():
+            if not isinstance(version, str):
+                raise RecordError(f"record.versions.{pkg}: expected a version string, got {version!r}")
         for name in ("commit", "started_at", "worker"):
             _check_type(obj, name, str, "record")
         rec = cls(spec=spec, **{n: obj[n] for n in rec_names if n in obj})

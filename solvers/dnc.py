@@ -46,9 +46,18 @@ from .greedy import tie_rank
 from .options import make_options
 from .pipeline import LoopOptions, outer_loop, pipeline_result, run_clock
 
-__all__ = ["SELECTORS", "DncOptions", "select_subgraph", "make_subgraph_solver", "dnc_mwis", "run_dnc"]
+__all__ = ["SELECTORS", "PRACTICAL_K", "MAX_SUBGRAPH_NODES", "DncOptions", "select_subgraph", "make_subgraph_solver", "dnc_mwis", "run_dnc"]
 
 SELECTORS = ("full-trips", "random", "top-weight", "weight-degree")
+
+#: subgraph sizes above which a registered subgraph solver is no longer practical (``rsbench solve``
+#: warns above them). Measured on random paper-190 subgraphs (one solve, 2 shared cores): exact-clique
+#: 0.7 s at 150 nodes, 29 s at 200; exact-ilp 1.1 s at 200, 19 s at 400; random (10,000 samples) 1 s
+#: at 100, 68 s at 1000; the QAOA simulators refuse more than 26 qubits and the fake IQM backends 10
+PRACTICAL_K = {"exact-clique": 150, "exact-ilp": 200, "random": 100, "qaoa-p1": 26, "qaoa-p5": 26, "qaoa-iqm": 10}
+#: largest subgraph that is built at all: its adjacency matrix is dense (k^2 bytes); each round
+#: caps k at its pool size first, so a k beyond the pool means "the whole pool"
+MAX_SUBGRAPH_NODES = 8192
 
 
 def _check(k, select) -> int:
@@ -157,6 +166,10 @@ def dnc_mwis(
         graph = ConflictGraph(graph)
     if not isinstance(graph, ConflictGraph):
         raise TypeError(f"dnc_mwis: expected a ConflictGraph or CyclePool, got {type(graph).__name__}")
+    k = min(k, graph.n_active)  # k beyond the pool: the whole pool is one subgraph
+    if k > MAX_SUBGRAPH_NODES:
+        raise ValueError(f"k: a subgraph of {k:,} nodes (k capped at the pool size) is too large to build; "
+                         f"expected k <= {MAX_SUBGRAPH_NODES} (its adjacency matrix is dense)")
     name = solver if isinstance(solver, str) else getattr(solver, "__name__", "callable")
     solve = make_subgraph_solver(solver, **(solver_options or {})) if isinstance(solver, str) else solver
     rank = tie_rank(graph.n_nodes, seed)

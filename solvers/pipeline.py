@@ -59,8 +59,9 @@ Three safeguards, each recorded in the round's log:
 
 from __future__ import annotations
 
+import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -109,12 +110,16 @@ class LoopOptions(Options):
         every further round takes greedy MWIS (fast, and a complete cover of
         its pool), so the run still ends with a complete plan; it then has
         status ``limit`` and its rounds say ``after_limit``.
+    progress : bool
+        Show each enumeration as a bar and each round as a line on stderr
+        (not part of the run's options in records).
     """
 
     threshold: int | None = None
     max_cycles: int | None = DEFAULT_MAX_CYCLES
     max_seconds: float | None = DEFAULT_MAX_SECONDS
     time_limit: float | None = None
+    progress: bool = field(default=False, metadata={"record": False})
 
     def __post_init__(self):
         optional_whole(self.threshold, "threshold", 0, hint="mode-switch trips")
@@ -140,18 +145,20 @@ def _enumerate_round(tt_all, unserviced, params, mode, enumerate_fn, loop: LoopO
     batch = order
     hits = []
     t0 = time.perf_counter()
+    bar = {"progress": True} if loop.progress and enumerate_fn is None else {}
     while True:
         tt = tt_all.subset(np.sort(batch))
         try:
-            pool = enum(tt, params, mode, max_cycles=loop.max_cycles, max_seconds=loop.max_seconds)
+            pool = enum(tt, params, mode, max_cycles=loop.max_cycles, max_seconds=loop.max_seconds, **bar)
             return pool, np.sort(batch), hits, time.perf_counter() - t0
         except EnumerationBudgetError as exc:
             hits.append({"trips": int(len(batch)), "found": int(exc.found), "seconds": float(exc.seconds)})
             if len(batch) <= 1:
-                raise RuntimeError(
-                    f"mode-{mode} enumeration exceeded its budget (max_cycles={loop.max_cycles}, "
-                    f"max_seconds={loop.max_seconds}) even for a single trip"
-                ) from exc
+                exc.args = (f"mode-{mode} enumeration exceeded its budget (max_cycles={loop.max_cycles}, "
+                            f"max_seconds={loop.max_seconds}) even for a single trip: {exc}",)
+                raise
+            if loop.progress:
+                print(f"  mode-{mode} pool of {len(batch)} trips over budget ({exc}); halving", file=sys.stderr)
             batch = batch[: len(batch) // 2]
 
 
@@ -306,6 +313,10 @@ def outer_loop(
             }
         )
         rounds.append(entry)
+        if loop.progress:
+            print(f"round {r}: mode {mode}, {entry['unserviced']} unserviced, pool {entry['pool']:,} "
+                  f"({enum_s:.1f} s), {entry['cycles']} cycles serviced {entry['serviced']} trips "
+                  f"({mwis_s:.1f} s)", file=sys.stderr)
         r += 1
     return Plan(tuple(cycles)), rounds
 

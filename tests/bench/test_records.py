@@ -93,7 +93,7 @@ WRONG = [
     ("method", ""), ("method", 7), ("status", None), ("status", 5), ("wall_seconds", "fast"),
     ("wall_seconds", 1e999), ("empty_km", 10**30), ("trains", 2.5), ("cycles", "many"), ("gap", -1e999),
     ("instance_info", "x"), ("instance_info", {"trips": "190"}), ("instance_info", {"name": ["a"]}),
-    ("extra", []), ("extra", {"enumerate_seconds": "2"}), ("extra", {"nested": {"a": 1}}), ("versions", 1),
+    ("extra", []), ("extra", {"enumerate_seconds": "2"}), ("extra", {"nested": {"a": 1}}), ("versions", 1), ("versions", {"numpy": 2.1}),
     ("machine", {"cpu": {"a": 1}}), ("commit", 12), ("started_at", 3), ("schema", True), ("schema", 1.0),
     ("key", 5),
 ]
