@@ -114,7 +114,8 @@ def run_cycles(args: argparse.Namespace) -> int:
     except EnumerationBudgetError as exc:
         if args.json:
             print(json.dumps({"instance": inst.name, "mode": args.mode, "error": str(exc), "found": exc.found}))
-        print(f"rsbench cycles: {exc}{hint}", file=sys.stderr)
+        by_count = max_cycles is not None and exc.found > max_cycles  # not the seconds budget
+        print(f"rsbench cycles: {exc}{hint if by_count else ''}", file=sys.stderr)
         return 1
     seconds = time.perf_counter() - t0
     out = {"instance": inst.name, "mode": args.mode, "trips": inst.timetable.n_trips}

@@ -467,6 +467,11 @@ class Record:
             raise RecordError("not JSON this parser can read (nested too deeply)") from None
         except ValueError as exc:  # an integer of more than 4300 digits
             raise RecordError(f"not JSON this parser can read ({exc})") from None
+        from .instances.files import lone_surrogate
+
+        found = lone_surrogate(obj, line)
+        if found is not None:
+            raise RecordError(found)
         try:
             return cls.from_dict(obj)
         except RecursionError:

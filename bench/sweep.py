@@ -118,6 +118,7 @@ class ResultsFile:
     def __init__(self, path: str | os.PathLike):
         self.path = Path(path)
         self._fd: int | None = None
+        self._created = False
 
     def __enter__(self) -> "ResultsFile":
         import stat
@@ -130,6 +131,7 @@ class ResultsFile:
             st = None
         if st is not None and not stat.S_ISREG(st.st_mode):
             raise ConfigError(f"{self.path}: it is {file_kind(st.st_mode)}; expected a results file (JSONL)")
+        self._created = st is None
         self.path.parent.mkdir(parents=True, exist_ok=True)
         fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
         try:
@@ -156,6 +158,11 @@ class ResultsFile:
 
     def __exit__(self, *exc) -> None:
         if self._fd is not None:
+            if self._created and os.fstat(self._fd).st_size == 0:  # nothing written: leave nothing behind
+                try:
+                    os.unlink(os.path.realpath(self.path))
+                except OSError:
+                    pass
             _OPEN_FDS.discard(self._fd)
             os.close(self._fd)  # releases the lock
             self._fd = None
@@ -223,22 +230,25 @@ def _iter_pool(specs: list[RunSpec], workers: int):
                 fut.cancel()
 
 
-def _iter_dask(specs: list[RunSpec], scheduler: str | None, client):
-    from distributed import Client, as_completed as dask_completed
+def _connect(scheduler: str):
+    """A Dask client of ``scheduler``; ConfigError naming it when it cannot be reached."""
+    from distributed import Client
 
-    own = client is None
-    if own:
-        client = Client(scheduler, timeout="30s")
     try:
-        futures = [client.submit(execute, s.to_dict(), key=f"rsbench-run-{s.key}", pure=False) for s in specs]
-        try:
-            for fut in dask_completed(futures):
-                yield fut.result()
-        finally:
-            client.cancel(futures)
+        return Client(scheduler, timeout="30s")
+    except (OSError, ValueError, TypeError) as exc:  # a malformed address, nobody listening, a timeout
+        raise ConfigError(f"--scheduler {scheduler}: cannot connect: {exc}") from None
+
+
+def _iter_dask(specs: list[RunSpec], client):
+    from distributed import as_completed as dask_completed
+
+    futures = [client.submit(execute, s.to_dict(), key=f"rsbench-run-{s.key}", pure=False) for s in specs]
+    try:
+        for fut in dask_completed(futures):
+            yield fut.result()
     finally:
-        if own:
-            client.close()
+        client.cancel(futures)
 
 
 def run_sweep(
@@ -276,6 +286,20 @@ def run_sweep(
     report_problem = report_problem or (lambda p: print(f"rsbench sweep: warning: {p}", file=sys.stderr))
     t0 = time.perf_counter()
     summary = SweepSummary(total=len(config.runs))
+    own = client is None and scheduler is not None
+    if own:
+        client = _connect(scheduler)  # before the results file is created or locked
+    try:
+        _run(config, out, summary, workers, client, progress, retry_errors, report_problem)
+    finally:
+        if own:
+            client.close()
+    summary.seconds = time.perf_counter() - t0
+    return summary
+
+
+def _run(config, out, summary: SweepSummary, workers, client, progress, retry_errors, report_problem) -> None:
+    """The sweep inside its locked results file (see :func:`run_sweep`); fills ``summary``."""
     with ResultsFile(out) as rf:
         done_records, problems = rf.read()
         summary.problems = problems
@@ -287,8 +311,8 @@ def run_sweep(
                 done.add(r.key)
         pending = [s for s in config.runs if s.key not in done]
         summary.skipped = summary.total - len(pending)
-        if scheduler is not None or client is not None:
-            stream = _iter_dask(pending, scheduler, client)
+        if client is not None:
+            stream = _iter_dask(pending, client)
         elif workers > 1 and len(pending) > 1:
             stream = _iter_pool(pending, workers)
         else:
@@ -302,5 +326,3 @@ def run_sweep(
                 summary.unavailable += rec.status == "unavailable"
                 bar.update(1)
                 bar.set_postfix(errors=summary.errors, refresh=False)
-    summary.seconds = time.perf_counter() - t0
-    return summary

@@ -56,13 +56,14 @@ from __future__ import annotations
 import errno
 import json
 import os
+import re
 import stat
 import tempfile
 from pathlib import Path
 from typing import Iterable, Mapping
 
 __all__ = ["MAX_DEPTH", "read_text", "load_json", "atomic_write_text", "atomic_write_files", "same_file",
-           "file_kind"]
+           "file_kind", "lone_surrogate"]
 
 #: deepest nesting of arrays and objects accepted in a JSON input file
 MAX_DEPTH = 64
@@ -114,6 +115,32 @@ def _max_depth_bound(text: str) -> int:
 
 
 _NOT_BRACKETS = bytes(c for c in range(256) if c not in b"[]{}")
+_SURROGATE_ESCAPE = re.compile(r"\\u[dD][89a-fA-F][0-9a-fA-F]{2}")
+
+
+def lone_surrogate(obj, text: str) -> str | None:
+    """Where the parsed JSON ``obj`` (of ``text``) holds a lone surrogate, as a message; None if nowhere.
+
+    ``"\\ud800"`` is valid JSON but no Unicode text: it could be neither
+    printed nor written as UTF-8. Only texts with such an escape are walked.
+    """
+    if not _SURROGATE_ESCAPE.search(text):
+        return None
+    for where, node, _ in _walk(obj, ()):
+        for t in (node, *(node.keys() if isinstance(node, dict) else ())):
+            code = _surrogate(t) if isinstance(t, str) else None
+            if code is not None:
+                return f"{where or 'top level'}: a lone surrogate \\u{code:04x}; expected text that is valid Unicode"
+    return None
+
+
+def _surrogate(text: str) -> int | None:
+    """The code point of the first lone surrogate of ``text`` (which UTF-8 cannot encode), or None."""
+    try:
+        text.encode("utf-8")
+        return None
+    except UnicodeEncodeError as exc:
+        return ord(text[exc.start])
 
 
 def _walk(obj, skip: tuple[str, ...]):
@@ -177,6 +204,9 @@ def load_json(path: str | os.PathLike, *, error: type[Exception], max_digits: in
     if bad is not None:
         raise error(f"{path}: {bad[0]}: {_short(bad[1])} has more than {max_digits} digits; "
                     f"expected a whole number below 10**{max_digits}")
+    found = lone_surrogate(obj, text)
+    if found is not None:
+        raise error(f"{path}: {found}")
     if _max_depth_bound(text) > MAX_DEPTH:
         for where, node, depth in _walk(obj, ()):  # exact, only when the cheap bound says it may be too deep
             if depth >= MAX_DEPTH and isinstance(node, (dict, list)):

@@ -37,11 +37,12 @@ def run(capsys, *argv) -> tuple[int, str, str]:
 
 
 def snapshot(folder: Path) -> dict:
-    """Every file under ``folder`` with its size, inode and modification time."""
+    """Every file under ``folder`` with its size, inode and modification time (folders: that they exist)."""
     out = {}
     for p in sorted(folder.rglob("*")):
         st = p.lstat()
-        out[str(p.relative_to(folder))] = (st.st_size, st.st_ino, st.st_mtime_ns)
+        # a folder's own times change when a temporary file comes and goes: only its existence counts
+        out[str(p.relative_to(folder))] = "folder" if p.is_dir() else (st.st_size, st.st_ino, st.st_mtime_ns)
     return out
 
 
@@ -129,6 +130,13 @@ def test_non_utf8_plan(files, capsys):
     bad = files / "latin1-plan.json"
     bad.write_bytes(b'{"instance": "\xff"}')
     refused(capsys, files, "validate", files / "inst.json", bad, says=(f"{bad}:1:", "not UTF-8"))
+
+
+def test_a_lone_surrogate_escape(files, capsys):
+    """``"\\ud800"`` parses as JSON but is no Unicode text: it could never be printed or written."""
+    bad = files / "surrogate.json"
+    bad.write_text((files / "inst.json").read_text().replace('"tiny"', '"\\ud800"'))
+    refused(capsys, files, "cycles", bad, says=(f"{bad}: name:", "lone surrogate"))
 
 
 def test_csv_with_a_byte_order_mark_is_accepted(files, capsys):
@@ -382,3 +390,45 @@ def test_solve_takes_a_trips_csv(files, capsys):
     code, out, err = run(capsys, "solve", files / "trips.csv", "--method", "greedy", *CSV_FLAGS)
     assert code == 0 and "Traceback" not in err
     refused(capsys, files, "solve", files / "trips.csv", "--method", "greedy", says=("--stations", "--days"))
+
+
+def test_a_scheduler_address_that_cannot_be_reached(files, capsys):
+    pytest.importorskip("distributed")
+    refused(capsys, files, "sweep", files / "sweep.toml", "--out", files / "r.jsonl", "--scheduler", "nonsense",
+            says=("--scheduler nonsense", "cannot connect"))
+
+
+def test_a_full_disk_during_a_sweep(files, capsys, monkeypatch):
+    """The append fails with ENOSPC: one line naming the results file; the new file is not left behind."""
+    import errno
+
+    real = os.write
+
+    def write(fd, data):
+        if b'"schema"' in bytes(data):
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(fd, data)
+
+    monkeypatch.setattr(os, "write", write)
+    refused(capsys, files, "sweep", files / "sweep.toml", "--out", files / "r.jsonl", "--no-progress",
+            says=("r.jsonl: No space left on device",))
+
+
+def test_a_full_disk_while_writing_a_report(files, capsys, monkeypatch):
+    """A figure that cannot be written: no README, no figure, one line."""
+    import errno
+
+    import rsbench.instances.files as fio
+
+    pytest.importorskip("matplotlib")
+    res = results_file(files)
+    real = fio._write_all
+
+    def write_all(fd, data):
+        if data.startswith(b"\x89PNG"):
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(fd, data)
+
+    monkeypatch.setattr(fio, "_write_all", write_all)
+    (files / "rep").mkdir()
+    refused(capsys, files, "report", res, "--out", files / "rep", says=(f"{files / 'rep'}/", ".png: No space left"))

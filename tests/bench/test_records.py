@@ -116,7 +116,8 @@ def _bad_lines() -> list[str]:
         lines.append(json.dumps(d))
     digits = json.dumps(good).replace('"seed": 4', '"seed": ' + "9" * 5000)
     nested = json.dumps(good).replace('"extra": {"rounds": 3}', '"extra": ' + "[" * 50_000 + "]" * 50_000)
-    return lines + [digits, nested, "[1, 2]", "null", '"text"', "\ufeff{}", "{" * 100_000]
+    surrogate = json.dumps(good).replace('"greedy"', '"gr\\ud800edy"').replace('"dnc"', '"d\\udfffnc"')
+    return lines + [digits, nested, surrogate, "[1, 2]", "null", '"text"', "\ufeff{}", "{" * 100_000]
 
 
 def test_every_bad_line_is_skipped_with_its_number_on_resume_and_in_the_report(tmp_path):
