@@ -18,8 +18,7 @@ from pathlib import Path
 import pytest
 
 from rsbench.cli import main
-from rsbench.instances.io import save_instance, write_trips_csv
-from tests.bench.fakes import tiny_instance
+from tests.bench.fakes import write_inputs
 
 ROOT = Path(__file__).resolve().parents[1]
 CSV_FLAGS = ["--stations", "HAM,BER", "--days", "1"]
@@ -62,15 +61,8 @@ def refused(capsys, folder: Path, *argv, code: int = 2, says: tuple[str, ...] = 
 
 @pytest.fixture
 def files(tmp_path):
-    """A tiny instance as JSON and CSV, a valid plan of it, and a sweep config over it, in ``tmp_path``."""
-    inst = tiny_instance()
-    save_instance(inst, tmp_path / "inst.json")
-    write_trips_csv(inst.timetable, tmp_path / "trips.csv")
-    plan = {"format": "rsbench-plan", "version": 1, "instance": "tiny",
-            "cycles": [{"start": "HAM", "maintenance_stop": 0, "legs": ["t1", "t2"]}]}
-    (tmp_path / "plan.json").write_text(json.dumps(plan))
-    (tmp_path / "sweep.toml").write_text('[[runs]]\ninstances = [{file = "inst.json"}]\nmethods = ["greedy"]\n')
-    return tmp_path
+    """A tiny instance (JSON, CSV), a plan, a sweep config and a results file in ``tmp_path`` (see write_inputs)."""
+    return write_inputs(tmp_path)
 
 
 @pytest.fixture
@@ -94,14 +86,8 @@ def locked_dir(tmp_path):
 
 
 def results_file(folder: Path) -> Path:
-    """A results file with one record of the tiny instance (written by a real sweep of the fake method)."""
-    from rsbench.records import Record, RunSpec
-
-    rec = Record(RunSpec({"preset": "paper-190", "seed": 0}, "greedy", 0), status="feasible", wall_seconds=1.0,
-                 empty_km=10, trains=2, instance_info={"name": "p", "trips": 190})
-    path = folder / "r.jsonl"
-    path.write_text(rec.to_json() + "\n")
-    return path
+    """The results file of :func:`write_inputs` (one record)."""
+    return folder / "r.jsonl"
 
 
 # ---------------------------------------------------------------- encoding

@@ -22,8 +22,7 @@ from pathlib import Path
 import pytest
 
 from rsbench.cli import main
-from rsbench.instances.io import save_instance, write_trips_csv
-from tests.bench.fakes import tiny_instance
+from tests.bench.fakes import write_inputs
 
 #: wall seconds one case may take before it counts as a hang
 CASE_SECONDS = 60
@@ -160,20 +159,9 @@ def mutate_toml(text: str, rng: random.Random) -> tuple[bytes, list[str]]:
 
 @pytest.fixture(scope="module")
 def base(tmp_path_factory):
-    d = tmp_path_factory.mktemp("fuzz-base")
-    inst = tiny_instance()
-    save_instance(inst, d / "inst.json")
-    write_trips_csv(inst.timetable, d / "trips.csv")
-    plan = {"format": "rsbench-plan", "version": 1, "instance": "tiny",
-            "cycles": [{"start": "HAM", "maintenance_stop": 0, "legs": ["t1", "t2"]}]}
-    (d / "plan.json").write_text(json.dumps(plan))
+    d = write_inputs(tmp_path_factory.mktemp("fuzz-base"))
     (d / "sweep.toml").write_text('[[runs]]\ninstances = [{file = "inst.json"}]\nmethods = ["greedy"]\n'
                                   'seeds = [0, 1]\noptions = {threshold = 40}\n')
-    from rsbench.records import Record, RunSpec
-
-    rec = Record(RunSpec({"preset": "paper-190", "seed": 0}, "greedy", 0, {"threshold": 40}), status="feasible",
-                 wall_seconds=1.0, empty_km=10, trains=2, instance_info={"name": "p", "trips": 190}).provenance()
-    (d / "r.jsonl").write_text(rec.to_json() + "\n")
     return d
 
 

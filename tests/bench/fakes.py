@@ -103,3 +103,24 @@ def register_fake(monkeypatch=None):
     else:
         registry.register_method(spec)
     return spec
+
+
+def write_inputs(folder):
+    """The tiny instance as ``inst.json`` and ``trips.csv``, a valid ``plan.json`` of it, a ``sweep.toml``
+    over it and a results file ``r.jsonl`` of one record, in ``folder``; returns ``folder``."""
+    import json
+
+    from rsbench.instances.io import save_instance, write_trips_csv
+    from rsbench.records import Record, RunSpec
+
+    inst = tiny_instance()
+    save_instance(inst, folder / "inst.json")
+    write_trips_csv(inst.timetable, folder / "trips.csv")
+    plan = {"format": "rsbench-plan", "version": 1, "instance": "tiny",
+            "cycles": [{"start": "HAM", "maintenance_stop": 0, "legs": ["t1", "t2"]}]}
+    (folder / "plan.json").write_text(json.dumps(plan))
+    (folder / "sweep.toml").write_text('[[runs]]\ninstances = [{file = "inst.json"}]\nmethods = ["greedy"]\n')
+    rec = Record(RunSpec({"preset": "paper-190", "seed": 0}, "greedy", 0, {"threshold": 40}), status="feasible",
+                 wall_seconds=1.0, empty_km=10, trains=2, instance_info={"name": "p", "trips": 190}).provenance()
+    (folder / "r.jsonl").write_text(rec.to_json() + "\n")
+    return folder

@@ -310,12 +310,17 @@ def test_plan_figures_come_from_the_validator(tmp_path, instance_file, fake, sto
     assert ("maintenance at 'BER'" in rec.message) == (not valid)
 
 
+def _toml(tmp_path, instance_file, rest: str) -> Path:
+    """``s.toml`` with one block over ``instance_file`` and the TOML lines ``rest``."""
+    cfg = tmp_path / "s.toml"
+    cfg.write_text(f'name = "cli"\n[[runs]]\ninstances = [{{file = "{instance_file.name}"}}]\n{rest}')
+    return cfg
+
+
 def test_cli_sweep_and_report(tmp_path, instance_file, fake, capsys):
     from rsbench.cli import main
 
-    cfg = tmp_path / "s.toml"
-    cfg.write_text(f'name = "cli"\n[[runs]]\ninstances = [{{file = "{instance_file.name}"}}]\n'
-                   'methods = ["greedy"]\nseeds = [0, 1]\n')
+    cfg = _toml(tmp_path, instance_file, 'methods = ["greedy"]\nseeds = [0, 1]\n')
     out = tmp_path / "r.jsonl"
     assert main(["sweep", str(cfg), "--out", str(out), "--no-progress"]) == 0
     assert "2 ran now (0 errors" in capsys.readouterr().out
@@ -472,9 +477,7 @@ def test_a_malformed_instance_file_is_a_config_error(tmp_path):
 def test_cli_sweep_checks_options_up_front(tmp_path, instance_file, fake, capsys):
     from rsbench.cli import main
 
-    cfg = tmp_path / "s.toml"
-    cfg.write_text(f'[[runs]]\ninstances = [{{file = "{instance_file.name}"}}]\nmethods = ["greedy"]\n'
-                   'options = {bogus = 1}\n')
+    cfg = _toml(tmp_path, instance_file, 'methods = ["greedy"]\noptions = {bogus = 1}\n')
     out = tmp_path / "r.jsonl"
     assert main(["sweep", str(cfg), "--out", str(out), "--dry-run"]) == 2
     assert "unknown option(s) bogus" in capsys.readouterr().err
