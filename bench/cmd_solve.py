@@ -195,6 +195,7 @@ def run_solve(args: argparse.Namespace) -> int:
     from .solvers.api import solve
     from .solvers.registry import get_method
     from .sources import MAX_SEED
+    from .sweep_config import check_run_options
 
     get_method(args.method)  # unknown names -> exit 2 listing the valid ones
     flag_whole(args.seed, "--seed", 0, MAX_SEED)
@@ -203,6 +204,10 @@ def run_solve(args: argparse.Namespace) -> int:
     flag_whole(args.max_cycles, "--max-cycles", 1)
     flag_seconds(args.time_limit, "--time-limit")
     opts = _options(args, args.method)
+    try:
+        check_run_options(args.method, opts, "options")  # every value, before the instance is read
+    except ValueError as exc:
+        raise BadInput(str(exc)) from None
     _check_out(args.out, args.file)
     inst = load_checked_instance(args.file, args.stations, args.days)
     _warn_k(opts, args.method)

@@ -54,7 +54,7 @@ from .records import RunSpec
 from .sources import MAX_SEED, ConfigError, as_list, expand_instances, ints
 
 __all__ = ["ConfigError", "SweepConfig", "parse_config", "load_config", "HARNESS_OPTIONS", "TIMEOUT_OPTION",
-           "MEMORY_OPTION", "GRID_ALIASES", "MAX_RUNS"]
+           "MEMORY_OPTION", "GRID_ALIASES", "MAX_RUNS", "check_run_options"]
 
 #: most runs one sweep config may expand to
 MAX_RUNS = 100_000
@@ -157,8 +157,11 @@ def _block_grid(block: dict, where: str, methods: list[str]) -> dict[str, list]:
     return grid
 
 
-def _check_run_options(method: str, options: dict, where: str) -> None:
-    """Build the method's options object from ``options`` (harness options apart); ConfigError naming the option."""
+def check_run_options(method: str, options: dict, where: str) -> None:
+    """Build the method's options object from ``options`` (harness options apart); ConfigError naming the option.
+
+    ``solver_options`` of a method with a subgraph solver build that solver once, through its factory.
+    """
     from .solvers.options import make_options
     from .solvers.registry import get_method
 
@@ -276,7 +279,7 @@ def parse_config(
         for method, mine in per_method:  # every option of every run, built once per combination
             for values in itertools.product(*(grid[n] for n in mine)):
                 opts = {**_key_defaults(method), **options, **dict(zip(mine, values))}
-                _check_run_options(method, opts, f"{where}.options")
+                check_run_options(method, opts, f"{where}.options")
         if keep is not None and block.get("name") not in keep:
             continue  # checked above, not selected
         plans.append((instances, per_method, grid, seeds, options))
