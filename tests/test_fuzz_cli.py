@@ -70,7 +70,7 @@ def mutate_json(obj, rng: random.Random) -> tuple[bytes, list[str]]:
         path = rng.choice(paths)
         kind = rng.random()
         if kind < 0.6:
-            value = rng.choice(VALUES)
+            value = copy.deepcopy(rng.choice(VALUES))  # never the shared list itself
             _set(obj, path, value)
             done.append(f"set {path} = {value!r}"[:120])
         elif kind < 0.75:
