@@ -397,7 +397,7 @@ def test_cli_cycles_text_and_budget(instance_file, capsys):
         ("{", [], "malformed JSON"),
         (None, [], "cannot read"),
         ("ok", ["--max-cycles", "0"], "--max-cycles: expected a whole number >= 1"),
-        ("ok", ["--max-seconds", "-2"], "--max-seconds: expected a positive number"),
+        ("ok", ["--max-seconds", "-2"], "--max-seconds: expected finite seconds > 0"),
     ],
 )
 def test_cli_cycles_bad_input_exits_2(tmp_path, instance_file, capsys, content, args, message):
