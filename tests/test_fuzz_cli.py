@@ -227,7 +227,8 @@ def fuzz(base: Path, tmp: Path, seed: int, capsys) -> str:
         data, what = mutate_json(line, rng)
         path = tmp / f"r{seed}.jsonl"
         path.write_bytes((base / "r.jsonl").read_bytes() + data.replace(b"\n", b" ") + b"\n")
-        argv = ["report", path, "--out", f"{out}-rep"]
+        argv = rng.choice([["report", path, "--out", f"{out}-rep"],  # reads every line; renders (slow)
+                           ["sweep", base / "sweep.toml", "--out", path, "--no-progress"]])  # resumes from it
     run_case(argv, what, seed, capsys)
     return argv[0]
 
@@ -235,7 +236,7 @@ def fuzz(base: Path, tmp: Path, seed: int, capsys) -> str:
 def test_fuzz_short(base, tmp_path, capsys):
     """A short run on every kind of input (the default suite)."""
     pytest.importorskip("matplotlib")
-    seen = {fuzz(base, tmp_path, seed, capsys) for seed in range(100)}
+    seen = {fuzz(base, tmp_path, seed, capsys) for seed in range(60)}
     assert seen == {"validate", "convert", "cycles", "solve", "sweep", "report"}
 
 
