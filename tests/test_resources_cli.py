@@ -107,16 +107,16 @@ def test_cycles_on_5000_trips_ends_within_60_s_under_4_gb(big):
 
 @pytest.mark.slow
 def test_greedy_on_5000_trips_shows_progress(big, tmp_path):
-    """It used to run 300 s with no output; now each round and budget hit is a line on stderr."""
+    """It used to run 300 s with no output; now the enumeration bars and each budget hit show within a minute."""
     proc = subprocess.Popen([sys.executable, "-m", "rsbench", "solve", str(big), "--method", "greedy", "--progress"],
                             stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True, cwd=ROOT)
+    lines = []
     try:
-        deadline = time.monotonic() + 120
-        lines = []
-        while time.monotonic() < deadline and not any(line.startswith("round ") for line in lines):
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and not any("over budget" in line for line in lines):
             lines.append(proc.stderr.readline())
     finally:
         proc.kill()
         proc.wait(timeout=10)
-    assert any("over budget" in line for line in lines), lines[-5:]
-    assert any(line.startswith("round 0: mode 1, 5000 unserviced") for line in lines), lines[-5:]
+    assert any("cycles (mode 1)" in line for line in lines), lines[-3:]
+    assert any("mode-1 pool of 5000 trips over budget" in line and "halving" in line for line in lines), lines[-3:]
