@@ -89,6 +89,7 @@ from . import qaoa_sim
 from .qaoa import check_solver_call, linear_ramp, optimum_mask, solve_samples, train_p1
 from .qaoa_qiskit import aer_run_counts, counts_to_samples, line_path, qaoa_circuit, swap_network_circuit
 from .registry import Availability
+from .sampling import MAX_SHOTS, check_whole
 
 try:  # the registry's run-time "cannot run here" exception, which solve() reports as unavailable
     from .registry import UnavailableError as _Unavailable
@@ -451,10 +452,8 @@ class IqmConfig:
     def __post_init__(self):
         if self.backend not in BACKENDS:
             raise ValueError(f"backend: expected one of {', '.join(BACKENDS)}, got {self.backend!r}")
-        if int(self.shots) != self.shots or self.shots < 1:
-            raise ValueError(f"shots: expected a positive integer, got {self.shots!r}")
-        if int(self.p) != self.p or self.p < 1:
-            raise ValueError(f"p: expected a positive integer, got {self.p!r}")
+        check_whole("shots", self.shots, hi=MAX_SHOTS)
+        check_whole("p", self.p)
         if self.lam is not None and not (np.isfinite(self.lam) and self.lam > 0):
             raise ValueError(f"lam: expected a positive number, got {self.lam!r}")
         if self.optimization_level not in (0, 1, 2, 3):

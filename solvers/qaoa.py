@@ -76,7 +76,16 @@ from ..formulations.qubo import Ising, bits_to_nodes, default_lambda, diagonal, 
 from ..formulations.subgraph import Subgraph
 from . import qaoa_sim
 from .prune_batch import complete_masks, mask_weights, prune_masks
-from .sampling import COMPLETIONS, DEFAULT_SHOTS, SamplingSolver, build_options, check_solver_call, check_whole, finish
+from .sampling import (
+    COMPLETIONS,
+    DEFAULT_SHOTS,
+    MAX_SHOTS,
+    SamplingSolver,
+    build_options,
+    check_solver_call,
+    check_whole,
+    finish,
+)
 
 __all__ = [
     "DEFAULT_DELTAS",
@@ -448,8 +457,9 @@ class QaoaConfig:
             raise ValueError(f"objective: expected one of {', '.join(OBJECTIVES)}, got {self.objective!r}")
         if not (isinstance(self.alpha, (int, float)) and 0 < self.alpha <= 1):
             raise ValueError(f"alpha: expected 0 < alpha <= 1, got {self.alpha!r}")
-        for name in ("best_of", "train_maxiter", "shots", "cobyla_maxiter", "transfer_count"):
+        for name in ("best_of", "train_maxiter", "cobyla_maxiter", "transfer_count"):
             check_whole(name, getattr(self, name))
+        check_whole("shots", self.shots, hi=MAX_SHOTS)
         check_whole("transfer_k", self.transfer_k, 2)
         check_whole("transfer_seed", self.transfer_seed, 0)
         check_whole("train_max_k", self.train_max_k, 1)

@@ -29,7 +29,7 @@ import numpy as np
 from ..formulations.qubo import Ising, ising, selection_masks
 from ..formulations.subgraph import Subgraph
 from .registry import Availability
-from .sampling import COMPLETIONS, DEFAULT_SHOTS, SamplingSolver, build_options, check_whole
+from .sampling import COMPLETIONS, DEFAULT_SHOTS, MAX_SHOTS, SamplingSolver, build_options, check_whole
 
 __all__ = ["SaOptions", "SaSolver", "make_sa", "sa_availability", "INSTALL_HINT", "to_bqm"]
 
@@ -72,7 +72,7 @@ class SaOptions:
     complete: str = "none"
 
     def __post_init__(self):
-        check_whole("sa: num_reads", self.num_reads)
+        check_whole("sa: num_reads", self.num_reads, hi=MAX_SHOTS)
         check_whole("sa: num_sweeps", self.num_sweeps)
         if self.beta_range is not None:
             b = tuple(float(x) for x in self.beta_range)

@@ -63,11 +63,15 @@ COMPLETIONS = ("none", "greedy")
 TIES = ("first-drawn", "smallest-mask")
 
 
-def check_whole(name: str, value, lo: int = 1) -> int:
-    """``value`` as an int when it is a whole number ``>= lo``; else ValueError naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
-        raise ValueError(f"{name}: expected a whole number >= {lo}, got {value!r}")
-    return int(value)
+#: most samples (shots, reads) a sampling solver takes per subgraph: 10^8 masks of 26 nodes are 2.6 GB
+MAX_SHOTS = 10**8
+
+
+def check_whole(name: str, value, lo: int = 1, hi: int | None = None) -> int:
+    """``value`` as an int when it is a whole number in ``[lo, hi]``; else ValueError naming ``name``."""
+    from ..instances.args import MAX_WHOLE, whole
+
+    return whole(value, name, lo, MAX_WHOLE if hi is None else hi)
 
 
 def check_solver_call(sub, rng) -> None:

@@ -33,7 +33,7 @@ import numpy as np
 
 from ..formulations.subgraph import Subgraph, SubgraphSolution
 from ._highs import new_highs
-from .sampling import COMPLETIONS, DEFAULT_SHOTS, SamplingSolver, build_options, check_whole
+from .sampling import COMPLETIONS, DEFAULT_SHOTS, MAX_SHOTS, SamplingSolver, build_options, check_whole
 
 __all__ = [
     "make_exact_clique",
@@ -127,7 +127,7 @@ class RandomOptions:
     complete: str = "none"
 
     def __post_init__(self):
-        check_whole("random: shots", self.shots)
+        check_whole("random: shots", self.shots, hi=MAX_SHOTS)
         if self.complete not in COMPLETIONS:
             raise ValueError(f"random: complete: expected one of {', '.join(COMPLETIONS)}, got {self.complete!r}")
 
