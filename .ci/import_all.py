@@ -14,7 +14,7 @@ import pkgutil
 import sys
 
 #: top-level modules of the optional extras (ilp, qaoa, iqm, dask, gtfs, report, and test-only peers)
-OPTIONAL = {"pyomo", "pyscipopt", "qiskit", "qiskit_aer", "qiskit_optimization", "iqm", "dask", "distributed",
+OPTIONAL = {"pyomo", "pyscipopt", "ortools", "qiskit", "qiskit_aer", "qiskit_optimization", "iqm", "dask", "distributed",
             "pandas", "matplotlib"}
 
 

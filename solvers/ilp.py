@@ -1,12 +1,16 @@
-"""The packing and partitioning ILPs over a cycle pool, solved by HiGHS or SCIP.
+"""The packing and partitioning ILPs over a cycle pool, solved by HiGHS, SCIP or CP-SAT.
 
-The models are :mod:`rsbench.formulations.setpartition`. Three ways to solve
+The models are :mod:`rsbench.formulations.setpartition`. Four ways to solve
 the same model:
 
 - :func:`build_highs`: ``Highs.passModel`` with the CSC matrix of
   :func:`~rsbench.formulations.setpartition.ilp_arrays`;
 - :func:`build_scip`: one ``addMatrixVar`` for all columns with the costs as
   the objective, and one linear row per trip over the cycles of that trip;
+- :func:`build_cpsat`: an OR-Tools CP-SAT ``CpModel`` with one Boolean per
+  column, ``AddAtMostOne`` (packing) or ``AddExactlyOne`` (partitioning) per
+  trip and the integer costs as the objective (CP-SAT needs integer
+  coefficients; both objectives are integral);
 - the Pyomo reference model
   (:func:`~rsbench.formulations.setpartition.build_pyomo_model`), solved
   through Pyomo's ``contrib.solver`` interfaces ``highs`` (highspy) and
@@ -17,11 +21,17 @@ the same model:
 (partitioning) or the total weight (packing); ``raw`` keeps the trains and
 the values of the combined objective and its bound.
 
-Presets (``HIGHS_PRESETS``, ``SCIP_PRESETS``): named native option sets.
-``preset="auto"`` (:data:`AUTO_PRESET`) switches presolve off for both
-solvers: on these set-packing rows presolve removes nothing, and HiGHS then
-builds its clique table where its time limit is not checked (README,
-"Solvers"; ``bench/benchmarks/bench_ilp.py`` measures every preset).
+Presets (``HIGHS_PRESETS``, ``SCIP_PRESETS``, ``CPSAT_PRESETS``): named
+native option sets. ``preset="auto"`` (:data:`AUTO_PRESET`) switches presolve
+off for HiGHS and SCIP: on these set-packing rows presolve removes nothing,
+and HiGHS then builds its clique table where its time limit is not checked
+(README, "Solvers"; ``bench/benchmarks/bench_ilp.py`` measures every preset);
+CP-SAT keeps its defaults.
+
+CP-SAT's parallel portfolio (``num_workers > 1``) is not deterministic: the
+same seed can give a different optimal selection among ties. So
+``threads=None`` means one worker for CP-SAT (same seed, same plan); pass
+``threads=N`` for the portfolio.
 """
 
 from __future__ import annotations
@@ -57,14 +67,19 @@ __all__ = [
     "HIGHS_PROBING_RULE_BIT",
     "build_highs",
     "build_scip",
+    "build_cpsat",
+    "CPSAT_PRESETS",
     "solve_pool",
     "IlpOptions",
     "scip_availability",
+    "cpsat_availability",
+    "backend_availability",
     "run_ilp_highs",
     "run_ilp_scip",
+    "run_ilp_cpsat",
 ]
 
-SOLVERS = ("highs", "scip")
+SOLVERS = ("highs", "scip", "cpsat")
 VIAS = ("direct", "pyomo")
 
 #: Bit of HiGHS's ``presolve_rule_off`` mask that switches presolve probing
@@ -80,7 +95,7 @@ HIGHS_PRESETS: dict[str, dict[str, Any]] = {
 }
 
 #: The preset ``preset="auto"`` picks, per solver (see the module docstring).
-AUTO_PRESET = {"highs": "presolve-off", "scip": "presolve-off"}
+AUTO_PRESET = {"highs": "presolve-off", "scip": "presolve-off", "cpsat": "default"}
 
 #: SCIP parameter sets, same role as ``HIGHS_PRESETS``.
 SCIP_PRESETS: dict[str, dict[str, Any]] = {
@@ -88,6 +103,14 @@ SCIP_PRESETS: dict[str, dict[str, Any]] = {
     # no presolving rounds: SCIP starts on the root LP at once
     "presolve-off": {"presolving/maxrounds": 0},
 }
+
+#: CP-SAT parameter sets (``SatParameters`` field names), same role as ``HIGHS_PRESETS``.
+CPSAT_PRESETS: dict[str, dict[str, Any]] = {
+    "default": {},
+    "presolve-off": {"cp_model_presolve": False},
+}
+
+_PRESETS = {"highs": HIGHS_PRESETS, "scip": SCIP_PRESETS, "cpsat": CPSAT_PRESETS}
 
 
 def build_highs(pool: CyclePool, kind: str, arrays: IlpArrays | None = None):
@@ -150,33 +173,64 @@ def build_scip(pool: CyclePool, kind: str, arrays: IlpArrays | None = None):
     return m, x
 
 
+def build_cpsat(pool: CyclePool, kind: str, arrays: IlpArrays | None = None):
+    """An OR-Tools ``CpModel`` holding the model and its Boolean variables.
+
+    Returns ``(model, x)``: variable ``x[j]`` is column ``j`` (its proto
+    index is ``j``). Packing rows are ``AddAtMostOne`` (trips in no cycle
+    left out), partitioning rows ``AddExactlyOne`` (a trip in no cycle gives
+    an empty, infeasible row). Costs must be integral, as they are for both
+    models.
+    """
+    from ortools.sat.python import cp_model
+
+    a = ilp_arrays(pool, kind) if arrays is None else arrays
+    cost = np.rint(a.cost).astype(np.int64)
+    if not np.array_equal(cost, a.cost):
+        raise ValueError(f"cost: CP-SAT needs integer costs, the {kind} model has fractional ones")
+    m = cp_model.CpModel()
+    m.name = f"rsbench-{kind}"
+    x = [m.new_bool_var(f"c{j}") for j in range(a.n_cols)]
+    ptr, cycles = pool.trip_to_cycles()
+    for t in range(a.n_rows):
+        cols = [x[j] for j in cycles[ptr[t] : ptr[t + 1]].tolist()]
+        if kind == "packing":
+            if cols:
+                m.add_at_most_one(cols)
+        else:
+            m.add_exactly_one(cols)
+    objective = cp_model.LinearExpr.weighted_sum(x, cost.tolist())
+    m.maximize(objective) if a.sense == "max" else m.minimize(objective)
+    return m, x
+
+
 # --------------------------------------------------------------------------
 # solving
 # --------------------------------------------------------------------------
-def _versions() -> dict[str, str]:
-    out = {}
+def _solver_version(solver: str) -> str:
+    """``"HiGHS 1.16.0"``, ``"SCIP 10.0.0 (PySCIPOpt 6.3.0)"``, ``"CP-SAT (OR-Tools 9.15.6755)"``; the name if not importable."""
     try:
-        h = new_highs()
-        out["highs"] = f"HiGHS {h.version()}"
-    except Exception:  # pragma: no cover - highspy is a dependency
-        pass
-    try:
-        import pyscipopt as ps
+        if solver == "highs":
+            return f"HiGHS {new_highs().version()}"
+        if solver == "scip":
+            import pyscipopt as ps
 
-        out["scip"] = f"SCIP {ps.Model().version()} (PySCIPOpt {ps.__version__})"
-    except Exception:  # pragma: no cover
-        pass
-    return out
+            return f"SCIP {ps.Model().version()} (PySCIPOpt {ps.__version__})"
+        import ortools
+        import ortools.sat.python.cp_model  # noqa: F401 - loaded here, before any clock starts
+
+        return f"CP-SAT (OR-Tools {ortools.__version__})"
+    except ImportError:
+        return solver
 
 
-_VERSIONS: dict[str, str] | None = None
+_VERSIONS: dict[str, str] = {}
 
 
 def _version(solver: str, via: str) -> str:
-    global _VERSIONS
-    if _VERSIONS is None:
-        _VERSIONS = _versions()
-    v = _VERSIONS.get(solver, solver)
+    if solver not in _VERSIONS:
+        _VERSIONS[solver] = _solver_version(solver)
+    v = _VERSIONS[solver]
     if via == "pyomo":
         import pyomo.version
 
@@ -204,12 +258,16 @@ class _Raw:
 _OPTION_NAMES = {
     "highs": ("HiGHS", "time_limit", "mip_rel_gap", "threads", "random_seed"),
     "scip": ("SCIP", "limits/time", "limits/gap", "lp/threads", "randomization/randomseedshift"),
+    "cpsat": ("CP-SAT", "max_time_in_seconds", "relative_gap_limit", "num_workers", "random_seed"),
 }
 
 
 def _solver_options(solver, time_limit, mip_rel_gap, threads, seed, preset, options) -> dict:
-    """The preset's native options, then the common ones, then ``options`` verbatim."""
-    presets = HIGHS_PRESETS if solver == "highs" else SCIP_PRESETS
+    """The preset's native options, then the common ones, then ``options`` verbatim.
+
+    CP-SAT without ``threads`` gets one worker (its portfolio is not deterministic).
+    """
+    presets = _PRESETS[solver]
     label, k_time, k_gap, k_threads, k_seed = _OPTION_NAMES[solver]
     if preset not in presets:
         raise ValueError(f"preset: expected one of {', '.join(presets)} for {label}, got {preset!r}")
@@ -220,6 +278,8 @@ def _solver_options(solver, time_limit, mip_rel_gap, threads, seed, preset, opti
         opts[k_gap] = float(mip_rel_gap)
     if threads is not None:
         opts[k_threads] = int(threads)
+    elif solver == "cpsat":
+        opts[k_threads] = 1
     opts[k_seed] = int(seed)
     opts.update(options or {})
     return opts
@@ -345,6 +405,58 @@ def _run_scip_direct(pool, kind, arrays, opts) -> _Raw:
     )
 
 
+#: CP-SAT statuses that mean a limit stopped it: FEASIBLE (with an incumbent), UNKNOWN (without)
+_CPSAT_LIMITS = {"FEASIBLE", "UNKNOWN"}
+
+
+def _map_cpsat(name: str, has_sol: bool) -> Status:
+    # OPTIMAL also when relative_gap_limit is reached (SatParameters docs)
+    return _map_status(name, has_sol, ("OPTIMAL",), ("INFEASIBLE",), _CPSAT_LIMITS)
+
+
+def _run_cpsat_direct(pool, kind, arrays, opts) -> _Raw:
+    from ortools.sat.python import cp_model
+
+    t0 = time.perf_counter()
+    m, x = build_cpsat(pool, kind, arrays)
+    build = time.perf_counter() - t0
+    solver = cp_model.CpSolver()
+    for k, v in opts.items():
+        try:
+            setattr(solver.parameters, k, v)
+        except (AttributeError, TypeError, ValueError) as exc:
+            msg = str(exc).splitlines()[0]
+            raise ValueError(f"options: CP-SAT rejected parameter {k!r} = {v!r}: {msg}") from None
+    t0 = time.perf_counter()
+    code = solver.solve(m)
+    solve = time.perf_counter() - t0
+    name = solver.status_name(code)
+    has_sol = code in (cp_model.OPTIMAL, cp_model.FEASIBLE)
+    xv = obj = gap = None
+    if has_sol:
+        xv = np.asarray(solver.response_proto.solution, dtype=float)[: len(x)]
+        obj = float(solver.objective_value)
+    bound = float(solver.best_objective_bound) if (has_sol or code == cp_model.OPTIMAL) else None
+    if has_sol and bound is not None and math.isfinite(bound):
+        gap = abs(obj - bound) / max(1.0, abs(obj))  # CP-SAT's own definition of the relative gap
+    elif bound is not None and not math.isfinite(bound):
+        bound = None
+    termination = name if code != cp_model.MODEL_INVALID else f"{name}: {m.validate()}"
+    return _Raw(
+        _map_cpsat(name, has_sol),
+        termination,
+        xv,
+        obj,
+        bound,
+        int(solver.num_branches),
+        gap,
+        build,
+        solve,
+        {"native_status": name, "options": dict(opts), "conflicts": int(solver.num_conflicts),
+         "cpsat_wall_seconds": float(solver.wall_time)},
+    )
+
+
 def _map_pyomo(tc, has_sol: bool) -> Status:
     from pyomo.contrib.solver.common.results import TerminationCondition as TC
 
@@ -420,6 +532,18 @@ def _run_pyomo(pool, kind, solver, time_limit, mip_rel_gap, threads, native_opts
     )
 
 
+#: the package each backend needs beyond the core (HiGHS is core), and its extra
+_BACKEND_PACKAGES = {"scip": ("pyscipopt",), "cpsat": ("ortools",), "pyomo": ("pyomo",)}
+
+
+def backend_availability(solver: str, via: str = "direct"):
+    """Whether ``solve_pool(..., solver, via)`` can run here; else the missing package and the pip command."""
+    from .registry import requires
+
+    modules = _BACKEND_PACKAGES.get(solver, ()) + (_BACKEND_PACKAGES["pyomo"] if via == "pyomo" else ())
+    return requires(*modules, extra="ilp")
+
+
 def solve_pool(
     pool: CyclePool,
     kind: str = "packing",
@@ -440,20 +564,22 @@ def solve_pool(
     pool : CyclePool
     kind : {"packing", "partitioning"}
         See the module docstring for both models.
-    solver : {"highs", "scip"}
+    solver : {"highs", "scip", "cpsat"}
     via : {"direct", "pyomo"}
-        Direct array builders, or the Pyomo reference model.
+        Direct array builders, or the Pyomo reference model (HiGHS and SCIP only).
     time_limit : float, optional
         Seconds for the solver (model building is not counted).
     mip_rel_gap : float, optional
         Relative gap at which the solver may stop and claim optimality.
     threads : int, optional
-        HiGHS ``threads`` / SCIP ``lp/threads``.
+        HiGHS ``threads`` / SCIP ``lp/threads`` / CP-SAT ``num_workers``
+        (CP-SAT: 1 when None, see the module docstring).
     seed : int
-        HiGHS ``random_seed`` / SCIP ``randomization/randomseedshift``.
+        HiGHS ``random_seed`` / SCIP ``randomization/randomseedshift`` /
+        CP-SAT ``random_seed``.
     preset : str
-        A key of ``HIGHS_PRESETS`` or ``SCIP_PRESETS``, or ``"auto"``
-        (``AUTO_PRESET[solver]``).
+        A key of ``HIGHS_PRESETS``, ``SCIP_PRESETS`` or ``CPSAT_PRESETS``,
+        or ``"auto"`` (``AUTO_PRESET[solver]``).
     options : dict, optional
         Native solver options, applied last.
 
@@ -461,6 +587,7 @@ def solve_pool(
     -------
     Result
         ``solver`` is ``"ilp-<solver>"`` (``-pyomo`` appended via Pyomo),
+        ``nodes`` are CP-SAT's branches (``conflicts`` beside them),
         ``sense`` ``"max"`` for packing (objective = total weight) and
         ``"min"`` for partitioning (objective = empty km); ``plan`` is
         ``pool.to_plan(raw["selected"])``. Status: OPTIMAL; LIMIT (a limit
@@ -472,7 +599,8 @@ def solve_pool(
         ``build_seconds``, ``solve_seconds``, ``ilp_objective``, ``ilp_bound``
         (values of the ILP objective), ``options``, and for partitioning
         ``trains``; ``empty_incumbent`` is True when a packing stopped at a
-        limit before the solver had an incumbent. Via Pyomo, ``build_seconds`` is the model construction
+        limit before the solver had an incumbent. UNAVAILABLE when the
+        backend's package is missing (the reason names the pip command). Via Pyomo, ``build_seconds`` is the model construction
         (``pyomo_model_seconds``) plus the interface's translation into the
         solver (``pyomo_translate_seconds``, its wall time minus the solver's
         own run time), and ``solve_seconds`` the solver's own run time. Integral objectives round the bound to an integer
@@ -484,6 +612,8 @@ def solve_pool(
         raise ValueError(f"solver: expected one of {', '.join(SOLVERS)}, got {solver!r}")
     if via not in VIAS:
         raise ValueError(f"via: expected one of {', '.join(VIAS)}, got {via!r}")
+    if via == "pyomo" and solver == "cpsat":
+        raise ValueError("via: 'pyomo' is for highs and scip; CP-SAT runs 'direct' only")
     if time_limit is not None and not (time_limit > 0):
         raise ValueError(f"time_limit: expected seconds > 0 or None, got {time_limit!r}")
     if mip_rel_gap is not None and not (0 <= mip_rel_gap < 1):
@@ -493,8 +623,11 @@ def solve_pool(
     if options is not None and not isinstance(options, dict):
         raise TypeError(f"options: expected a dict of native solver options, got {type(options).__name__}")
     name = f"ilp-{solver}" + ("-pyomo" if via == "pyomo" else "")
-    version = _version(solver, via)
     sense = "max" if kind == "packing" else "min"
+    if not (avail := backend_availability(solver, via)):
+        return Result(name, Status.UNAVAILABLE, termination=avail.reason, sense=sense,
+                      raw={"selected": np.zeros(0, dtype=np.int64)})
+    version = _version(solver, via)
     cpu0 = time.process_time()
     wall0 = time.perf_counter()
     if preset == "auto":
@@ -519,8 +652,10 @@ def solve_pool(
             raw = _run_pyomo(pool, kind, solver, time_limit, mip_rel_gap, threads, opts)
         elif solver == "highs":
             raw = _run_highs_direct(pool, kind, ilp_arrays(pool, kind), opts)
-        else:
+        elif solver == "scip":
             raw = _run_scip_direct(pool, kind, ilp_arrays(pool, kind), opts)
+        else:
+            raw = _run_cpsat_direct(pool, kind, ilp_arrays(pool, kind), opts)
     except ValueError:
         raise
     except Exception as exc:  # a solver failure: keep the message
@@ -542,7 +677,7 @@ def _to_result(pool, kind, name, version, sense, raw: _Raw, wall0, cpu0) -> Resu
     n_trips = pool.n_trips
     status, x = raw.status, raw.x
     if x is None and kind == "packing" and status == Status.ERROR and raw.extra.get("native_status") in (
-        _HIGHS_LIMITS | _SCIP_LIMITS | {"maxTimeLimit", "iterationLimit", "interrupted"}
+        _HIGHS_LIMITS | _SCIP_LIMITS | _CPSAT_LIMITS | {"maxTimeLimit", "iterationLimit", "interrupted"}
     ):
         x, status = np.zeros(len(pool)), Status.LIMIT  # the empty packing is feasible
         raw.extra["empty_incumbent"] = True  # the solver itself had none
@@ -595,7 +730,7 @@ def _to_result(pool, kind, name, version, sense, raw: _Raw, wall0, cpu0) -> Resu
 # --------------------------------------------------------------------------- the methods
 @dataclass(frozen=True)
 class IlpOptions(LoopOptions):
-    """Options of ``ilp-highs`` and ``ilp-scip``: the outer loop with the exact packing ILP per round.
+    """Options of ``ilp-highs``, ``ilp-scip`` and ``ilp-cpsat``: the outer loop with the exact packing ILP per round.
 
     Attributes
     ----------
@@ -607,10 +742,11 @@ class IlpOptions(LoopOptions):
     mip_rel_gap : float or None
         Relative gap at which the solver may stop and claim optimality.
     threads : int or None
-        Solver threads.
+        Solver threads (CP-SAT workers; one when None).
     preset : str
-        A key of :data:`HIGHS_PRESETS` / :data:`SCIP_PRESETS`, or ``"auto"``
-        (:data:`AUTO_PRESET`: presolve off for both).
+        A key of :data:`HIGHS_PRESETS` / :data:`SCIP_PRESETS` /
+        :data:`CPSAT_PRESETS`, or ``"auto"`` (:data:`AUTO_PRESET`: presolve
+        off for HiGHS and SCIP, defaults for CP-SAT).
     """
 
     round_time_limit: float | None = 120.0
@@ -624,7 +760,7 @@ class IlpOptions(LoopOptions):
         if self.mip_rel_gap is not None:
             fraction(self.mip_rel_gap, "mip_rel_gap")
         optional_whole(self.threads, "threads", 1)
-        one_of(self.preset, "preset", ("auto", *sorted(set(HIGHS_PRESETS) | set(SCIP_PRESETS))))
+        one_of(self.preset, "preset", ("auto", *sorted(set().union(*_PRESETS.values()))))
 
 
 def scip_availability():
@@ -632,6 +768,13 @@ def scip_availability():
     from .registry import requires
 
     return requires("pyscipopt", extra="ilp")
+
+
+def cpsat_availability():
+    """``ilp-cpsat`` needs OR-Tools (the ``[ilp]`` extra)."""
+    from .registry import requires
+
+    return requires("ortools", extra="ilp")
 
 
 def _run_ilp(name: str, solver: str, instance, seed: int, options, enumerate_fn, overrides) -> Result:
@@ -679,3 +822,12 @@ def run_ilp_scip(instance, *, seed: int = 0, options: IlpOptions | None = None,
     incumbent (README, "Solvers"); a round without one falls back to greedy.
     """
     return _run_ilp("ilp-scip", "scip", instance, seed, options, enumerate_fn, overrides)
+
+
+def run_ilp_cpsat(instance, *, seed: int = 0, options: IlpOptions | None = None,
+                  enumerate_fn: Callable | None = None, **overrides) -> Result:
+    """Method ``ilp-cpsat``: the outer loop with the exact packing ILP (MWIS) per round in CP-SAT.
+
+    One CP-SAT worker unless ``threads`` is set (the portfolio is not deterministic).
+    """
+    return _run_ilp("ilp-cpsat", "cpsat", instance, seed, options, enumerate_fn, overrides)

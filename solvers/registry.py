@@ -164,6 +164,7 @@ METHODS: dict[str, SolverSpec] = _specs(
                options="solvers.ilp:IlpOptions"),
     SolverSpec("ilp-scip", "solvers.ilp:run_ilp_scip", "outer loop with exact MWIS per round by SCIP",
                check="solvers.ilp:scip_availability", options="solvers.ilp:IlpOptions"),
+    SolverSpec("ilp-cpsat", "solvers.ilp:run_ilp_cpsat", "outer loop with exact MWIS per round by CP-SAT (OR-Tools)", check="solvers.ilp:cpsat_availability", options="solvers.ilp:IlpOptions"),  # noqa: E501
     SolverSpec(
         "colgen",
         "solvers.colgen:run_colgen",

@@ -28,6 +28,7 @@ METHODS = {
     "dnc": "heuristic",
     "ilp-highs": "heuristic",  # exact per round, not over the whole timetable
     "ilp-scip": "heuristic",
+    "ilp-cpsat": "heuristic",
     "colgen": "exact",
     "enumerate": "count",
 }

@@ -1,4 +1,4 @@
-"""Packing / partitioning ILP: every backend against brute force, statuses, guards."""
+"""Packing / partitioning ILP: every backend (HiGHS, SCIP, CP-SAT; direct and Pyomo) against brute force, statuses, guards."""
 
 from __future__ import annotations
 
@@ -22,7 +22,18 @@ from tests.oracles.mwis_brute import (
     random_timetable,
 )
 
-BACKENDS = [("highs", "direct"), ("scip", "direct"), ("highs", "pyomo"), ("scip", "pyomo")]
+from rsbench.solvers.ilp import backend_availability
+
+
+def _backend(solver, via):
+    av = backend_availability(solver, via)
+    marks = [] if av else [pytest.mark.skip(reason=av.reason)]
+    return pytest.param(solver, via, marks=marks, id=f"{solver}-{via}")
+
+
+BACKENDS = [_backend(s, v) for s, v in [("highs", "direct"), ("scip", "direct"), ("cpsat", "direct"),
+                                        ("highs", "pyomo"), ("scip", "pyomo")]]
+DIRECT = [_backend(s, "direct") for s in ("highs", "scip", "cpsat")]
 
 
 def _is_packing(pool: CyclePool, selected) -> bool:
@@ -114,10 +125,12 @@ def test_partitioning_with_an_uncovered_trip_names_it():
     assert repr(pool.timetable.ids[2]) in r.termination
 
 
-@pytest.mark.parametrize("solver", ["highs", "scip"])
-def test_node_limit_gives_limit_with_incumbent_and_bound(solver):
+@pytest.mark.parametrize("solver,via", DIRECT)
+def test_node_limit_gives_limit_with_incumbent_and_bound(solver, via):
     pool = graph_pool(80, 0.1, seed=0)  # MWIS on G(80, 0.1): not closed at the root
-    opts = {"mip_max_nodes": 1} if solver == "highs" else {"limits/nodes": 1}
+    # CP-SAT: a conflict limit with presolve and the LP off (its presolve alone closes this graph)
+    opts = {"highs": {"mip_max_nodes": 1}, "scip": {"limits/nodes": 1},
+            "cpsat": {"max_number_of_conflicts": 5, "cp_model_presolve": False, "linearization_level": 0}}[solver]
     r = solve_pool(pool, "packing", solver, options=opts)
     assert r.status == Status.LIMIT, r.termination
     assert r.plan is not None and _is_packing(pool, r.raw["selected"])
@@ -126,8 +139,8 @@ def test_node_limit_gives_limit_with_incumbent_and_bound(solver):
     assert r.raw["nodes"] >= 1
 
 
-@pytest.mark.parametrize("solver", ["highs", "scip"])
-def test_time_limit_gives_limit(solver):
+@pytest.mark.parametrize("solver,via", DIRECT)
+def test_time_limit_gives_limit(solver, via):
     pool = graph_pool(150, 0.1, seed=0)  # needs far more than 0.3 s to prove
     r = solve_pool(pool, "packing", solver, time_limit=0.3)
     assert r.status == Status.LIMIT, r.termination
@@ -139,7 +152,7 @@ def test_time_limit_gives_limit(solver):
 
 def test_same_seed_same_selection():
     pool = graph_pool(60, 0.1, seed=3)
-    for solver in ("highs", "scip"):
+    for solver in ("highs", "scip", "cpsat"):
         a = solve_pool(pool, "packing", solver, seed=5)
         b = solve_pool(pool, "packing", solver, seed=5)
         assert a.raw["selected"].tolist() == b.raw["selected"].tolist()
@@ -165,6 +178,39 @@ def test_presets_and_options_reach_the_solver():
         solve_pool(pool, "packing", "highs", options={"no_such_option": 1})
     with pytest.raises(ValueError, match="SCIP rejected parameter"):
         solve_pool(pool, "packing", "scip", options={"no/such/param": 1})
+
+
+def test_cpsat_options_seed_threads_and_presets_reach_the_solver():
+    pytest.importorskip("ortools")
+    pool = random_pool(8, 12, seed=0)
+    best = brute_packing(pool)[0]
+    r = solve_pool(pool, "packing", "cpsat", seed=7, time_limit=5, mip_rel_gap=0.0, threads=2)
+    assert r.status == Status.OPTIMAL and r.objective == best and r.version.startswith("CP-SAT (OR-Tools ")
+    assert r.raw["options"] == {"max_time_in_seconds": 5.0, "relative_gap_limit": 0.0, "num_workers": 2,
+                                "random_seed": 7}
+    assert solve_pool(pool, "packing", "cpsat").raw["options"]["num_workers"] == 1  # deterministic default
+    r = solve_pool(pool, "packing", "cpsat", preset="presolve-off")
+    assert r.raw["options"]["cp_model_presolve"] is False and r.objective == best
+    with pytest.raises(ValueError, match="CP-SAT rejected parameter 'no_such_param'"):
+        solve_pool(pool, "packing", "cpsat", options={"no_such_param": 1})
+    with pytest.raises(ValueError, match="CP-SAT rejected parameter 'num_workers'"):
+        solve_pool(pool, "packing", "cpsat", options={"num_workers": "many"})
+    with pytest.raises(ValueError, match="preset: expected one of default, presolve-off for CP-SAT"):
+        solve_pool(pool, "packing", "cpsat", preset="no-probing")
+    with pytest.raises(ValueError, match="via: 'pyomo' is for highs and scip"):
+        solve_pool(pool, "packing", "cpsat", "pyomo")
+
+
+def test_missing_backend_is_unavailable_with_the_pip_command(monkeypatch):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda n, *a: None if n == "ortools" else real(n, *a))
+    r = solve_pool(random_pool(5, 6, seed=0), "packing", "cpsat")
+    assert r.status == Status.UNAVAILABLE and "pip install 'rsbench[ilp]'" in r.termination
+    from rsbench.solvers.registry import availability
+
+    assert "pip install 'rsbench[ilp]'" in availability("ilp-cpsat").reason
 
 
 def test_probing_bit_is_probing_in_this_highs(tmp_path):
@@ -242,7 +288,7 @@ def _real_pool_or_skip(n_trips=24, seed=0):
     return inst, enum.enumerate_cycles(inst.timetable, inst.params, mode=1, max_cycles=20000)
 
 
-@pytest.mark.parametrize("solver,via", [("highs", "direct"), ("scip", "direct")])
+@pytest.mark.parametrize("solver,via", DIRECT)
 def test_plans_from_real_cycles_validate(solver, via):
     validate = pytest.importorskip("rsbench.formulations.validate").validate
     inst, pool = _real_pool_or_skip()
@@ -262,14 +308,14 @@ def test_plans_from_real_cycles_validate(solver, via):
 
 
 def test_mode2_partitioning_gives_a_complete_valid_plan():
-    """Mode-2 pool of 20 generated trips: both solvers, same (empty km, trains), plan judged."""
+    """Mode-2 pool of 20 generated trips: every solver, same (empty km, trains), plan judged."""
     validate = pytest.importorskip("rsbench.formulations.validate").validate
     gen = pytest.importorskip("rsbench.instances.generator")
     enum = pytest.importorskip("rsbench.formulations.enumerate")
     inst = gen.generate_sized(20, 5, seed=0)
     pool = enum.enumerate_cycles(inst.timetable, inst.params, mode=2)
     found = set()
-    for solver in ("highs", "scip"):
+    for solver in ("highs", "scip", "cpsat"):
         r = solve_pool(pool, "partitioning", solver, time_limit=30)
         assert r.status == Status.OPTIMAL, r.termination
         rep = validate(r.plan, inst.timetable, inst.params)
