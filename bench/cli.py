@@ -15,7 +15,7 @@ import sys
 __all__ = ["main", "BadInput"]
 
 #: modules that register sub-commands, in help order
-COMMAND_MODULES = ("cmd_instances", "cmd_solve", "cmd_sweep", "cmd_gtfs", "cmd_cycles")
+COMMAND_MODULES = ("cmd_instances", "cmd_solve", "cmd_sweep", "cmd_gtfs", "cmd_cycles", "cmd_export")
 
 
 class BadInput(Exception):

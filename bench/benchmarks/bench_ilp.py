@@ -1,4 +1,4 @@
-"""Benchmarks of the packing / partitioning ILP: HiGHS vs SCIP, direct vs Pyomo.
+"""Benchmarks of the packing / partitioning ILP: HiGHS vs SCIP vs CP-SAT, direct vs Pyomo.
 
 Packing runs on the mode-1 cycle pools of generated instances of growing
 size (``generate_sized(n, 5, seed=0)`` for n = 40, 80, 120: 90, 1,083 and
@@ -23,6 +23,18 @@ up to 120 is reasonable on this pool)::
 
 ``test_preset_paper`` measures the effect of each HiGHS option set of
 ``HIGHS_PRESETS`` and each SCIP set of ``SCIP_PRESETS`` on paper-190 packing.
+
+``test_race`` runs HiGHS, SCIP and CP-SAT (one worker, and the 2-worker
+portfolio) one after the other on the same pool in the same benchmark run,
+each in its own child process killed on overrun, with
+``RSBENCH_ILP_RACE_LIMIT`` seconds each (default 300), and names the one
+that proves the optimum fastest (``extra_info["fastest"]``): the paper-190
+packing model (mode-1 pool, 74,442 columns) and the partitioning model of
+``generate_sized(50, 5, seed=0)``'s mode-2 pool (61,179 columns; paper-190's
+mode-2 pool is too large to enumerate)::
+
+    .venv/bin/python -m pytest bench/benchmarks/bench_ilp.py --benchmark-only -k race \\
+        --benchmark-json=/tmp/bench_race.json -s                                # up to ~45 min
 """
 
 from __future__ import annotations
@@ -37,7 +49,7 @@ from functools import lru_cache
 import pytest
 
 from rsbench.formulations.setpartition import ilp_arrays
-from rsbench.solvers.ilp import HIGHS_PRESETS, SCIP_PRESETS, build_highs, build_scip, solve_pool
+from rsbench.solvers.ilp import HIGHS_PRESETS, SCIP_PRESETS, build_cpsat, build_highs, build_scip, solve_pool
 
 TIME_LIMIT = float(os.environ.get("RSBENCH_ILP_TIME_LIMIT", "60"))
 KILL_GRACE = 60.0  # seconds after the limit before a direct run is killed
@@ -47,6 +59,11 @@ PAPER = "paper-190"
 
 
 PARTITION_SIZES = ["20", "30", "40"]  # mode-2 pools: 1,398 / 3,522 / 41,841 cycles
+RACE_LIMIT = float(os.environ.get("RSBENCH_ILP_RACE_LIMIT", "300"))
+#: the race entrants: (solver, threads); CP-SAT with its default single worker and with 2 (this machine's cores)
+RACE_SOLVERS = [("highs", None), ("scip", None), ("cpsat", None), ("cpsat", 2)]
+#: (pool, model): paper-190 packing over mode 1; the largest sized partitioning pool that all three finish
+RACE_CASES = [(PAPER, "packing"), ("50", "partitioning")]
 
 
 @lru_cache(maxsize=None)
@@ -75,18 +92,19 @@ def _warm_up() -> None:
 def _direct_build_seconds(pool, kind, solver) -> float:
     t0 = time.perf_counter()
     a = ilp_arrays(pool, kind)
-    build_highs(pool, kind, a) if solver == "highs" else build_scip(pool, kind, a)
+    {"highs": build_highs, "scip": build_scip, "cpsat": build_cpsat}[solver](pool, kind, a)
     return time.perf_counter() - t0
 
 
-def run_case(size: str, kind: str, solver: str, via: str, preset: str, time_limit: float) -> dict:
+def run_case(size: str, kind: str, solver: str, via: str, preset: str, time_limit: float,
+             threads: int | None = None) -> dict:
     """One solve, as a JSON-ready dict (also the child process's output).
 
     Packing runs on the mode-1 pool, partitioning on the mode-2 pool (mode 1
     cannot cover every trip, so partitioning over it is infeasible).
     """
     inst, pool = _pool(size, 1 if kind == "packing" else 2)
-    r = solve_pool(pool, kind, solver, via, time_limit=time_limit, preset=preset)
+    r = solve_pool(pool, kind, solver, via, time_limit=time_limit, preset=preset, threads=threads)
     out = {
         "size": size,
         "kind": kind,
@@ -107,10 +125,19 @@ def run_case(size: str, kind: str, solver: str, via: str, preset: str, time_limi
         "solve_seconds": r.raw.get("solve_seconds"),
         "seconds_over_limit": max((r.raw.get("solve_seconds") or 0.0) - time_limit, 0.0),
         "trains": r.raw.get("trains"),
+        "threads": threads,
         "options": {k: v for k, v in (r.raw.get("options") or {}).items()},
         "time_limit": time_limit,
         "version": r.version,
     }
+    if r.plan is not None:  # every plan is judged by the validator before it is reported
+        from rsbench.formulations.validate import validate
+
+        rep = validate(r.plan, inst.timetable, inst.params)
+        out.update(valid=rep.valid, complete=rep.complete,
+                   validated_objective=rep.weight if kind == "packing" else rep.empty_km)
+        if not rep.valid or out["validated_objective"] != r.objective or (kind == "partitioning" and not rep.complete):
+            out["status"] = "invalid-plan"
     if via == "pyomo":
         direct = _direct_build_seconds(pool, kind, solver)
         out.update(
@@ -124,7 +151,7 @@ def run_case(size: str, kind: str, solver: str, via: str, preset: str, time_limi
 
 def _run_isolated(*args) -> dict:
     """``run_case`` in a child process, killed KILL_GRACE s after the limit."""
-    size, kind, solver, via, preset, time_limit = args
+    size, kind, solver, via, preset, time_limit = args[:6]
     kill_after = time_limit + (KILL_GRACE_PYOMO if via == "pyomo" else KILL_GRACE)
     cmd = [sys.executable, os.path.abspath(__file__), "--child", json.dumps(list(args))]
     t0 = time.perf_counter()
@@ -155,8 +182,8 @@ def _solve(benchmark, size, kind, solver, via, preset):
 
 
 @pytest.mark.parametrize("size", SMALL + [PAPER])
-@pytest.mark.parametrize("via", ["direct", "pyomo"])
-@pytest.mark.parametrize("solver", ["highs", "scip"])
+@pytest.mark.parametrize("solver,via", [("highs", "direct"), ("scip", "direct"), ("cpsat", "direct"),
+                                        ("highs", "pyomo"), ("scip", "pyomo")])
 def test_packing(benchmark, size, solver, via):
     """Packing (the paper's MWIS) with the automatic preset of each solver."""
     out = _solve(benchmark, size, "packing", solver, via, "auto")
@@ -164,7 +191,7 @@ def test_packing(benchmark, size, solver, via):
 
 
 @pytest.mark.parametrize("size", PARTITION_SIZES)
-@pytest.mark.parametrize("solver", ["highs", "scip"])
+@pytest.mark.parametrize("solver", ["highs", "scip", "cpsat"])
 def test_partitioning(benchmark, size, solver):
     """Partitioning (min empty km, then trains) over the mode-2 pool."""
     out = _solve(benchmark, size, "partitioning", solver, "direct", "auto")
@@ -179,7 +206,34 @@ def test_preset_paper(benchmark, solver, preset):
     _solve(benchmark, PAPER, "packing", solver, "direct", preset)
 
 
-@pytest.mark.parametrize("solver", ["highs", "scip"])
+def fastest_to_prove(runs: list[dict]) -> str | None:
+    """Label of the run that proved optimality in the fewest solve seconds, or None if none did."""
+    proved = [r for r in runs if r.get("status") == "optimal"]
+    return min(proved, key=lambda r: r["solve_seconds"])["label"] if proved else None
+
+
+def race(size: str, kind: str, time_limit: float) -> dict:
+    """Every entrant of RACE_SOLVERS on one pool, one after the other, each in a child process."""
+    runs = []
+    for solver, threads in RACE_SOLVERS:
+        out = _run_isolated(size, kind, solver, "direct", "auto", time_limit, threads)
+        out["label"] = solver if threads is None else f"{solver}-{threads}"
+        runs.append(out)
+        print(f"race {size} {kind}: {out['label']}: {out.get('status')} objective={out.get('objective')} "
+              f"bound={out.get('bound')} gap={out.get('gap')} solve={out.get('solve_seconds')}", flush=True)
+    return {"size": size, "kind": kind, "time_limit": time_limit, "runs": runs, "fastest": fastest_to_prove(runs)}
+
+
+@pytest.mark.parametrize("size,kind", RACE_CASES)
+def test_race(benchmark, size, kind):
+    """Which of HiGHS, SCIP and CP-SAT proves the optimum fastest (same run, same pool, child processes)."""
+    _pool(size, 1 if kind == "packing" else 2)  # enumerated once here; each child enumerates its own
+    out = benchmark.pedantic(race, args=(size, kind, RACE_LIMIT), rounds=1, iterations=1)
+    benchmark.extra_info.update(out)
+    print(f"race {size} {kind}: fastest to prove: {out['fastest']}", flush=True)
+
+
+@pytest.mark.parametrize("solver", ["highs", "scip", "cpsat"])
 def test_build_paper(benchmark, solver):
     """Direct model build alone on paper-190 (3 rounds)."""
     inst, pool = _pool(PAPER)
