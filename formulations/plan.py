@@ -28,7 +28,7 @@ from typing import Union
 
 from ..instances.io import atomic_write_text
 
-__all__ = ["EmptyLeg", "Leg", "Cycle", "Plan", "PlanFormatError", "write_json_atomic"]
+__all__ = ["EmptyLeg", "Leg", "Cycle", "Plan", "PlanFormatError", "write_json_atomic", "read_json_file"]
 
 PLAN_FORMAT = "rsbench-plan"
 PLAN_VERSION = 1
@@ -143,14 +143,18 @@ class Plan:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "Plan":
-        path = Path(path)
-        try:
-            obj = json.loads(path.read_text())
-        except OSError as exc:
-            raise PlanFormatError(f"{path}: cannot read: {exc.strerror}") from None
-        except json.JSONDecodeError as exc:
-            raise PlanFormatError(f"{path}:{exc.lineno}:{exc.colno}: malformed JSON: {exc.msg}") from None
-        return cls.from_json(obj, where=str(path))
+        return cls.from_json(read_json_file(path), where=str(path))
+
+
+def read_json_file(path: str | os.PathLike):
+    """The JSON value in ``path``; a PlanFormatError names the file (and line) when it cannot be read."""
+    path = Path(path)
+    try:
+        return json.loads(path.read_text())
+    except OSError as exc:
+        raise PlanFormatError(f"{path}: cannot read: {exc.strerror}") from None
+    except json.JSONDecodeError as exc:
+        raise PlanFormatError(f"{path}:{exc.lineno}:{exc.colno}: malformed JSON: {exc.msg}") from None
 
 
 def write_json_atomic(path: str | os.PathLike, obj, indent: int | None = 1) -> None:

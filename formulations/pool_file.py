@@ -59,7 +59,7 @@ import numpy as np
 from ..instances.errors import InstanceError
 from ..instances.io import atomic_write_text, instance_from_json, instance_to_json
 from ..instances.model import Instance
-from .plan import Cycle, EmptyLeg, Plan, PlanFormatError
+from .plan import Cycle, EmptyLeg, Plan, PlanFormatError, read_json_file
 from .pool import CyclePool, encode_empty
 
 __all__ = [
@@ -143,14 +143,8 @@ def load_pool(path: str | os.PathLike) -> PoolFile:
     """Read a pool file; every cycle is checked by the validator (errors name the cycle)."""
     from .validate import validate
 
-    path = Path(path)
     where = str(path)
-    try:
-        obj = json.loads(path.read_text())
-    except OSError as exc:
-        raise PlanFormatError(f"{where}: cannot read: {exc.strerror}") from None
-    except json.JSONDecodeError as exc:
-        raise PlanFormatError(f"{where}:{exc.lineno}:{exc.colno}: malformed JSON: {exc.msg}") from None
+    obj = read_json_file(path)
     if not isinstance(obj, dict) or obj.get("format") != POOL_FORMAT:
         got = obj.get("format") if isinstance(obj, dict) else type(obj).__name__
         raise PlanFormatError(f"{where}.format: expected {POOL_FORMAT!r}, got {got!r}")
@@ -293,6 +287,10 @@ def read_solution(path: str | os.PathLike, fmt: str = "auto") -> dict[str, float
     return _read_values(lines, where)
 
 
+#: variables a solver adds itself and writes into its solution (SCIP: the objective of a quadratic program)
+_AUXILIARY = frozenset({"quadobjvar"})
+
+
 def _naming(export: dict) -> tuple[str, int, int]:
     """``(pattern, base, selected value)`` for the names of the exported file."""
     what = export.get("what")
@@ -310,9 +308,10 @@ def solution_to_plan(pool_file: PoolFile, values, *, where: str = "solution") ->
     """The plan of the cycles an outside solution selects, and their indices in the pool file.
 
     ``values`` is what :func:`read_solution` returned. Every value must be
-    0 or 1 (within 1e-6); a name the export does not have is an error, a
-    name left out counts as 0 (as solvers that list only nonzeros do), or,
-    for the QUBO's LP (``b = 0`` selects), as 1.
+    0 or 1 (within 1e-6); a name the export does not have is an error
+    (except SCIP's own ``quadobjvar``, the objective of a quadratic program), a
+    name left out has the value 0, as solvers that list only nonzeros mean it
+    (for the QUBO's LP, where ``b = 0`` selects, a left-out ``b<i>`` is selected).
     """
     pattern, base, sel_value = _naming(pool_file.export)
     n = len(pool_file.pool)
@@ -323,13 +322,14 @@ def solution_to_plan(pool_file: PoolFile, values, *, where: str = "solution") ->
         names = [str(j + base) for j in range(n)]
     else:
         index = {pattern.format(j + base): j for j in range(n)}
-        unknown = [k for k in values if k not in index]
+        unknown = [k for k in values if k not in index and k not in _AUXILIARY]
         if unknown:
             raise PlanFormatError(f"{where}: {unknown[0]!r} is not a name of the exported file "
                                   f"(expected {pattern.format(base)} .. {pattern.format(n - 1 + base)})")
-        x = np.full(n, 1.0 - sel_value)
+        x = np.zeros(n)  # solvers list nonzeros only: a missing name is 0
         for k, v in values.items():
-            x[index[k]] = v
+            if k in index:
+                x[index[k]] = v
         names = [pattern.format(j + base) for j in range(n)]
     bad = np.flatnonzero(~(np.isclose(x, 0, atol=1e-6) | np.isclose(x, 1, atol=1e-6)))
     if bad.size:

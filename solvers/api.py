@@ -121,7 +121,7 @@ def solve(instance: Instance, method: str, *, seed: int = 0, options=None, **ove
     >>> solve(None, "magic")
     Traceback (most recent call last):
     ...
-    rsbench.solvers.registry.UnknownNameError: unknown method 'magic'; valid: greedy, dnc, ilp-highs, ilp-scip, colgen, enumerate
+    rsbench.solvers.registry.UnknownNameError: unknown method 'magic'; valid: greedy, dnc, ilp-highs, ilp-scip, ilp-cpsat, colgen, enumerate
     """
     spec = registry.get_method(method)
     if not isinstance(instance, Instance):

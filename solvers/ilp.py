@@ -108,6 +108,8 @@ SCIP_PRESETS: dict[str, dict[str, Any]] = {
 CPSAT_PRESETS: dict[str, dict[str, Any]] = {
     "default": {},
     "presolve-off": {"cp_model_presolve": False},
+    # the full LP relaxation in the (single) worker; the default level 1 keeps only some constraints
+    "lp": {"linearization_level": 2},
 }
 
 _PRESETS = {"highs": HIGHS_PRESETS, "scip": SCIP_PRESETS, "cpsat": CPSAT_PRESETS}

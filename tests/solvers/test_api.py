@@ -28,7 +28,7 @@ def test_methods_return_validated_complete_plans(inst, method):
 
 
 def test_unknown_names_and_options_list_the_valid_ones(inst):
-    with pytest.raises(UnknownNameError, match="valid: greedy, dnc, ilp-highs, ilp-scip, colgen"):
+    with pytest.raises(UnknownNameError, match="valid: greedy, dnc, ilp-highs, ilp-scip, ilp-cpsat, colgen"):
         solve(inst, "magic")
     with pytest.raises(ValueError, match="unknown option.*kk.*valid: k, select"):
         solve(inst, "dnc", kk=3)

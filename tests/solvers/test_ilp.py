@@ -195,7 +195,7 @@ def test_cpsat_options_seed_threads_and_presets_reach_the_solver():
         solve_pool(pool, "packing", "cpsat", options={"no_such_param": 1})
     with pytest.raises(ValueError, match="CP-SAT rejected parameter 'num_workers'"):
         solve_pool(pool, "packing", "cpsat", options={"num_workers": "many"})
-    with pytest.raises(ValueError, match="preset: expected one of default, presolve-off for CP-SAT"):
+    with pytest.raises(ValueError, match="preset: expected one of default, presolve-off, lp for CP-SAT"):
         solve_pool(pool, "packing", "cpsat", preset="no-probing")
     with pytest.raises(ValueError, match="via: 'pyomo' is for highs and scip"):
         solve_pool(pool, "packing", "cpsat", "pyomo")
