@@ -25,8 +25,11 @@ Presets (``HIGHS_PRESETS``, ``SCIP_PRESETS``, ``CPSAT_PRESETS``): named
 native option sets. ``preset="auto"`` (:data:`AUTO_PRESET`) switches presolve
 off for HiGHS and SCIP: on these set-packing rows presolve removes nothing,
 and HiGHS then builds its clique table where its time limit is not checked
-(README, "Solvers"; ``bench/benchmarks/bench_ilp.py`` measures every preset);
-CP-SAT keeps its defaults.
+(README, "Solvers"; ``bench/benchmarks/bench_ilp.py`` measures every preset).
+For CP-SAT it is ``"lp"`` (``linearization_level = 2``, the full LP relaxation
+in its worker): with the default level one worker proved no partitioning
+optimum of a 3,522-column mode-2 pool in 300 s, with the full LP it took
+1.6 s, and the paper-190 packing optimum 59 s instead of 106 s (README).
 
 CP-SAT's parallel portfolio (``num_workers > 1``) is not deterministic: the
 same seed can give a different optimal selection among ties. So
@@ -95,7 +98,7 @@ HIGHS_PRESETS: dict[str, dict[str, Any]] = {
 }
 
 #: The preset ``preset="auto"`` picks, per solver (see the module docstring).
-AUTO_PRESET = {"highs": "presolve-off", "scip": "presolve-off", "cpsat": "default"}
+AUTO_PRESET = {"highs": "presolve-off", "scip": "presolve-off", "cpsat": "lp"}
 
 #: SCIP parameter sets, same role as ``HIGHS_PRESETS``.
 SCIP_PRESETS: dict[str, dict[str, Any]] = {
@@ -748,7 +751,7 @@ class IlpOptions(LoopOptions):
     preset : str
         A key of :data:`HIGHS_PRESETS` / :data:`SCIP_PRESETS` /
         :data:`CPSAT_PRESETS`, or ``"auto"`` (:data:`AUTO_PRESET`: presolve
-        off for HiGHS and SCIP, defaults for CP-SAT).
+        off for HiGHS and SCIP, the full LP for CP-SAT).
     """
 
     round_time_limit: float | None = 120.0

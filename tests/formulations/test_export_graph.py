@@ -78,7 +78,7 @@ def test_metis_lines_are_sorted_and_one_based(tmp_path):
     assert dimacs_text(sub).splitlines() == ["p edge 3 2", "n 1 3", "n 2 4", "n 3 3", "e 1 2", "e 2 3"]
 
 
-def _dnc_subgraph(pool, k, seed):
+def _dnc_subgraph(pool, k, seed, select="full-trips"):
     from rsbench.solvers.dnc import dnc_mwis
     from rsbench.formulations.subgraph import SubgraphSolution
 
@@ -88,7 +88,7 @@ def _dnc_subgraph(pool, k, seed):
         seen.append(sub)
         return SubgraphSolution(np.zeros(0, dtype=np.int64))
 
-    dnc_mwis(ConflictGraph(pool), k=k, select="full-trips", solver=record, seed=seed)
+    dnc_mwis(ConflictGraph(pool), k=k, select=select, solver=record, seed=seed)
     return seen[0]
 
 
@@ -100,6 +100,9 @@ def test_qubo_file_reads_back_to_minus_the_mwis(tmp_path):
         pool = random_pool(8, 14, seed=s)
         sub = first_subgraph(pool, 10, "full-trips", s)
         assert sub.nodes.tolist() == _dnc_subgraph(pool, 10, s).nodes.tolist()  # what dnc hands out first
+        for select in ("random", "weight-degree"):  # also where the selection draws from the seeded RNG
+            assert (first_subgraph(pool, 6, select, s).nodes.tolist()
+                    == _dnc_subgraph(pool, 6, s, select).nodes.tolist())
         path = tmp_path / "s.qubo"
         path.write_text(qubo_text(sub, comments=("x",)))
         header, q = read_qubo(path)
