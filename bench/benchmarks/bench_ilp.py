@@ -30,11 +30,12 @@ each in its own child process killed on overrun, with
 ``RSBENCH_ILP_RACE_LIMIT`` seconds each (default 300), and names the one
 that proves the optimum fastest (``extra_info["fastest"]``): the paper-190
 packing model (mode-1 pool, 74,442 columns) and the partitioning model of
-``generate_sized(50, 5, seed=0)``'s mode-2 pool (61,179 columns; paper-190's
+``generate_sized(60, 5, seed=0)``'s mode-2 pool (118,775 columns, the top of
+the issue's 40-60 trips, where all three finish; paper-190's
 mode-2 pool is too large to enumerate)::
 
     .venv/bin/python -m pytest bench/benchmarks/bench_ilp.py --benchmark-only -k race \\
-        --benchmark-json=/tmp/bench_race.json -s                                # up to ~45 min
+        --benchmark-json=/tmp/bench_race.json -s                                # about 20 min at load 10-13
 """
 
 from __future__ import annotations
@@ -63,7 +64,7 @@ RACE_LIMIT = float(os.environ.get("RSBENCH_ILP_RACE_LIMIT", "300"))
 #: the race entrants: (solver, threads); CP-SAT with its default single worker and with 2 (this machine's cores)
 RACE_SOLVERS = [("highs", None), ("scip", None), ("cpsat", None), ("cpsat", 2)]
 #: (pool, model): paper-190 packing over mode 1; the largest sized partitioning pool that all three finish
-RACE_CASES = [(PAPER, "packing"), ("50", "partitioning")]
+RACE_CASES = [(PAPER, "packing"), ("60", "partitioning")]
 
 
 @lru_cache(maxsize=None)

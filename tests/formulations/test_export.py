@@ -46,23 +46,27 @@ def _file_optimum(pool, kind, fmt):
 
 @pytest.fixture(scope="module")
 def pools():
-    """Seeded random pools with an exact cover (empty legs in half of the cycles)."""
-    return [random_pool(8, 12 + s, seed=s, cover_all=True) for s in range(4)]
+    """Seeded random pools with an exact cover (empty legs in half of the cycles), with their brute-force optima."""
+    out = []
+    for s in range(4):
+        pool = random_pool(8, 12 + s, seed=s, cover_all=True)
+        out.append((pool, brute_packing(pool)[0], brute_partitioning(pool)))
+    return out
 
 
 @pytest.mark.parametrize("fmt", FORMATS)
 @pytest.mark.parametrize("kind", ["packing", "partitioning"])
 def test_highs_and_scip_read_the_same_optimum(tmp_path, pools, kind, fmt):
-    for s, pool in enumerate(pools):
-        if kind == "partitioning" and brute_partitioning(pool) is None:
+    for s, (pool, best_packing, best_partitioning) in enumerate(pools):
+        if kind == "partitioning" and best_partitioning is None:
             continue
         path = tmp_path / f"m{s}.{'lp' if fmt == 'lp' else 'mps'}"
         info = write_model(path, pool, kind, fmt)
         want = _file_optimum(pool, kind, fmt)
         if kind == "packing":  # the ILP optimum itself is checked against brute force
-            assert abs(want) == brute_packing(pool)[0]
+            assert abs(want) == best_packing
         else:
-            (km, trains), _ = brute_partitioning(pool)
+            (km, trains), _ = best_partitioning
             assert want == (pool.n_trips + 1) * km + trains
         _, by_highs = _read_highs(path, fixed=fmt == "fixed-mps")
         assert by_highs == pytest.approx(want, abs=1e-6)

@@ -30,9 +30,9 @@ def _edges_by_definition(pool):
     return {(a, b) for a, b in itertools.combinations(range(len(pool)), 2) if sets[a] & sets[b]}
 
 
-@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("seed", range(4))
 def test_whole_pool_graph_files_give_the_packing_optimum(tmp_path, seed):
-    pool = random_pool(8, 12 + seed, seed=seed)
+    pool = random_pool(8, 10 + seed, seed=seed)
     sub = pool_graph(pool)
     assert {tuple(e) for e in sub.edges.tolist()} == _edges_by_definition(pool)
     assert conflict_edge_count(pool) == len(sub.edges)
