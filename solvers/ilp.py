@@ -29,7 +29,7 @@ and HiGHS then builds its clique table where its time limit is not checked
 For CP-SAT it is ``"lp"`` (``linearization_level = 2``, the full LP relaxation
 in its worker): with the default level one worker proved no partitioning
 optimum of a 3,522-column mode-2 pool in 300 s, with the full LP it took
-1.6 s, and the paper-190 packing optimum 59 s instead of 106 s (README).
+1.6 s; on packing it makes the same search (README, "Solvers").
 
 CP-SAT's parallel portfolio (``num_workers > 1``) is not deterministic: the
 same seed can give a different optimal selection among ties. So
