@@ -109,6 +109,23 @@ def make_subgraph_solver(name: str, **options) -> Callable:
     return spec.load()(**options)
 
 
+#: Largest list or dict of solver info kept per subgraph (``physical_qubits`` of a 54-qubit device fits).
+INFO_MAX_ITEMS = 64
+
+
+def _json_ready(v, depth: int = 0) -> bool:
+    """Whether a solver info value goes into the round log as it is: ``None``, a bool, int, finite
+    or not float, a str, or a list / str-keyed dict of at most :data:`INFO_MAX_ITEMS` such values
+    (nested at most twice: ``attempts`` is a list of small dicts). Arrays and objects are left out."""
+    if v is None or isinstance(v, (bool, int, float, str)):
+        return True
+    if depth >= 2 or not isinstance(v, (list, tuple, dict)) or len(v) > INFO_MAX_ITEMS:
+        return False
+    if isinstance(v, dict):
+        return all(isinstance(k, str) and _json_ready(x, depth + 1) for k, x in v.items())
+    return all(_json_ready(x, depth + 1) for x in v)
+
+
 def dnc_mwis(
     graph,
     *,
@@ -194,7 +211,7 @@ def dnc_mwis(
             "solve_seconds": t2 - t1,
             "seconds": time.perf_counter() - t0,
         }
-        entry.update({f"solver_{key}": v for key, v in sol.info.items() if isinstance(v, (int, float, str, bool))})
+        entry.update({f"solver_{key}": v for key, v in sol.info.items() if _json_ready(v)})
         log.append(entry)
         it += 1
     picks_a = np.asarray(picks, dtype=np.int64)
@@ -224,12 +241,12 @@ def run_dnc(instance, *, seed: int = 0, options: DncOptions | None = None,
     solver = make_subgraph_solver(opts.subgraph_solver, **(opts.solver_options or {}))
     stop = run_clock("dnc", opts)
     t0, c0 = time.perf_counter(), time.process_time()
-    qpu = [0.0]
+    qpu = _QpuLedger()
 
     def mwis(pool, r):
         picks, info = dnc_mwis(pool, k=opts.k, select=opts.select, solver=solver, seed=seed + r, stop=stop)
         subs = info["subgraphs"]
-        qpu[0] += sum(float(s.get("solver_qpu_seconds", 0.0)) for s in subs)
+        qpu.add(subs)
         out = {
             "iterations": info["iterations"],
             "subgraph_solve_seconds": float(sum(s["solve_seconds"] for s in subs)),
@@ -247,5 +264,53 @@ def run_dnc(instance, *, seed: int = 0, options: DncOptions | None = None,
     all_opts = {"seed": seed, **opts.to_dict()}
     all_opts["solver_options"] = opts.solver_options or {}
     res = pipeline_result(instance, "dnc", plan, rounds, t0, c0, all_opts)
-    res.qpu_seconds = qpu[0]
+    res.qpu_seconds = qpu.seconds()
+    res.raw.update(qpu.summary())
     return res
+
+
+class _QpuLedger:
+    """QPU time and jobs over a run's subgraphs.
+
+    A subgraph solver that ran on a quantum backend reports ``qpu_seconds``
+    (the backend's own execution time, or None when the backend does not say,
+    as on fake backends), ``job_ids``, ``submitted_at`` and ``completed_at``.
+    The run's QPU seconds are their sum, or None ("none") as soon as one
+    subgraph's are unknown; classical solvers report nothing and the run's
+    QPU seconds stay 0.
+    """
+
+    def __init__(self):
+        self.total, self.unknown, self.quantum = 0.0, False, False
+        self.job_ids: list[str] = []
+        self.first: str | None = None
+        self.last: str | None = None
+
+    def add(self, subgraphs: list[dict]) -> None:
+        for s in subgraphs:
+            if "solver_qpu_seconds" in s:
+                self.quantum = True
+                v = s["solver_qpu_seconds"]
+                if v is None:
+                    self.unknown = True
+                else:
+                    self.total += float(v)
+            self.job_ids += [str(j) for j in s.get("solver_job_ids") or []]
+            for key, pick in (("solver_submitted_at", min), ("solver_completed_at", max)):
+                v = s.get(key)
+                if v is not None:
+                    cur = self.first if pick is min else self.last
+                    v = v if cur is None else pick(cur, v)
+                    if pick is min:
+                        self.first = v
+                    else:
+                        self.last = v
+
+    def seconds(self) -> float | None:
+        return None if self.unknown else self.total
+
+    def summary(self) -> dict:
+        if not self.quantum:
+            return {}
+        return {"qpu_seconds_known": not self.unknown, "job_ids": self.job_ids,
+                "jobs_submitted_at": self.first, "jobs_completed_at": self.last}

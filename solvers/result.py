@@ -117,8 +117,12 @@ class Result:
         complete, valid.
     raw : dict
         Solver-specific output (log of rounds, native status, counts, ...).
-    cpu_seconds, qpu_seconds : float
-        Process CPU time, and time spent on quantum hardware (0 if none).
+    cpu_seconds : float
+        Process CPU time.
+    qpu_seconds : float or None
+        Execution time on quantum hardware as the backend reports it: 0 for
+        a classical run, None ("none") when a quantum backend does not say
+        (fake backends, or a timeline without execution times).
     """
 
     solver: str
@@ -133,7 +137,7 @@ class Result:
     metrics: dict = field(default_factory=dict)
     raw: dict[str, Any] = field(default_factory=dict)
     cpu_seconds: float = 0.0
-    qpu_seconds: float = 0.0
+    qpu_seconds: float | None = 0.0
 
     @property
     def gap(self) -> float | None:

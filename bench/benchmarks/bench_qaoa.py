@@ -8,6 +8,23 @@ to ``benchmark.extra_info``:
   20-qubit, p = 5 circuit with 10,000 shots, in the same run (``speedup``),
   plus the exact-probability total variation distance between the two; on
   G(20, 0.3) and on a divide-and-conquer subgraph of the paper-sized instance.
+- ``test_peers``: ours against qulacs, qsim, PennyLane Lightning and Aer
+  (:mod:`rsbench.sim_peers`), each gate by gate and with the cost layer as
+  one diagonal operator where it offers one, at 16, 20, 24 and 26 qubits,
+  p = 5, the full state plus 10,000 samples, on the paper-190 "full-trips"
+  subgraph and on G(n, 0.3), timed in the same process (min of N rounds,
+  each peer's alternating with ours), every peer's state checked against ours first; peak RSS of each.
+  A peer form projected (from a smaller size in the same process) past
+  ``MAX_PROJECTED_SECONDS`` (``RSBENCH_PEER_MAX_SECONDS``) is recorded as not
+  run, with the projection; ``RSBENCH_PEERS`` selects forms. On a
+  shared host run it with ``OMP_WAIT_POLICY=passive`` (recorded in
+  ``extra_info``): every OpenMP runtime in the process reads it when it
+  loads (numba's, which ours runs on, and each peer's), and spinning
+  threads otherwise lose their share of an oversubscribed CPU.
+- ``test_peers_single_precision``: the peers that offer complex64 (qsim
+  only has it), beside ours in double precision.
+- ``test_peer_fusion``: qulacs' and qsim's fusion sizes at 20 qubits (it
+  chose :data:`rsbench.sim_peers.DEFAULT_FUSION`).
 - ``test_qokit_peer``: QOKit as a second peer, when it is installed.
 - ``test_scaling``: our p = 5 run plus 10,000 samples at 12 .. 26 qubits
   (Aer alongside up to 20 qubits).
@@ -21,6 +38,9 @@ to ``benchmark.extra_info``:
 
 from __future__ import annotations
 
+import gc
+import os
+import re
 import time
 from functools import lru_cache
 
@@ -29,6 +49,7 @@ import pytest
 
 from rsbench.formulations import qubo
 from rsbench.formulations.subgraph import Subgraph
+from rsbench import sim_peers
 from rsbench.solvers import qaoa, qaoa_qiskit, qaoa_sim
 
 SHOTS = 10_000
@@ -105,6 +126,190 @@ def test_sim_vs_aer_20q_p5(benchmark, graph):
         speedup=aer / ours,
         tvd_exact=float(0.5 * np.abs(probs_ours - probs_aer).sum()),
     )
+
+
+# --- speed peers (rsbench.sim_peers) ------------------------------------------------
+
+PEER_QUBITS = [16, 20, pytest.param(24, marks=pytest.mark.slow), pytest.param(26, marks=pytest.mark.slow)]
+PEER_ROUNDS = {16: 5, 20: 3, 24: 2, 26: 2}  # per peer form, each beside a run of ours
+#: A runner whose first round takes longer than this gets no second round.
+LONG_ROUND_SECONDS = 30.0
+#: A peer form projected to take longer than this per round (build plus run) is not run;
+#: the projection is its time at the largest size already run in this process, x 2^(extra qubits).
+MAX_PROJECTED_SECONDS = float(os.environ.get("RSBENCH_PEER_MAX_SECONDS", "120"))
+#: ``RSBENCH_PEERS="lightning/diagonal/double,..."`` runs only the forms listed (the rest are
+#: recorded as not selected): for a single large size without the smaller ones before it.
+SELECTED_FORMS = [f for f in os.environ.get("RSBENCH_PEERS", "").split(",") if f]
+_PEER_SECONDS: dict = {}  # (graph, label) -> (qubits, build + min run seconds), for the projection
+
+
+def _peak_reset() -> float:
+    """Reset this process's peak RSS (``/proc/self/clear_refs``); return the current RSS in MiB."""
+    gc.collect()
+    with open("/proc/self/clear_refs", "w") as f:
+        f.write("5")
+    return _status_mib("VmRSS")
+
+
+def _status_mib(key: str) -> float:
+    with open("/proc/self/status") as f:
+        return int(re.search(rf"{key}:\s+(\d+)", f.read()).group(1)) / 1024
+
+
+def _workload(graph: str, n: int):
+    sub = gnp_subgraph(n, 0.3, seed=n) if graph == "gnp-0.3" else paper_subgraphs(n, 1)[0]
+    m = qubo.ising(sub)
+    ang = qaoa.linear_ramp(m, 5)
+    return sub, m, ang["gammas"], ang["betas"]
+
+
+@lru_cache(maxsize=1)
+def _warm_everything() -> bool:
+    """One run of ours and of every available peer form at 12 qubits: imports, numba kernels
+    (loaded from the cache or compiled), Aer's and Lightning's first-call costs, before any clock."""
+    _, m, g, b = _workload("gnp-0.3", 12)
+    _ours(m, g, b, SHOTS, 0)
+    for peer in sim_peers.PEERS:
+        if sim_peers.availability(peer):
+            for mode in sim_peers.MODES[peer]:
+                for prec in sim_peers.PRECISIONS[peer]:
+                    sim_peers.build(peer, m, g, b, mode=mode, precision=prec).sample(SHOTS, 0)
+    return True
+
+
+def _check(run, ours_psi, ours_probs, tol) -> dict:
+    """Fidelity and TVD of the peer's final state against ours; fails the benchmark when off."""
+    psi = run.state()
+    fid = abs(np.vdot(ours_psi, psi)) ** 2
+    tvd = 0.5 * float(np.abs(ours_probs - (psi.real**2 + psi.imag**2)).sum())
+    del psi
+    if not (abs(1 - fid) <= tol and tvd <= tol):
+        raise AssertionError(f"{run.peer}/{run.mode}: state differs from ours (1 - fidelity {1 - fid:.2e}, TVD {tvd:.2e})")
+    return {"one_minus_fidelity": float(1 - fid), "tvd": tvd}
+
+
+def _forms(precision_of_peers: str):
+    """``(peer, mode, precision)`` to run: each peer's forms in that precision; in double
+    precision qsim (single only) runs alongside, in single precision qulacs (double only) does not."""
+    for peer in sim_peers.PEERS:
+        offered = sim_peers.PRECISIONS[peer]
+        precs = [p for p in offered if p == precision_of_peers] or (offered[:1] if precision_of_peers == "double" else [])
+        for mode in sim_peers.MODES[peer]:
+            for prec in precs:
+                yield peer, mode, prec
+
+
+def _timed(func, times: list, mem: dict | None = None) -> None:
+    """Append the seconds of ``func()`` to ``times``; with ``mem``, record the peak RSS it reached."""
+    base = _peak_reset() if mem is not None else 0.0
+    t = time.perf_counter()
+    func()
+    times.append(time.perf_counter() - t)
+    if mem is not None:
+        peak = _status_mib("VmHWM")
+        mem.update(peak_rss_mib=peak, peak_rss_added_mib=peak - base)
+
+
+def _compare(benchmark, graph, n, precision_of_peers):
+    """Ours against every peer form, one peer at a time (its rounds alternate with ours), so
+    only one peer's circuit and state are in memory; build, check, time, free; fill ``extra_info``."""
+    _warm_everything()
+    sub, m, g, b = _workload(graph, n)
+    diag = qubo.diagonal(m)
+    st = qaoa_sim.evolve(m, g, b)
+    ours_psi, ours_probs = st.amplitudes(), st.probabilities()
+    del st
+    info = {"peers": {}, "skipped": {}, "ours": {}}
+    ours_times: list = []
+    _timed(lambda: _ours(m, g, b, SHOTS, 0), ours_times, info["ours"])
+    rounds = PEER_ROUNDS[n]
+    for peer, mode, prec in _forms(precision_of_peers):
+        label = f"{peer}/{mode}/{prec}"
+        av = sim_peers.availability(peer)
+        if not av:
+            info["skipped"][label] = av.reason
+            continue
+        if SELECTED_FORMS and label not in SELECTED_FORMS:
+            info["skipped"][label] = "not selected (RSBENCH_PEERS)"
+            continue
+        if (graph, label) in _PEER_SECONDS:
+            n0, sec = _PEER_SECONDS[(graph, label)]
+            if sec * 2 ** (n - n0) > MAX_PROJECTED_SECONDS:
+                info["skipped"][label] = f"projected {sec * 2 ** (n - n0):.0f} s (build + run: {sec:.1f} s at {n0} qubits x 2^{n - n0})"
+                continue
+        run = sim_peers.build(peer, m, g, b, mode=mode, precision=prec, diag=diag)
+        e = {"build_seconds": run.build_seconds, "settings": run.settings}
+        e.update(_check(run, ours_psi, ours_probs, 1e-10 if prec == "double" else 1e-4))
+        times: list = []
+        for r in range(rounds):
+            if r > 0 and times[0] > LONG_ROUND_SECONDS:
+                break
+            _timed(lambda: run.sample(SHOTS, r), times, e if r == 0 else None)
+            _timed(lambda: _ours(m, g, b, SHOTS, r), ours_times)
+        e.update(seconds=min(times), rounds=len(times))
+        info["peers"][label] = e
+        _PEER_SECONDS[(graph, label)] = (n, min(times) + run.build_seconds)
+        del run
+    del ours_psi, ours_probs
+    ours = min(ours_times)
+    info["ours"].update(seconds=ours, rounds=len(ours_times))
+    for e in info["peers"].values():
+        e.update(ratio=e["seconds"] / ours, ratio_with_build=(e["seconds"] + e["build_seconds"]) / ours)
+    double = [e["seconds"] for lab, e in info["peers"].items() if lab.endswith("/double")]
+    benchmark.pedantic(_ours, args=(m, g, b, SHOTS, 0), rounds=1, iterations=1)
+    benchmark.extra_info.update(
+        graph=graph,
+        qubits=n,
+        couplings=int(len(sub.edges)),
+        p=5,
+        shots=SHOTS,
+        **info,
+        fastest_double_peer=min(double) if double else None,
+        ratio_to_fastest_double_peer=min(double) / ours if double else None,
+        versions=sim_peers.versions(),
+        load_average=_loadavg(),
+        omp_wait_policy=os.environ.get("OMP_WAIT_POLICY"),
+    )
+
+
+def _loadavg() -> list[float]:
+    with open("/proc/loadavg") as f:
+        return [float(x) for x in f.read().split()[:3]]
+
+
+@pytest.mark.parametrize("n", PEER_QUBITS)
+@pytest.mark.parametrize("graph", ["paper-190-full-trips", "gnp-0.3"])
+def test_peers(benchmark, graph, n):
+    """Ours against every peer in double precision (qsim, single only, alongside), same process."""
+    _compare(benchmark, graph, n, "double")
+
+
+@pytest.mark.parametrize("n", [20, pytest.param(26, marks=pytest.mark.slow)])
+def test_peers_single_precision(benchmark, n):
+    """The complex64 forms of Lightning and Aer (and qsim) against ours in complex128, on G(n, 0.3)."""
+    _compare(benchmark, "gnp-0.3", n, "single")
+
+
+@pytest.mark.parametrize("peer,sizes", [("qulacs", (0, 1, 2, 3, 4)), ("qsim", (2, 3, 4, 5, 6))])
+def test_peer_fusion(benchmark, peer, sizes):
+    """Min of 3 runs per fusion size (qulacs block size, 0 = no fusion; qsim max_fused_gate_size)
+    on the 20-qubit paper-190 subgraph, gate by gate; the fastest is :data:`sim_peers.DEFAULT_FUSION`."""
+    if not sim_peers.availability(peer):
+        pytest.skip(sim_peers.availability(peer).reason)
+    _warm_everything()
+    _, m, g, b = _workload("paper-190-full-trips", 20)
+    table = {}
+    for f in sizes:
+        run = sim_peers.build(peer, m, g, b, fusion=f)
+        ts = []
+        for r in range(3):
+            t = time.perf_counter()
+            run.sample(SHOTS, r)
+            ts.append(time.perf_counter() - t)
+        table[f] = {"seconds": min(ts), "build_seconds": run.build_seconds, **run.settings}
+    benchmark.pedantic(_ours, args=(m, g, b, SHOTS, 0), rounds=1, iterations=1)
+    best = min(table, key=lambda f: table[f]["seconds"])
+    benchmark.extra_info.update(peer=peer, table=table, fastest=best, default=sim_peers.DEFAULT_FUSION[peer], load_average=_loadavg())
 
 
 def test_qokit_peer(benchmark):
