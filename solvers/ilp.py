@@ -26,10 +26,14 @@ native option sets. ``preset="auto"`` (:data:`AUTO_PRESET`) switches presolve
 off for HiGHS and SCIP: on these set-packing rows presolve removes nothing,
 and HiGHS then builds its clique table where its time limit is not checked
 (README, "Solvers"; ``bench/benchmarks/bench_ilp.py`` measures every preset).
-For CP-SAT it is ``"lp"`` (``linearization_level = 2``, the full LP relaxation
-in its worker): with the default level one worker proved no partitioning
-optimum of a 3,522-column mode-2 pool in 300 s, with the full LP it took
-1.6 s; on packing it makes the same search (README, "Solvers").
+For CP-SAT partitioning it is ``"lp"`` (``linearization_level = 2``, the full
+LP relaxation in its worker): with the default level one worker proved no
+partitioning optimum of a 3,522-column mode-2 pool in 300 s, with the full
+LP it took 1.6 s. For CP-SAT packing it is ``"default"``
+(:data:`AUTO_PRESET_PACKING`): there ``"lp"`` made the same search on
+paper-190, and ``ilp-cpsat`` with it did not finish paper-190 in 17 minutes
+(a 120 s limit per round; presumably the 323,323-column mode-2 round), where
+the default level finished in 469 s (README, "Solvers").
 
 CP-SAT's parallel portfolio (``num_workers > 1``) is not deterministic: the
 same seed can give a different optimal selection among ties. So
@@ -67,6 +71,7 @@ __all__ = [
     "HIGHS_PRESETS",
     "SCIP_PRESETS",
     "AUTO_PRESET",
+    "AUTO_PRESET_PACKING",
     "HIGHS_PROBING_RULE_BIT",
     "build_highs",
     "build_scip",
@@ -99,6 +104,9 @@ HIGHS_PRESETS: dict[str, dict[str, Any]] = {
 
 #: The preset ``preset="auto"`` picks, per solver (see the module docstring).
 AUTO_PRESET = {"highs": "presolve-off", "scip": "presolve-off", "cpsat": "lp"}
+
+#: Where the packing model's automatic preset differs (see the module docstring).
+AUTO_PRESET_PACKING = {"cpsat": "default"}
 
 #: SCIP parameter sets, same role as ``HIGHS_PRESETS``.
 SCIP_PRESETS: dict[str, dict[str, Any]] = {
@@ -584,7 +592,8 @@ def solve_pool(
         CP-SAT ``random_seed``.
     preset : str
         A key of ``HIGHS_PRESETS``, ``SCIP_PRESETS`` or ``CPSAT_PRESETS``,
-        or ``"auto"`` (``AUTO_PRESET[solver]``).
+        or ``"auto"`` (``AUTO_PRESET[solver]``; for packing
+        ``AUTO_PRESET_PACKING`` where it names the solver).
     options : dict, optional
         Native solver options, applied last.
 
@@ -636,7 +645,7 @@ def solve_pool(
     cpu0 = time.process_time()
     wall0 = time.perf_counter()
     if preset == "auto":
-        preset = AUTO_PRESET[solver]
+        preset = (AUTO_PRESET_PACKING if kind == "packing" else {}).get(solver, AUTO_PRESET[solver])
     opts = _solver_options(solver, time_limit, mip_rel_gap, threads, seed, preset, options)
 
     if kind == "partitioning" and (t := uncovered_trip(pool)) is not None:
@@ -751,7 +760,7 @@ class IlpOptions(LoopOptions):
     preset : str
         A key of :data:`HIGHS_PRESETS` / :data:`SCIP_PRESETS` /
         :data:`CPSAT_PRESETS`, or ``"auto"`` (:data:`AUTO_PRESET`: presolve
-        off for HiGHS and SCIP, the full LP for CP-SAT).
+        off for HiGHS and SCIP; CP-SAT's defaults, as the rounds solve packing).
     """
 
     round_time_limit: float | None = 120.0

@@ -186,8 +186,10 @@ def test_cpsat_options_seed_threads_and_presets_reach_the_solver():
     best = brute_packing(pool)[0]
     r = solve_pool(pool, "packing", "cpsat", seed=7, time_limit=5, mip_rel_gap=0.0, threads=2)
     assert r.status == Status.OPTIMAL and r.objective == best and r.version.startswith("CP-SAT (OR-Tools ")
-    assert r.raw["options"] == {"linearization_level": 2, "max_time_in_seconds": 5.0, "relative_gap_limit": 0.0,
-                                "num_workers": 2, "random_seed": 7}  # the "auto" preset is "lp"
+    assert r.raw["options"] == {"max_time_in_seconds": 5.0, "relative_gap_limit": 0.0, "num_workers": 2,
+                                "random_seed": 7}  # "auto" is "default" for packing
+    part = random_pool(8, 12, seed=0, cover_all=True)
+    assert solve_pool(part, "partitioning", "cpsat").raw["options"]["linearization_level"] == 2  # ... "lp" here
     assert solve_pool(pool, "packing", "cpsat").raw["options"]["num_workers"] == 1  # deterministic default
     r = solve_pool(pool, "packing", "cpsat", preset="presolve-off")
     assert r.raw["options"]["cp_model_presolve"] is False and r.objective == best
