@@ -30,10 +30,8 @@ For CP-SAT partitioning it is ``"lp"`` (``linearization_level = 2``, the full
 LP relaxation in its worker): with the default level one worker proved no
 partitioning optimum of a 3,522-column mode-2 pool in 300 s, with the full
 LP it took 1.6 s. For CP-SAT packing it is ``"default"``
-(:data:`AUTO_PRESET_PACKING`): there ``"lp"`` made the same search on
-paper-190, and ``ilp-cpsat`` with it did not finish paper-190 in 17 minutes
-(a 120 s limit per round; presumably the 323,323-column mode-2 round), where
-the default level finished in 469 s (README, "Solvers").
+(:data:`AUTO_PRESET_PACKING`): there ``"lp"`` made the same 7,601-branch
+search on paper-190, so the solver's own default is kept (README, "Solvers").
 
 CP-SAT's parallel portfolio (``num_workers > 1``) is not deterministic: the
 same seed can give a different optimal selection among ties. So
