@@ -28,7 +28,7 @@ from typing import Union
 
 from ..instances.files import atomic_write_text, load_json
 
-__all__ = ["EmptyLeg", "Leg", "Cycle", "Plan", "PlanFormatError", "write_json_atomic"]
+__all__ = ["EmptyLeg", "Leg", "Cycle", "Plan", "PlanFormatError", "write_json_atomic", "read_json_file"]
 
 PLAN_FORMAT = "rsbench-plan"
 PLAN_VERSION = 1
@@ -147,8 +147,12 @@ class Plan:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "Plan":
-        path = Path(path)
-        return cls.from_json(load_json(path, error=PlanFormatError), where=str(path))
+        return cls.from_json(read_json_file(path), where=str(path))
+
+
+def read_json_file(path: str | os.PathLike):
+    """The JSON value in ``path``; a PlanFormatError names the file (and line) when it cannot be read."""
+    return load_json(Path(path), error=PlanFormatError)
 
 
 def write_json_atomic(path: str | os.PathLike, obj, indent: int | None = 1) -> None:
