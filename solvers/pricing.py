@@ -1,13 +1,15 @@
-"""Pricing for column generation: a resource-constrained shortest path.
+r"""Pricing for column generation: a resource-constrained shortest path.
 
-Given duals ``pi_t`` of the set-partitioning rows ``sum_{j ∋ t} x_j = 1``,
-pricing finds mode-2 cycles (README, "Problem semantics") of negative
-reduced cost
+Given duals :math:`\pi_t` of the set-partitioning rows
+:math:`\sum_{j \ni t} x_j = 1`, a cost :math:`a` per empty km and a cost
+:math:`b` per cycle, pricing finds mode-2 cycles (README, "Problem
+semantics") of negative reduced cost
 
-.. math::  \\bar c_j = \\mathrm{empty\\_km}_j - \\sum_{t \\in j} \\pi_t ,
+.. math::  \bar c_j = a\,\mathrm{empty\_km}_j + b - \sum_{t \in j} \pi_t ,
 
-without enumerating cycles. For every start station ``s`` a label-setting
-algorithm runs over a time-space network:
+without enumerating cycles (colgen prices the combined objective with
+:math:`a = 1, b = 1/(N+1)`, see :mod:`rsbench.solvers.colgen`). For every
+start station ``s`` a label-setting algorithm runs over a time-space network:
 
 - a **line node** per scheduled trip ``u``, on the waiting line of its
   origin: a label there means "at ``o_u``, ready to depart at ``dep_u`` or
@@ -29,37 +31,66 @@ algorithm runs over a time-space network:
 
   and the start (stop 0) enters at time 0, or, when ``s = H``, at ``M``
   (maintenance at stop 0) or via an empty leg ``H -> x`` leaving at ``M``.
-  Connections with maintenance are taken only by labels without it (an
-  empty leg after an empty leg is allowed only at the maintenance stop).
+  Connections with maintenance are taken only by labels without it.
 - the cycle is closed after any trip by the cheapest feasible way home:
   stay (``d_u = s``), an empty leg ``d_u -> s``, maintenance at ``H`` then
   ``H -> s``, or ``d_u -> H``, maintenance, ``H -> s``; maintenance may also
   be the final stop at ``s = H``.
 
-Time is not a label resource: at a line node it is the departure time, after
-a trip its arrival time. A label is ``(rc, km, flag)``: reduced cost so far,
-full + empty km so far (``<= l_max``), maintenance done. Trips are taken in
-time order, so paths are elementary. Label ``A`` dominates ``B`` at the same
-node when ``rc_A <= rc_B``, ``km_A <= km_B`` and ``flag_A = flag_B``, and also
-across flags (``flag_A = 1``, ``flag_B = 0``) when the network satisfies
-``km[a, b] <= km[a, H] + km[H, b]`` and ``min[a, b] <= min[a, H] + M +
-min[H, b]`` for all ``a, b`` (then every completion of ``B`` through a
-maintenance connection has a no-worse completion of ``A`` with a direct empty
-leg). Every completion of ``B`` is a completion of ``A`` with the same added
-reduced cost and km, so dominance keeps at least one optimal path: with no
-label cap the pricing is exact, and :attr:`PricingResult.min_rc` is the
-minimum reduced cost over all mode-2 cycles.
+Connections and closures do not depend on the duals: they are computed once
+per instance (:class:`PricingNetwork`: ``conn_*`` per trip, ``close_km`` /
+``close_kind`` per start, flag and trip).
+
+Labels and dominance
+--------------------
+Time is not a label resource: at a line node it is the departure time. A
+label is ``(rc, km, flag)``: reduced cost so far, full + empty km so far
+(``<= l_max``), maintenance done. Trips are taken in time order, so paths are
+elementary. Label ``A`` dominates ``B`` at the same node when ``rc_A <=
+rc_B``, ``km_A <= km_B`` and ``flag_A = flag_B``, and also across flags
+(``flag_A = 1``, ``flag_B = 0``) when the network satisfies ``km[a, b] <=
+km[a, H] + km[H, b]`` and ``min[a, b] <= min[a, H] + M + min[H, b]``. (A
+maintenance rule with a resource "km since the last maintenance" adds that
+resource to the label, to the connection table -- maintenance connections
+reset it -- and to the closure check; see ``_extend`` and ``_targets``.)
+
+Completion bounds
+-----------------
+Before labelling from ``s``, a backward pass over the same network without
+the km resource gives, for every line node ``g`` and flag ``f``, the least
+reduced cost ``cb[f, g]`` of any completion from there; it is a relaxation,
+so a label with ``rc + cb[f, g] > theta`` cannot close below ``theta`` and is
+dropped. ``theta`` starts at ``max(0, -eps)`` and falls to the
+``want``-th best candidate found so far. Every cycle of reduced cost below 0
+is therefore still found (or dominated by one at least as good):
+:attr:`PricingResult.min_rc` is the exact minimum whenever it is negative.
+
+Branching decisions
+-------------------
+:class:`ArcRules` restricts the cycles to those that respect arc decisions
+of a branch-and-price node: arcs are ``(i, j)`` for consecutive scheduled
+trips, ``(src_s, j)`` for the first trip of a cycle from ``s`` and ``(i,
+sink_s)`` for its last trip. A forbidden arc is never used; a forced arc
+``i -> j`` makes ``j`` the only successor of ``i`` and ``i`` the only
+predecessor of ``j``. Labels whose last trip has a rule still ahead are
+*special*: they neither dominate nor are dominated (their futures differ),
+and a label forced to ``j`` is placed at ``j``'s node directly.
 
 Notes
 -----
 Labels per node are a Pareto front in ``(rc, km)``; the work is
 ``O(K * N * F * K)`` label extensions for ``K`` stations, ``N`` trips and
-fronts of size ``F``. A label cap (``max_labels``) keeps the ``F`` cheapest
-labels only: a fast heuristic for early rounds, never for the final one.
+fronts of size ``F``, far less after the completion bounds. A label cap
+(``max_labels``) keeps the ``F`` cheapest labels only: a heuristic, never
+used for a bound. Start stations are priced in parallel threads (the
+kernel releases the GIL); the result does not depend on the thread count.
 """
 
 from __future__ import annotations
 
+import math
+import threading
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numba as nb
@@ -72,9 +103,14 @@ __all__ = [
     "PricingNetwork",
     "PricedColumn",
     "PricingResult",
+    "ArcRules",
     "price",
-    "cycle_violations",
+    "single_trip_columns",
+    "warm_up",
+    "cycle_feasible",
     "smallest_maintenance_stop",
+    "column_arcs",
+    "check_maintenance_rule",
 ]
 
 # label kinds (how a label entered its line node)
@@ -82,12 +118,36 @@ START, START_MAINT, START_EMPTY = 0, 1, 2
 DIRECT, MAINT_DIRECT, EMPTY, EMPTY_MAINT, MAINT_EMPTY, EMPTY_MAINT_EMPTY = 3, 4, 5, 6, 7, 8
 # how a cycle is closed after its last trip
 END_HOME, END_EMPTY, END_MAINT_EMPTY, END_EMPTY_MAINT_EMPTY = 0, 1, 2, 3
+INF = np.inf
+#: the km limit is split into this many units for the completion bounds
+KM_UNITS = 48
 
 
+def check_maintenance_rule(params) -> None:
+    """Refuse (ValueError naming the field) the maintenance rules the pricing does not handle yet.
 
-@dataclass(frozen=True)
+    The pricing handles the paper's rule: ``maintenance_rule = "once"`` at
+    the one station ``maintenance_station``. Written with ``getattr`` so
+    that it works with and without the fields ``maintenance_rule`` and
+    ``maintenance_stations`` in :class:`~rsbench.instances.model.Params`.
+    """
+    rule = getattr(params, "maintenance_rule", "once")
+    stations = getattr(params, "maintenance_stations", None)
+    if rule != "once":
+        raise ValueError(
+            f"params.maintenance_rule: column generation handles 'once' only, got {rule!r} "
+            "(the 'interval' rule needs the km-since-maintenance label resource)"
+        )
+    if stations is not None and list(stations) != [params.maintenance_station]:
+        raise ValueError(
+            f"params.maintenance_stations: column generation handles the one station "
+            f"{params.maintenance_station!r} only, got {list(stations)!r}"
+        )
+
+
+@dataclass(frozen=True, eq=False)
 class PricingNetwork:
-    """Arrays of an instance laid out for the pricing kernel."""
+    """Arrays of an instance laid out for the pricing kernel (dual-independent)."""
 
     n_trips: int
     n_stations: int
@@ -108,28 +168,56 @@ class PricingNetwork:
     line_ptr: np.ndarray  #: (K+1,) CSR of each station's departures, in time order
     line_trips: np.ndarray  #: trips of each station's waiting line
     line_deps: np.ndarray  #: their departures
+    line_next: np.ndarray  #: line_next[g]: position of the next departure on g's line (-1: none)
     cross_flag: bool  #: maintenance triangle holds: flag-1 labels dominate flag-0
+    conn_ptr: np.ndarray  #: (N+1,) CSR over trips of the connections after each trip
+    conn_node: np.ndarray  #: target line node (position) of each connection
+    conn_x: np.ndarray  #: its station
+    conn_ekm: np.ndarray  #: its empty km
+    conn_kind: np.ndarray  #: DIRECT .. EMPTY_MAINT_EMPTY
+    close_km: np.ndarray  #: (K, 2, N) empty km of the cheapest time-feasible closure (-1: none)
+    close_kind: np.ndarray  #: (K, 2, N) its END_* kind
+    start_node: np.ndarray  #: (K, K+2) line node of each start label of s (-1: none)
+    start_kind: np.ndarray  #: (K, K+2)
+    start_x: np.ndarray  #: (K, K+2) station of the start label
+    start_ekm: np.ndarray  #: (K, K+2)
+    start_flag: np.ndarray  #: (K, K+2)
+    origin_count: np.ndarray  #: trips departing from each station (bounds the cycles starting there)
 
     @classmethod
     def from_instance(cls, instance: Instance) -> "PricingNetwork":
         tt = instance.timetable
         net = tt.network
         p = instance.params
+        check_maintenance_rule(p)
         k = net.n_stations
+        n = tt.n_trips
         h = instance.maintenance_index
-        order = np.lexsort((np.arange(tt.n_trips), tt.origin, tt.departure)).astype(np.int64)
-        pos = np.empty(tt.n_trips, dtype=np.int64)
-        pos[order] = np.arange(tt.n_trips)
+        order = np.lexsort((np.arange(n), tt.origin, tt.departure)).astype(np.int64)
+        pos = np.empty(n, dtype=np.int64)
+        pos[order] = np.arange(n)
         line_ptr = np.zeros(k + 1, dtype=np.int64)
         np.cumsum(np.bincount(tt.origin, minlength=k), out=line_ptr[1:])
         by_station = np.lexsort((pos, tt.origin)).astype(np.int64)
+        line_next = np.full(n, -1, dtype=np.int64)
+        for x in range(k):
+            seg = pos[by_station[line_ptr[x] : line_ptr[x + 1]]]
+            line_next[seg[:-1]] = seg[1:]
         km = np.ascontiguousarray(net.km, dtype=np.int64)
         mins = np.ascontiguousarray(net.minutes, dtype=np.int64)
         via_km = km[:, h][:, None] + km[h, :][None, :]
         via_min = mins[:, h][:, None] + p.maintenance_minutes + mins[h, :][None, :]
         cross = bool(np.all(km <= via_km) and np.all(mins <= via_min))
+        line_deps = np.ascontiguousarray(tt.departure[by_station], dtype=np.int64)
+        dest = np.ascontiguousarray(tt.destination, dtype=np.int64)
+        arr = np.ascontiguousarray(tt.arrival, dtype=np.int64)
+        conn = _connections(n, k, h, p.maintenance_minutes, p.min_turnaround, km, mins, dest, arr,
+                            line_ptr, by_station, line_deps, pos)
+        close_km, close_kind = _closures(n, k, h, tt.period, p.maintenance_minutes, km, mins, dest, arr)
+        starts = _start_labels(k, h, p.maintenance_minutes, p.min_turnaround, km, mins, line_ptr, by_station,
+                               line_deps, pos)
         return cls(
-            n_trips=tt.n_trips,
+            n_trips=n,
             n_stations=k,
             period=tt.period,
             maint_station=h,
@@ -139,16 +227,30 @@ class PricingNetwork:
             km=km,
             minutes=mins,
             origin=np.ascontiguousarray(tt.origin, dtype=np.int64),
-            destination=np.ascontiguousarray(tt.destination, dtype=np.int64),
+            destination=dest,
             departure=np.ascontiguousarray(tt.departure, dtype=np.int64),
-            arrival=np.ascontiguousarray(tt.arrival, dtype=np.int64),
+            arrival=arr,
             trip_km=np.ascontiguousarray(tt.km, dtype=np.int64),
             order=order,
             pos=pos,
             line_ptr=line_ptr,
             line_trips=by_station,
-            line_deps=np.ascontiguousarray(tt.departure[by_station], dtype=np.int64),
+            line_deps=line_deps,
+            line_next=line_next,
             cross_flag=cross,
+            conn_ptr=conn[0],
+            conn_node=conn[1],
+            conn_x=conn[2],
+            conn_ekm=conn[3],
+            conn_kind=conn[4],
+            close_km=close_km,
+            close_kind=close_kind,
+            start_node=starts[0],
+            start_kind=starts[1],
+            start_x=starts[2],
+            start_ekm=starts[3],
+            start_flag=starts[4],
+            origin_count=np.bincount(tt.origin, minlength=k).astype(np.int64),
         )
 
 
@@ -169,13 +271,218 @@ class PricedColumn:
 
 @dataclass(frozen=True)
 class PricingResult:
-    """Columns of negative reduced cost, best first, and what was searched."""
+    """Columns of negative reduced cost, best first, and what was searched.
+
+    ``min_rc`` is the least reduced cost of any cycle whenever that is
+    negative (with no label cap; ``exact``); ``station_min_rc`` the same per
+    start station (``inf`` where no cycle closed below the pruning level).
+    """
 
     columns: list[PricedColumn]
-    min_rc: float  #: the least reduced cost of any closed cycle seen (exact if ``exact``)
-    exact: bool  #: no label cap: ``min_rc`` is the minimum over all cycles
+    min_rc: float
+    exact: bool
     n_labels: int
     n_candidates: int
+    station_min_rc: np.ndarray
+    n_kept: int = 0  #: labels that survived dominance at their node (summed over nodes they waited at)
+
+
+# --------------------------------------------------------------------------
+# dual-independent tables
+# --------------------------------------------------------------------------
+
+
+@nb.njit(cache=True)
+def _first_at(x, ready, line_ptr, line_trips, line_deps, pos):
+    """Position of the first departure at station ``x`` at or after ``ready`` (-1: none)."""
+    lo = line_ptr[x]
+    hi = line_ptr[x + 1]
+    end = hi
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if line_deps[mid] < ready:
+            lo = mid + 1
+        else:
+            hi = mid
+    if lo >= end:
+        return -1
+    return pos[line_trips[lo]]
+
+
+@nb.njit(cache=True)
+def _targets(d, a, h, k, mm, turn, km, mins, tx, tready, tekm, tkind):
+    """Connections after a trip arriving at ``d`` at minute ``a``: (station, ready, empty km, kind)."""
+    nt = 0
+    tx[nt] = d; tready[nt] = a + turn; tekm[nt] = 0; tkind[nt] = DIRECT
+    nt += 1
+    if d == h:
+        tx[nt] = d; tready[nt] = a + max(mm, turn); tekm[nt] = 0; tkind[nt] = MAINT_DIRECT
+        nt += 1
+    for x in range(k):
+        if x == d:
+            continue
+        tx[nt] = x; tready[nt] = a + mins[d, x] + turn; tekm[nt] = km[d, x]; tkind[nt] = EMPTY
+        nt += 1
+        if x == h:
+            tx[nt] = x; tready[nt] = a + mins[d, x] + max(mm, turn); tekm[nt] = km[d, x]; tkind[nt] = EMPTY_MAINT
+            nt += 1
+    for x in range(k):
+        if x == h:
+            continue
+        if d == h:
+            tx[nt] = x; tready[nt] = a + mm + mins[h, x] + turn; tekm[nt] = km[h, x]; tkind[nt] = MAINT_EMPTY
+        else:
+            tx[nt] = x; tready[nt] = a + mins[d, h] + mm + mins[h, x] + turn
+            tekm[nt] = km[d, h] + km[h, x]; tkind[nt] = EMPTY_MAINT_EMPTY
+        nt += 1
+    return nt
+
+
+@nb.njit(cache=True)
+def _connections(n, k, h, mm, turn, km, mins, dest, arr, line_ptr, line_trips, line_deps, pos):
+    cap = 3 * k + 4
+    tx = np.empty(cap, dtype=np.int64)
+    tready = np.empty(cap, dtype=np.int64)
+    tekm = np.empty(cap, dtype=np.int64)
+    tkind = np.empty(cap, dtype=np.int8)
+    ptr = np.zeros(n + 1, dtype=np.int64)
+    node = np.empty(n * cap, dtype=np.int64)
+    xs = np.empty(n * cap, dtype=np.int64)
+    ekm = np.empty(n * cap, dtype=np.int64)
+    kind = np.empty(n * cap, dtype=np.int8)
+    m = 0
+    for u in range(n):
+        nt = _targets(dest[u], arr[u], h, k, mm, turn, km, mins, tx, tready, tekm, tkind)
+        for z in range(nt):
+            g = _first_at(tx[z], tready[z], line_ptr, line_trips, line_deps, pos)
+            if g < 0:
+                continue
+            node[m] = g; xs[m] = tx[z]; ekm[m] = tekm[z]; kind[m] = tkind[z]
+            m += 1
+        ptr[u + 1] = m
+    return ptr, node[:m].copy(), xs[:m].copy(), ekm[:m].copy(), kind[:m].copy()
+
+
+@nb.njit(cache=True)
+def _close(s, h, d, a, flag, period, mm, km, mins):
+    """Cheapest time-feasible way home to ``s`` after arriving at ``d`` at ``a``: (empty km, END_*) or (-1, -1)."""
+    best = -1
+    bend = -1
+    if d == s:
+        if flag == 1 or (s == h and period - a >= mm):
+            return 0, END_HOME
+    else:
+        e = mins[d, s]
+        if a + e <= period and (flag == 1 or (s == h and period - (a + e) >= mm)):
+            best = km[d, s]
+            bend = END_EMPTY
+    if flag == 0 and s != h:
+        if d == h:
+            if a + mm + mins[h, s] <= period and (bend < 0 or km[h, s] < best):
+                best = km[h, s]
+                bend = END_MAINT_EMPTY
+        else:
+            c2 = km[d, h] + km[h, s]
+            if a + mins[d, h] + mm + mins[h, s] <= period and (bend < 0 or c2 < best):
+                best = c2
+                bend = END_EMPTY_MAINT_EMPTY
+    return best, bend
+
+
+@nb.njit(cache=True)
+def _closures(n, k, h, period, mm, km, mins, dest, arr):
+    ckm = np.full((k, 2, n), -1, dtype=np.int64)
+    ckind = np.full((k, 2, n), -1, dtype=np.int8)
+    for s in range(k):
+        for f in range(2):
+            for u in range(n):
+                c, e = _close(s, h, dest[u], arr[u], f, period, mm, km, mins)
+                ckm[s, f, u] = c
+                ckind[s, f, u] = e
+    return ckm, ckind
+
+
+@nb.njit(cache=True)
+def _start_labels(k, h, mm, turn, km, mins, line_ptr, line_trips, line_deps, pos):
+    node = np.full((k, k + 2), -1, dtype=np.int64)
+    kind = np.zeros((k, k + 2), dtype=np.int8)
+    xs = np.zeros((k, k + 2), dtype=np.int64)
+    ekm = np.zeros((k, k + 2), dtype=np.int64)
+    flag = np.zeros((k, k + 2), dtype=np.int8)
+    for s in range(k):
+        z = 0
+        node[s, z] = _first_at(s, 0, line_ptr, line_trips, line_deps, pos); kind[s, z] = START; xs[s, z] = s
+        z += 1
+        if s == h:
+            node[s, z] = _first_at(s, mm, line_ptr, line_trips, line_deps, pos)
+            kind[s, z] = START_MAINT; xs[s, z] = s; flag[s, z] = 1
+            z += 1
+            for x in range(k):
+                if x != h:
+                    node[s, z] = _first_at(x, mm + mins[h, x] + turn, line_ptr, line_trips, line_deps, pos)
+                    kind[s, z] = START_EMPTY; xs[s, z] = x; ekm[s, z] = km[h, x]; flag[s, z] = 1
+                    z += 1
+    return node, kind, xs, ekm, flag
+
+
+# --------------------------------------------------------------------------
+# branching rules
+# --------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class ArcRules:
+    """Arc decisions of a branch-and-price node, as kernel arrays.
+
+    Node codes: a trip ``t`` is ``t``; ``src_s`` (before the first trip of a
+    cycle from ``s``) and ``sink_s`` (after its last trip) are ``N + s``.
+    ``forced_pred[j]``: the only allowed predecessor code of trip ``j``
+    (-1: free); ``forced_succ[i]``: the only allowed successor code of trip
+    ``i`` (-1: free); ``forb_ptr`` / ``forb_to``: CSR over predecessor codes
+    ``0 .. N+K-1`` of the forbidden successor codes; ``special_until[c]``:
+    the last processing position at which a rule of predecessor code ``c``
+    still matters (-1: none).
+    """
+
+    forced_pred: np.ndarray
+    forced_succ: np.ndarray
+    forb_ptr: np.ndarray
+    forb_to: np.ndarray
+    special_until: np.ndarray
+
+    @classmethod
+    def none(cls, n_trips: int, n_stations: int) -> "ArcRules":
+        return cls.from_decisions(n_trips, n_stations, np.zeros(0, dtype=np.int64), [])
+
+    @classmethod
+    def from_decisions(cls, n_trips: int, n_stations: int, pos: np.ndarray, decisions) -> "ArcRules":
+        """``decisions``: iterable of ``(a, b, value)``, arc ``a -> b`` in node codes, value 0 (forbid) or 1 (force)."""
+        n, k = n_trips, n_stations
+        fp = np.full(n, -1, dtype=np.int64)
+        fs = np.full(n, -1, dtype=np.int64)
+        forb: list[list[int]] = [[] for _ in range(n + k)]
+        until = np.full(n + k, -1, dtype=np.int64)
+        for a, b, v in decisions:
+            a, b = int(a), int(b)
+            if not (0 <= a < n + k and 0 <= b < n + k) or (a >= n and b >= n):
+                raise ValueError(f"arc ({a}, {b}): expected trip or station codes below {n + k}, not both stations")
+            if v == 1:
+                if b < n:
+                    fp[b] = a
+                    if a >= n:
+                        until[a] = max(until[a], int(pos[b]))
+                if a < n:
+                    fs[a] = b
+            elif v == 0:
+                forb[a].append(b)
+                if b < n:
+                    until[a] = max(until[a], int(pos[b]))
+            else:
+                raise ValueError(f"arc ({a}, {b}): decision value expected 0 or 1, got {v!r}")
+        ptr = np.zeros(n + k + 1, dtype=np.int64)
+        ptr[1:] = np.cumsum([len(f) for f in forb])
+        to = np.array([b for f in forb for b in f], dtype=np.int64)
+        return cls(fp, fs, ptr, to, until)
 
 
 # --------------------------------------------------------------------------
@@ -191,11 +498,142 @@ def _grow(arr, cap):
 
 
 @nb.njit(cache=True)
+def _heap_push(heap, size, v):
+    """Max-heap of the ``len(heap)`` smallest values pushed; returns the new size."""
+    cap = len(heap)
+    if size < cap:
+        i = size
+        heap[i] = v
+        size += 1
+        while i > 0:
+            p = (i - 1) // 2
+            if heap[p] < heap[i]:
+                heap[p], heap[i] = heap[i], heap[p]
+                i = p
+            else:
+                break
+        return size
+    if v >= heap[0]:
+        return size
+    heap[0] = v
+    i = 0
+    while True:
+        l = 2 * i + 1
+        r = l + 1
+        m = i
+        if l < cap and heap[l] > heap[m]:
+            m = l
+        if r < cap and heap[r] > heap[m]:
+            m = r
+        if m == i:
+            break
+        heap[m], heap[i] = heap[i], heap[m]
+        i = m
+    return size
+
+
+@nb.njit(cache=True)
+def _quick_dominated(f, g, rc, km, cross, q_rc, q_km, p_rc, p_km):
+    """Whether label ``(rc, km)`` of flag ``f`` at node ``g`` is dominated by a recorded one there."""
+    if (q_rc[f, g] <= rc and q_km[f, g] <= km) or (p_rc[f, g] <= rc and p_km[f, g] <= km):
+        return True
+    if cross and f == 0:
+        return (q_rc[1, g] <= rc and q_km[1, g] <= km) or (p_rc[1, g] <= rc and p_km[1, g] <= km)
+    return False
+
+
+@nb.njit(cache=True)
+def _record(f, g, rc, km, q_rc, q_km, p_rc, p_km):
+    """Remember the least-rc and the least-km label of each node and flag."""
+    if rc < q_rc[f, g] or (rc == q_rc[f, g] and km < q_km[f, g]):
+        q_rc[f, g] = rc
+        q_km[f, g] = km
+    if km < p_km[f, g] or (km == p_km[f, g] and rc < p_rc[f, g]):
+        p_km[f, g] = km
+        p_rc[f, g] = rc
+
+
+@nb.njit(cache=True)
+def _is_maint(kind):
+    return kind == MAINT_DIRECT or kind == EMPTY_MAINT or kind == MAINT_EMPTY or kind == EMPTY_MAINT_EMPTY
+
+
+@nb.njit(cache=True)
+def _forbidden(code, target, forb_ptr, forb_to):
+    for q in range(forb_ptr[code], forb_ptr[code + 1]):
+        if forb_to[q] == target:
+            return True
+    return False
+
+
+@nb.njit(cache=True)
+def _completion_bounds(s, n, order, line_next, allowed, pi, kcost, ccost, tkm, conn_ptr, conn_node, conn_ekm,
+                       conn_kind, close_km, single, unit, nb_units):
+    """``cb[f, g, r]``: least reduced cost of completing from line node ``g`` with flag ``f``, ``r`` km units left.
+
+    A leg of ``k`` km uses ``k // unit`` units, a relaxation of the km limit
+    (``sum_i k_i // unit <= (sum_i k_i) // unit``): a label with ``km``
+    used looks up ``r = (l_max - km) // unit``.
+    """
+    R = nb_units
+    cb = np.full((2, n, R + 1), INF)
+    A = np.empty(R + 1)
+    for g in range(n - 1, -1, -1):
+        u = order[g]
+        nx = line_next[g]
+        tu = tkm[u] // unit
+        for f in range(2):
+            row = cb[f, g]
+            if nx >= 0:
+                row[:] = cb[f, nx]
+            if not allowed[u] or tu > R:
+                continue
+            A[:] = INF
+            ck = close_km[s, f, u]
+            if ck >= 0:
+                c = kcost * ck + ccost
+                for r in range(ck // unit, R + 1):
+                    if c < A[r]:
+                        A[r] = c
+            if not single:
+                for e in range(conn_ptr[u], conn_ptr[u + 1]):
+                    kd = conn_kind[e]
+                    nf = f
+                    if _is_maint(kd):
+                        if f == 1:
+                            continue
+                        nf = 1
+                    sh = conn_ekm[e] // unit
+                    c = kcost * conn_ekm[e]
+                    src = cb[nf, conn_node[e]]
+                    for r in range(sh, R + 1):
+                        v = c + src[r - sh]
+                        if v < A[r]:
+                            A[r] = v
+            p = pi[u]
+            for r in range(tu, R + 1):
+                v = A[r - tu] - p
+                if v < row[r]:
+                    row[r] = v
+    return cb
+
+
+@nb.njit(cache=True, nogil=True)
 def _price_station(
-    s, h, k, period, mm, turn, lmax, km, mins, origin, dest, dep, arr, tkm,
-    order, pos, line_ptr, line_trips, line_deps, cross, pi, allowed, max_labels, eps,
+    s, n, k, lmax, order, pos, line_next, origin, tkm, cross,
+    conn_ptr, conn_node, conn_x, conn_ekm, conn_kind, close_km, close_kind,
+    start_node, start_kind, start_x, start_ekm, start_flag,
+    pi, allowed, kcost, ccost, fp, fs, forb_ptr, forb_to, until,
+    max_labels, theta, want, single, km_units,
 ):
-    n = len(order)
+    unit = max(1, -(-lmax // max(1, km_units)))
+    R = lmax // unit
+    cb = _completion_bounds(s, n, order, line_next, allowed, pi, kcost, ccost, tkm, conn_ptr, conn_node, conn_ekm,
+                            conn_kind, close_km, single, unit, R)
+    tol = 1e-9
+    thp = max(theta, 0.0)  # pruning level: every cycle below it is found
+    heap = np.empty(max(want, 1), dtype=np.float64)
+    hsize = 0
     cap = 4096
     l_rc = np.empty(cap, dtype=np.float64)
     l_km = np.empty(cap, dtype=np.int64)
@@ -205,7 +643,7 @@ def _price_station(
     l_kind = np.empty(cap, dtype=np.int8)
     l_x = np.empty(cap, dtype=np.int64)
     l_next = np.empty(cap, dtype=np.int64)
-    head = np.full(n, -1, dtype=np.int64)  # per processing position
+    head = np.full(n, -1, dtype=np.int64)
     nl = 0
     ccap = 1024
     c_lab = np.empty(ccap, dtype=np.int64)
@@ -213,61 +651,73 @@ def _price_station(
     c_end = np.empty(ccap, dtype=np.int8)
     c_rc = np.empty(ccap, dtype=np.float64)
     nc = 0
-    min_rc = np.inf
-    # connection targets of one label, inserted after they are prepared
-    tx = np.empty(4 * k + 8, dtype=np.int64)
-    tready = np.empty(4 * k + 8, dtype=np.int64)
-    tflag = np.empty(4 * k + 8, dtype=np.int8)
-    tkmv = np.empty(4 * k + 8, dtype=np.int64)
-    tcost = np.empty(4 * k + 8, dtype=np.float64)
-    tkind = np.empty(4 * k + 8, dtype=np.int8)
-    tpred = -1
-    ttrip = -1
+    min_rc = INF
     buf = np.empty(256, dtype=np.int64)
     keys = np.empty(256, dtype=np.float64)
+    spec = np.empty(256, dtype=np.bool_)
+    src = n + s
+    src_special_until = until[src]
+    n_kept = 0
+    # the least-rc and least-km label recorded at each node and flag: a cheap dominance test at insertion
+    q_rc = np.full((2, n), INF)
+    q_km = np.zeros((2, n), dtype=np.int64)
+    p_rc = np.full((2, n), INF)
+    p_km = np.full((2, n), lmax + 1, dtype=np.int64)
 
-    for phase in range(n + 1):
-        nt = 0
-        base_rc = 0.0
-        base_km = 0
-        if phase == 0:
-            # start labels at s
-            tpred = -1
-            ttrip = -1
-            tx[nt] = s; tready[nt] = 0; tflag[nt] = 0; tkmv[nt] = 0; tcost[nt] = 0.0; tkind[nt] = START
-            nt += 1
-            if s == h:
-                tx[nt] = s; tready[nt] = mm; tflag[nt] = 1; tkmv[nt] = 0; tcost[nt] = 0.0; tkind[nt] = START_MAINT
-                nt += 1
-                for x in range(k):
-                    if x != h:
-                        tx[nt] = x; tready[nt] = mm + mins[h, x] + turn; tflag[nt] = 1
-                        tkmv[nt] = km[h, x]; tcost[nt] = km[h, x]; tkind[nt] = START_EMPTY
-                        nt += 1
-            ns = 1
-        else:
-            g = phase - 1
-            u = order[g]
-            # gather and filter the labels of line node g
-            cnt = 0
-            lab = head[g]
-            while lab >= 0:
+    # start labels
+    for z in range(start_node.shape[1]):
+        g = start_node[s, z]
+        if g < 0:
+            continue
+        f = start_flag[s, z]
+        if start_ekm[s, z] > lmax:
+            continue
+        rc0 = kcost * start_ekm[s, z]
+        if rc0 + cb[f, g, (lmax - start_ekm[s, z]) // unit] > thp + tol:
+            continue
+        if nl >= cap:
+            cap *= 2
+            l_rc = _grow(l_rc, cap); l_km = _grow(l_km, cap); l_flag = _grow(l_flag, cap)
+            l_pred = _grow(l_pred, cap); l_trip = _grow(l_trip, cap); l_kind = _grow(l_kind, cap)
+            l_x = _grow(l_x, cap); l_next = _grow(l_next, cap)
+        l_rc[nl] = rc0; l_km[nl] = start_ekm[s, z]; l_flag[nl] = f; l_pred[nl] = -1; l_trip[nl] = -1
+        l_kind[nl] = start_kind[s, z]; l_x[nl] = start_x[s, z]
+        l_next[nl] = head[g]; head[g] = nl
+        nl += 1
+
+    for g in range(n):
+        u = order[g]
+        # gather, prune by the completion bound, mark the special labels
+        cnt = 0
+        lab = head[g]
+        while lab >= 0:
+            nxt_lab = l_next[lab]
+            if l_rc[lab] + cb[l_flag[lab], g, (lmax - l_km[lab]) // unit] <= thp + tol:
                 if cnt >= len(buf):
-                    buf = _grow(buf, 2 * len(buf))
-                    keys = _grow(keys, 2 * len(keys))
+                    buf = _grow(buf, 2 * len(buf)); keys = _grow(keys, 2 * len(keys)); spec = _grow(spec, 2 * len(spec))
+                last = l_trip[lab]
+                if last >= 0:
+                    sp = fs[last] >= 0 or until[last] >= g
+                else:
+                    sp = src_special_until >= g
                 buf[cnt] = lab
                 keys[cnt] = l_rc[lab]
+                spec[cnt] = sp
                 cnt += 1
-                lab = l_next[lab]
-            if cnt == 0:
-                continue
-            perm = np.argsort(keys[:cnt], kind="mergesort")
-            sel = buf[:cnt].copy()
-            ns = 0
-            min0 = lmax + 1
-            min1 = lmax + 1
-            for q in range(cnt):
-                lab = sel[perm[q]]
+            lab = nxt_lab
+        head[g] = -1
+        if cnt == 0:
+            continue
+        perm = np.argsort(keys[:cnt], kind="mergesort")
+        sel = buf[:cnt].copy()
+        sspec = spec[:cnt].copy()
+        ns = 0
+        min0 = lmax + 1
+        min1 = lmax + 1
+        kept = 0
+        for q in range(cnt):
+            lab = sel[perm[q]]
+            if not sspec[perm[q]]:
                 f = l_flag[lab]
                 kv = l_km[lab]
                 if f == 1:
@@ -278,167 +728,113 @@ def _price_station(
                     if min0 <= kv or (cross and min1 <= kv):
                         continue
                     min0 = kv
-                buf[ns] = lab
-                ns += 1
-                if max_labels > 0 and ns >= max_labels:
-                    break
-            # waiting arc: survivors move on to the next departure of the same station
-            st = origin[u]
-            # rank of u in its station's line (ordered by processing position)
-            lo = line_ptr[st]
-            hi = line_ptr[st + 1]
-            while lo < hi:
-                mid = (lo + hi) // 2
-                if pos[line_trips[mid]] < g:
-                    lo = mid + 1
-                else:
-                    hi = mid
-            r = lo + 1
-            if r < line_ptr[st + 1]:
-                gn = pos[line_trips[r]]
-                for q in range(ns):
-                    lab = buf[q]
-                    l_next[lab] = head[gn]
-                    head[gn] = lab
-            head[g] = -1
-            if not allowed[u]:
-                continue
-        # extend each survivor (or the virtual start) through its trip
-        for q in range(ns):
-            if phase == 0:
-                lrc = 0.0
-                lkm = 0
-                lfl = 0
-                tpred = -1
-            else:
+                if max_labels > 0:
+                    if kept >= max_labels:
+                        continue
+                    kept += 1
+            buf[ns] = lab
+            spec[ns] = sspec[perm[q]]
+            ns += 1
+        n_kept += ns
+        # waiting arc: survivors (not forced to this trip) move on along the line
+        nx = line_next[g]
+        if nx >= 0:
+            for q in range(ns):
                 lab = buf[q]
-                u = order[phase - 1]
-                lkm = l_km[lab] + tkm[u]
-                if lkm > lmax:
+                last = l_trip[lab]
+                if last >= 0 and fs[last] >= 0:
+                    continue  # forced to its successor: placed at that node, waits nowhere
+                f = l_flag[lab]
+                if l_rc[lab] + cb[f, nx, (lmax - l_km[lab]) // unit] <= thp + tol:
+                    sp = (fs[last] >= 0 or until[last] >= nx) if last >= 0 else src_special_until >= nx
+                    if not sp:
+                        if _quick_dominated(f, nx, l_rc[lab], l_km[lab], cross, q_rc, q_km, p_rc, p_km):
+                            continue
+                        _record(f, nx, l_rc[lab], l_km[lab], q_rc, q_km, p_rc, p_km)
+                    l_next[lab] = head[nx]
+                    head[nx] = lab
+        if not allowed[u]:
+            continue
+        fpu = fp[u]
+        fsu = fs[u]
+        close_ok = (fsu < 0 or fsu == src) and not _forbidden(u, src, forb_ptr, forb_to)
+        conn_ok = (fsu < 0 or fsu < n) and not single
+        if fsu >= 0 and fsu < n and not allowed[fsu]:
+            conn_ok = False
+        for q in range(ns):
+            lab = buf[q]
+            last = l_trip[lab]
+            # may this label take u?
+            if fpu >= 0:
+                if last >= 0:
+                    if fpu != last:
+                        continue
+                elif fpu != src:
                     continue
-                lrc = l_rc[lab] - pi[u]
-                lfl = l_flag[lab]
-                tpred = lab
-                ttrip = u
-                d = dest[u]
-                a = arr[u]
-                # close the cycle
-                best = np.inf
-                bend = -1
-                if d == s:
-                    if lfl == 1 or (s == h and period - a >= mm):
-                        best = 0.0
-                        bend = END_HOME
-                else:
-                    e = mins[d, s]
-                    if a + e <= period and lkm + km[d, s] <= lmax and (
-                        lfl == 1 or (s == h and period - (a + e) >= mm)
-                    ):
-                        best = km[d, s]
-                        bend = END_EMPTY
-                if lfl == 0 and s != h:
-                    if d == h:
-                        if a + mm + mins[h, s] <= period and lkm + km[h, s] <= lmax:
-                            if km[h, s] < best:
-                                best = km[h, s]
-                                bend = END_MAINT_EMPTY
-                    else:
-                        c2 = km[d, h] + km[h, s]
-                        if a + mins[d, h] + mm + mins[h, s] <= period and lkm + c2 <= lmax:
-                            if c2 < best:
-                                best = c2
-                                bend = END_EMPTY_MAINT_EMPTY
-                if bend >= 0:
-                    rcc = lrc + best
+            if spec[q]:
+                code = last if last >= 0 else src
+                if last >= 0 and fs[last] >= 0 and fs[last] != u:
+                    continue
+                if _forbidden(code, u, forb_ptr, forb_to):
+                    continue
+            lkm = l_km[lab] + tkm[u]
+            if lkm > lmax:
+                continue
+            lrc = l_rc[lab] - pi[u]
+            lfl = l_flag[lab]
+            if close_ok:
+                ck = close_km[s, lfl, u]
+                if ck >= 0 and lkm + ck <= lmax:
+                    rcc = lrc + kcost * ck + ccost
                     if rcc < min_rc:
                         min_rc = rcc
-                    if rcc < -eps:
+                    if rcc < theta:
                         if nc >= ccap:
                             ccap *= 2
-                            c_lab = _grow(c_lab, ccap)
-                            c_trip = _grow(c_trip, ccap)
-                            c_end = _grow(c_end, ccap)
-                            c_rc = _grow(c_rc, ccap)
-                        c_lab[nc] = lab
-                        c_trip[nc] = u
-                        c_end[nc] = bend
-                        c_rc[nc] = rcc
+                            c_lab = _grow(c_lab, ccap); c_trip = _grow(c_trip, ccap)
+                            c_end = _grow(c_end, ccap); c_rc = _grow(c_rc, ccap)
+                        c_lab[nc] = lab; c_trip[nc] = u; c_end[nc] = close_kind[s, lfl, u]; c_rc[nc] = rcc
                         nc += 1
-                # connections to the waiting lines
-                nt = 0
-                tx[nt] = d; tready[nt] = a + turn; tflag[nt] = lfl; tkmv[nt] = lkm; tcost[nt] = 0.0; tkind[nt] = DIRECT
-                nt += 1
-                if lfl == 0 and d == h:
-                    tx[nt] = d; tready[nt] = a + max(mm, turn); tflag[nt] = 1; tkmv[nt] = lkm; tcost[nt] = 0.0
-                    tkind[nt] = MAINT_DIRECT
-                    nt += 1
-                for x in range(k):
-                    if x == d:
+                        if want > 0:
+                            hsize = _heap_push(heap, hsize, rcc)
+                            if hsize == want and heap[0] < thp:
+                                thp = heap[0]
+            if not conn_ok:
+                continue
+            for e in range(conn_ptr[u], conn_ptr[u + 1]):
+                kd = conn_kind[e]
+                nf = lfl
+                if _is_maint(kd):
+                    if lfl == 1:
                         continue
-                    kx = lkm + km[d, x]
-                    if kx > lmax:
-                        continue
-                    tx[nt] = x; tready[nt] = a + mins[d, x] + turn; tflag[nt] = lfl; tkmv[nt] = kx
-                    tcost[nt] = km[d, x]; tkind[nt] = EMPTY
-                    nt += 1
-                    if lfl == 0 and x == h:
-                        tx[nt] = x; tready[nt] = a + mins[d, x] + max(mm, turn); tflag[nt] = 1; tkmv[nt] = kx
-                        tcost[nt] = km[d, x]; tkind[nt] = EMPTY_MAINT
-                        nt += 1
-                if lfl == 0:
-                    for x in range(k):
-                        if x == h:
-                            continue
-                        if d == h:
-                            kx = lkm + km[h, x]
-                            if kx <= lmax:
-                                tx[nt] = x; tready[nt] = a + mm + mins[h, x] + turn; tflag[nt] = 1; tkmv[nt] = kx
-                                tcost[nt] = km[h, x]; tkind[nt] = MAINT_EMPTY
-                                nt += 1
-                        else:
-                            kx = lkm + km[d, h] + km[h, x]
-                            if kx <= lmax:
-                                tx[nt] = x; tready[nt] = a + mins[d, h] + mm + mins[h, x] + turn; tflag[nt] = 1
-                                tkmv[nt] = kx; tcost[nt] = km[d, h] + km[h, x]; tkind[nt] = EMPTY_MAINT_EMPTY
-                                nt += 1
-            # insert the prepared targets
-            for z in range(nt):
-                x = tx[z]
-                lo = line_ptr[x]
-                hi = line_ptr[x + 1]
-                ready = tready[z]
-                while lo < hi:
-                    mid = (lo + hi) // 2
-                    if line_deps[mid] < ready:
-                        lo = mid + 1
-                    else:
-                        hi = mid
-                if lo >= line_ptr[x + 1]:
+                    nf = 1
+                kx = lkm + conn_ekm[e]
+                if kx > lmax:
                     continue
-                gn = pos[line_trips[lo]]
+                gn = conn_node[e]
+                if fsu >= 0:  # forced successor: straight to its node
+                    if conn_x[e] != origin[fsu] or gn > pos[fsu]:
+                        continue
+                    gn = pos[fsu]
+                nrc = lrc + kcost * conn_ekm[e]
+                if nrc + cb[nf, gn, (lmax - kx) // unit] > thp + tol:
+                    continue
+                if not (fsu >= 0 or until[u] >= gn):
+                    if _quick_dominated(nf, gn, nrc, kx, cross, q_rc, q_km, p_rc, p_km):
+                        continue
+                    _record(nf, gn, nrc, kx, q_rc, q_km, p_rc, p_km)
                 if nl >= cap:
                     cap *= 2
-                    l_rc = _grow(l_rc, cap)
-                    l_km = _grow(l_km, cap)
-                    l_flag = _grow(l_flag, cap)
-                    l_pred = _grow(l_pred, cap)
-                    l_trip = _grow(l_trip, cap)
-                    l_kind = _grow(l_kind, cap)
-                    l_x = _grow(l_x, cap)
-                    l_next = _grow(l_next, cap)
-                l_rc[nl] = lrc + tcost[z]
-                l_km[nl] = tkmv[z]
-                l_flag[nl] = tflag[z]
-                l_pred[nl] = tpred
-                l_trip[nl] = ttrip if phase > 0 else -1
-                l_kind[nl] = tkind[z]
-                l_x[nl] = x
-                l_next[nl] = head[gn]
-                head[gn] = nl
+                    l_rc = _grow(l_rc, cap); l_km = _grow(l_km, cap); l_flag = _grow(l_flag, cap)
+                    l_pred = _grow(l_pred, cap); l_trip = _grow(l_trip, cap); l_kind = _grow(l_kind, cap)
+                    l_x = _grow(l_x, cap); l_next = _grow(l_next, cap)
+                l_rc[nl] = nrc; l_km[nl] = kx; l_flag[nl] = nf; l_pred[nl] = lab; l_trip[nl] = u
+                l_kind[nl] = kd; l_x[nl] = conn_x[e]
+                l_next[nl] = head[gn]; head[gn] = nl
                 nl += 1
     return (
-        c_lab[:nc], c_trip[:nc], c_end[:nc], c_rc[:nc], min_rc, nl,
-        l_pred[:nl], l_trip[:nl], l_kind[:nl], l_x[:nl],
+        c_lab[:nc].copy(), c_trip[:nc].copy(), c_end[:nc].copy(), c_rc[:nc].copy(), min_rc, nl,
+        l_pred[:nl].copy(), l_trip[:nl].copy(), l_kind[:nl].copy(), l_x[:nl].copy(), n_kept,
     )
 
 
@@ -447,38 +843,40 @@ def _price_station(
 # --------------------------------------------------------------------------
 
 
-def _reconstruct(net: PricingNetwork, s: int, lab: int, last: int, end: int, l_pred, l_trip, l_kind, l_x):
-    """Legs (pool leg codes) of the cycle closed after trip ``last``."""
-    k, h = net.n_stations, net.maint_station
-    enc = lambda a, b: encode_empty(int(a), int(b), k)  # noqa: E731
-    d = int(net.destination[last])
-    tail: list[int] = [int(last)]
-    if end == END_EMPTY:
-        tail.append(enc(d, s))
-    elif end == END_MAINT_EMPTY:
-        tail.append(enc(h, s))
-    elif end == END_EMPTY_MAINT_EMPTY:
-        tail += [enc(d, h), enc(h, s)]
-    rev: list[list[int]] = [tail]
-    while lab >= 0:
-        kind, x, prev = int(l_kind[lab]), int(l_x[lab]), int(l_trip[lab])
-        seg: list[int] = []
-        if kind == START_EMPTY:
-            seg = [enc(h, x)]
-        elif kind in (EMPTY, EMPTY_MAINT):
-            seg = [enc(net.destination[prev], x)]
-        elif kind == MAINT_EMPTY:
-            seg = [enc(h, x)]
-        elif kind == EMPTY_MAINT_EMPTY:
-            seg = [enc(net.destination[prev], h), enc(h, x)]
-        rev.append(seg)
-        if prev >= 0:
-            rev.append([prev])
-        lab = int(l_pred[lab])
-    legs: list[int] = []
-    for seg in reversed(rev):
-        legs += seg
-    return tuple(legs)
+def _empty_km(net: PricingNetwork, legs) -> int:
+    k = net.n_stations
+    return sum(int(net.km[divmod(-1 - c, k)]) for c in legs if c < 0)
+
+
+def _run_station(net, s, pi, allowed, kcost, ccost, rules, max_labels, theta, want, single, km_units=KM_UNITS):
+    return _price_station(
+        int(s), net.n_trips, net.n_stations, net.l_max, net.order, net.pos, net.line_next, net.origin,
+        net.trip_km, net.cross_flag, net.conn_ptr, net.conn_node, net.conn_x, net.conn_ekm, net.conn_kind,
+        net.close_km, net.close_kind, net.start_node, net.start_kind, net.start_x, net.start_ekm,
+        net.start_flag, pi, allowed, float(kcost), float(ccost), rules.forced_pred, rules.forced_succ,
+        rules.forb_ptr, rules.forb_to, rules.special_until, int(max_labels), float(theta), int(want), bool(single),
+        int(km_units),
+    )
+
+
+_POOLS: dict[int, ThreadPoolExecutor] = {}
+_POOL_LOCK = threading.Lock()
+
+
+def _pool(threads: int) -> ThreadPoolExecutor:
+    with _POOL_LOCK:
+        ex = _POOLS.get(threads)
+        if ex is None:
+            ex = _POOLS[threads] = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="rsbench-pricing")
+        return ex
+
+
+def _stations_out(net, stations, threads, *args):
+    stations = list(stations)
+    if threads <= 1 or len(stations) <= 1:
+        return [_run_station(net, s, *args) for s in stations]
+    ex = _pool(int(threads))
+    return list(ex.map(lambda s: _run_station(net, s, *args), stations))
 
 
 def price(
@@ -490,6 +888,10 @@ def price(
     max_columns: int = 200,
     eps: float = 1e-6,
     stations=None,
+    km_cost: float = 1.0,
+    col_cost: float = 0.0,
+    rules: ArcRules | None = None,
+    threads: int = 1,
 ) -> PricingResult:
     """Columns of reduced cost ``< -eps`` for duals ``duals`` (one per trip).
 
@@ -505,8 +907,16 @@ def price(
     max_columns : int
         Return at most this many columns, the most negative first, at most
         ``max_columns // K + 1`` per last trip for diversity.
+    eps : float
+        Columns of reduced cost below ``-eps`` are returned.
     stations : iterable of int, optional
         Start stations to price (default all).
+    km_cost, col_cost : float
+        ``a`` and ``b`` of the reduced cost (module docstring).
+    rules : ArcRules, optional
+        Branching decisions every column must respect.
+    threads : int
+        Start stations priced in parallel (same result for any value).
 
     Returns
     -------
@@ -518,112 +928,252 @@ def price(
     if allowed is None:
         allowed = np.ones(net.n_trips, dtype=np.bool_)
     allowed = np.ascontiguousarray(allowed, dtype=np.bool_)
+    if allowed.shape != (net.n_trips,):
+        raise ValueError(f"allowed: expected shape ({net.n_trips},), got {allowed.shape}")
     if int(max_labels) < 0:
         raise ValueError(f"max_labels: expected >= 0, got {max_labels}")
-    found = []
-    min_rc = np.inf
-    n_labels = 0
-    n_cand = 0
-    for s in range(net.n_stations) if stations is None else stations:
-        out = _price_station(
-            int(s), net.maint_station, net.n_stations, net.period, net.maint_minutes, net.turnaround,
-            net.l_max, net.km, net.minutes, net.origin, net.destination, net.departure, net.arrival,
-            net.trip_km, net.order, net.pos, net.line_ptr, net.line_trips, net.line_deps, net.cross_flag,
-            pi, allowed, int(max_labels), float(eps),
-        )
-        c_lab, c_trip, c_end, c_rc, mrc, nl, l_pred, l_trip, l_kind, l_x = out
-        min_rc = min(min_rc, float(mrc))
+    if int(max_columns) < 1:
+        raise ValueError(f"max_columns: expected >= 1, got {max_columns}")
+    if not (math.isfinite(km_cost) and km_cost >= 0 and math.isfinite(col_cost)):
+        raise ValueError(f"km_cost, col_cost: expected finite costs (km_cost >= 0), got {km_cost!r}, {col_cost!r}")
+    if rules is None:
+        rules = ArcRules.none(net.n_trips, net.n_stations)
+    stations = list(range(net.n_stations) if stations is None else stations)
+    want = min(int(max_columns), 1 << 20)
+    outs = _stations_out(net, stations, threads, pi, allowed, km_cost, col_cost, rules, max_labels, -float(eps),
+                         want, False)
+    return _collect(net, stations, outs, max_columns, max_labels == 0)
+
+
+@nb.njit(cache=True)
+def _reconstruct_nb(s, lab, last, end, l_pred, l_trip, l_kind, l_x, dest, h, k):
+    """Legs (pool leg codes) of the cycle closed after trip ``last``."""
+    rev = np.empty(64, dtype=np.int64)  # legs in reverse order
+    m = 0
+    d = dest[last]
+    if end == END_EMPTY:
+        rev[m] = -1 - (d * k + s); m += 1
+    elif end == END_MAINT_EMPTY:
+        rev[m] = -1 - (h * k + s); m += 1
+    elif end == END_EMPTY_MAINT_EMPTY:
+        rev[m] = -1 - (h * k + s); m += 1
+        rev[m] = -1 - (d * k + h); m += 1
+    rev[m] = last; m += 1
+    while lab >= 0:
+        if m + 3 > len(rev):
+            rev = _grow(rev, 2 * len(rev))
+        kind = l_kind[lab]
+        x = l_x[lab]
+        prev = l_trip[lab]
+        if kind == START_EMPTY or kind == MAINT_EMPTY:
+            rev[m] = -1 - (h * k + x); m += 1
+        elif kind == EMPTY or kind == EMPTY_MAINT:
+            rev[m] = -1 - (dest[prev] * k + x); m += 1
+        elif kind == EMPTY_MAINT_EMPTY:
+            rev[m] = -1 - (h * k + x); m += 1
+            rev[m] = -1 - (dest[prev] * k + h); m += 1
+        if prev >= 0:
+            rev[m] = prev; m += 1
+        lab = l_pred[lab]
+    return rev[:m][::-1].copy()
+
+
+@nb.njit(cache=True)
+def _cycle_ok(start, legs, m, k, h, mm, turn, period, lmax, origin, dest, dep, arr, tkm, km, mins):
+    """Whether ``(start, legs, m)`` is a feasible mode-2 cycle (README rules)."""
+    L = len(legs)
+    if L == 0 or m < 0 or m > L:
+        return False
+    t = 0
+    st = start
+    prev_sched = False
+    total = 0
+    any_trip = False
+    for i in range(L):
+        c = legs[i]
+        if c >= 0:
+            any_trip = True
+            if origin[c] != st:
+                return False
+            dur = dep[c] - t
+            if dur < 0 or (i >= 1 and dur < turn):
+                return False
+            if m == i and (st != h or dur < mm):
+                return False
+            t = arr[c]
+            st = dest[c]
+            prev_sched = True
+            total += tkm[c]
+        else:
+            v = -1 - c
+            a = v // k
+            b = v % k
+            if a != st or a == b:
+                return False
+            if i == 0:
+                if m != 0 or st != h:
+                    return False
+                depart = mm
+            elif prev_sched:
+                if m == i and st != h:
+                    return False
+                depart = t + (mm if m == i else 0)
+            else:
+                if m != i or st != h:
+                    return False
+                depart = t + mm
+            t = depart + mins[a, b]
+            st = b
+            prev_sched = False
+            total += km[a, b]
+    if not any_trip or st != start or t > period or total > lmax:
+        return False
+    if m == L and (st != h or period - t < mm):
+        return False
+    return True
+
+
+@nb.njit(cache=True)
+def _smallest_stop(start, legs, k, h, mm, turn, period, lmax, origin, dest, dep, arr, tkm, km, mins):
+    for m in range(len(legs) + 1):
+        if _cycle_ok(start, legs, m, k, h, mm, turn, period, lmax, origin, dest, dep, arr, tkm, km, mins):
+            return m
+    return -1
+
+
+def _column(net: PricingNetwork, s, lab, last, end, out, rc) -> PricedColumn:
+    legs = _reconstruct_nb(s, lab, last, end, out[6], out[7], out[8], out[9], net.destination, net.maint_station,
+                           net.n_stations)
+    m = _smallest_stop(s, legs, net.n_stations, net.maint_station, net.maint_minutes, net.turnaround, net.period,
+                       net.l_max, net.origin, net.destination, net.departure, net.arrival, net.trip_km, net.km,
+                       net.minutes)
+    legs = tuple(int(c) for c in legs)
+    if m < 0:  # pragma: no cover - a kernel bug, never expected
+        raise RuntimeError(f"pricing produced an infeasible cycle: start {s}, legs {legs}")
+    return PricedColumn(int(s), legs, int(m), _empty_km(net, legs), float(rc))
+
+
+def _collect(net, stations, outs, max_columns, exact) -> PricingResult:
+    st_min = np.full(net.n_stations, np.inf)
+    parts = []
+    n_labels = n_cand = n_kept = 0
+    for z, (s, out) in enumerate(zip(stations, outs)):
+        c_lab, c_trip, c_end, c_rc, mrc, nl = out[:6]
+        n_kept += int(out[10])
+        st_min[s] = float(mrc)
         n_labels += int(nl)
         n_cand += len(c_rc)
         if len(c_rc):
-            best = np.argsort(c_rc, kind="stable")[: 4 * max_columns]
-            found += [(float(c_rc[i]), int(s), int(c_lab[i]), int(c_trip[i]), int(c_end[i]), out) for i in best]
-    found.sort(key=lambda r: (r[0], r[1], r[3]))
+            best = np.argsort(c_rc, kind="stable")[:max_columns]
+            parts.append((c_rc[best], np.full(len(best), z), c_lab[best], c_trip[best], c_end[best]))
     cols: list[PricedColumn] = []
-    seen = set()
-    per_last: dict[int, int] = {}
-    limit_last = max(1, max_columns // max(1, net.n_stations)) + 1
-    for rc, s, lab, last, end, out in found:
-        if len(cols) >= max_columns:
-            break
-        if per_last.get(last, 0) >= limit_last:
+    if parts:
+        rc, zs, labs, lasts, ends = (np.concatenate(a) for a in zip(*parts))
+        order = np.lexsort((lasts, zs, rc))
+        seen = set()
+        per_last: dict[int, int] = {}
+        limit_last = max(1, max_columns // max(1, net.n_stations)) + 1
+        for i in order:
+            if len(cols) >= max_columns:
+                break
+            last = int(lasts[i])
+            if per_last.get(last, 0) >= limit_last:
+                continue
+            z = int(zs[i])
+            col = _column(net, stations[z], int(labs[i]), last, int(ends[i]), outs[z], rc[i])
+            key = (col.start, col.legs)
+            if key in seen:
+                continue
+            seen.add(key)
+            cols.append(col)
+            per_last[last] = per_last.get(last, 0) + 1
+    min_rc = float(st_min.min()) if len(stations) else np.inf
+    return PricingResult(cols, min_rc, exact, n_labels, n_cand, st_min, n_kept)
+
+
+def single_trip_columns(net: PricingNetwork, threads: int = 1) -> list[PricedColumn | None]:
+    """For every trip, its cheapest cycle with no other scheduled trip (None where there is none).
+
+    One run of the kernel with no connections after a trip: each trip is
+    reached only from the start labels and closed at once, so every
+    single-trip cycle is examined (up to dominance). Among the cheapest in
+    empty km the first start station wins.
+    """
+    n, k = net.n_trips, net.n_stations
+    rules = ArcRules.none(n, k)
+    outs = _stations_out(net, range(k), threads, np.zeros(n), np.ones(n, dtype=np.bool_), 1.0, 0.0, rules, 0,
+                         np.inf, 0, True)
+    best: list[tuple | None] = [None] * n
+    for s, out in enumerate(outs):
+        c_lab, c_trip, c_end, c_rc = out[:4]
+        for i in np.argsort(c_rc, kind="stable"):
+            t = int(c_trip[i])
+            if best[t] is None or c_rc[i] < best[t][0]:
+                best[t] = (float(c_rc[i]), s, int(c_lab[i]), int(c_end[i]), out)
+    cols: list[PricedColumn | None] = []
+    for t, b in enumerate(best):
+        if b is None:
+            cols.append(None)
             continue
-        legs = _reconstruct(net, s, lab, last, end, out[6], out[7], out[8], out[9])
-        key = (s, legs)
-        if key in seen:
-            continue
-        seen.add(key)
-        m = smallest_maintenance_stop(net, s, legs)
-        if m is None:  # pragma: no cover - a kernel bug, never expected
-            raise RuntimeError(f"pricing produced an infeasible cycle: start {s}, legs {legs}")
-        ekm = sum(int(net.km[divmod(-1 - c, net.n_stations)]) for c in legs if c < 0)
-        cols.append(PricedColumn(s, legs, m, ekm, rc))
-        per_last[last] = per_last.get(last, 0) + 1
-    return PricingResult(cols, min_rc, max_labels == 0, n_labels, n_cand)
+        rc, s, lab, end, out = b
+        cols.append(_column(net, s, lab, t, end, out, rc))
+    return cols
+
+
+_WARM = False
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) every pricing kernel, on a two-trip network.
+
+    Called by column generation before its clock starts, so no time limit
+    counts JIT compilation.
+    """
+    global _WARM
+    if _WARM:
+        return
+    from ..instances.model import Network, Params, Timetable, Trip
+
+    net = Network(("A", "H"), [[0, 100], [100, 0]], [[0, 60], [60, 0]])
+    tt = Timetable.from_trips(net, [Trip("a", "H", "A", 200, 260, 100), Trip("b", "A", "H", 300, 360, 100)], 1)
+    pn = PricingNetwork.from_instance(Instance("warm-up", tt, Params(maintenance_station="H")))
+    price(pn, np.full(2, 500.0), max_columns=5)
+    price(pn, np.full(2, 500.0), max_columns=5, max_labels=1,
+          rules=ArcRules.from_decisions(2, 2, pn.pos, [(0, 1, 1), (2 + 1, 0, 0)]))
+    single_trip_columns(pn)
+    _WARM = True
 
 
 # --------------------------------------------------------------------------
-# cycle check (a plain reading of README "Problem semantics")
+# arcs of a cycle
 # --------------------------------------------------------------------------
 
 
-def cycle_violations(net: PricingNetwork, start: int, legs, m: int) -> list[str]:
-    """Why cycle ``(start, legs, m)`` breaks the mode-2 rules ([] if it is feasible)."""
-    k, h, mm, turn = net.n_stations, net.maint_station, net.maint_minutes, net.turnaround
-    legs = [int(c) for c in legs]
-    L = len(legs)
-    errs: list[str] = []
-    if L == 0 or not any(c >= 0 for c in legs):
-        return ["no scheduled trip"]
-    if not 0 <= m <= L:
-        return [f"maintenance stop {m} outside 0..{L}"]
-    t, st, prev = 0, int(start), None
-    total_km = 0
-    for i, c in enumerate(legs):
-        if c >= 0:
-            if net.origin[c] != st:
-                errs.append(f"leg {i}: trip departs from {net.origin[c]}, train at {st}")
-            dur = int(net.departure[c]) - t
-            if dur < 0:
-                errs.append(f"stop {i}: negative duration {dur}")
-            if i >= 1 and dur < turn:
-                errs.append(f"stop {i}: turnaround {dur} < {turn}")
-            if m == i and (st != h or dur < mm):
-                errs.append(f"stop {i}: not a maintenance stop")
-            t, st, prev = int(net.arrival[c]), int(net.destination[c]), "S"
-            total_km += int(net.trip_km[c])
-        else:
-            a, b = divmod(-1 - c, k)
-            if a != st or a == b:
-                errs.append(f"leg {i}: empty leg {a}->{b} from station {st}")
-            if i == 0:
-                if m != 0 or st != h:
-                    errs.append("leg 0: empty leg at stop 0 without maintenance at H")
-                depart = mm
-            elif prev == "S":
-                depart = t + (mm if m == i else 0)
-                if m == i and st != h:
-                    errs.append(f"stop {i}: maintenance away from H")
-            else:
-                if m != i or st != h:
-                    errs.append(f"leg {i}: empty leg after an empty leg without maintenance")
-                depart = t + mm
-            t, st, prev = depart + int(net.minutes[a, b]), b, "E"
-            total_km += int(net.km[a, b])
-    if st != start:
-        errs.append(f"ends at {st}, not at the start {start}")
-    if t > net.period:
-        errs.append(f"last arrival {t} after the period {net.period}")
-    if m == L and (st != h or net.period - t < mm):
-        errs.append(f"stop {L}: not a maintenance stop")
-    if total_km > net.l_max:
-        errs.append(f"km {total_km} > l_max {net.l_max}")
-    return errs
+def column_arcs(n_trips: int, start: int, trips) -> list[tuple[int, int]]:
+    """Arcs of a cycle in node codes: ``(N+s, t1), (t1, t2), ..., (tk, N+s)``."""
+    nodes = [n_trips + int(start), *map(int, trips), n_trips + int(start)]
+    return list(zip(nodes[:-1], nodes[1:]))
+
+
+# --------------------------------------------------------------------------
+# cycle check
+# --------------------------------------------------------------------------
+
+
+def cycle_feasible(net: PricingNetwork, start: int, legs, m: int) -> bool:
+    """Whether ``(start, legs, m)`` is a feasible mode-2 cycle (README "Problem semantics").
+
+    ``legs`` are pool leg codes (a trip index, or ``encode_empty(a, b, K)``).
+    """
+    arr = np.asarray(legs, dtype=np.int64)
+    return bool(_cycle_ok(int(start), arr, int(m), net.n_stations, net.maint_station, net.maint_minutes,
+                          net.turnaround, net.period, net.l_max, net.origin, net.destination, net.departure,
+                          net.arrival, net.trip_km, net.km, net.minutes))
 
 
 def smallest_maintenance_stop(net: PricingNetwork, start: int, legs) -> int | None:
     """The smallest ``m`` that makes ``(start, legs, m)`` feasible, or None."""
-    for m in range(len(legs) + 1):
-        if not cycle_violations(net, start, legs, m):
-            return m
-    return None
+    m = _smallest_stop(int(start), np.asarray(legs, dtype=np.int64), net.n_stations, net.maint_station,
+                       net.maint_minutes, net.turnaround, net.period, net.l_max, net.origin, net.destination,
+                       net.departure, net.arrival, net.trip_km, net.km, net.minutes)
+    return None if m < 0 else int(m)

@@ -8,9 +8,12 @@ import pytest
 from rsbench.formulations.pool import encode_empty
 from rsbench.instances.model import Instance, Network, Params, Timetable, Trip
 from rsbench.solvers.pricing import (
+    ArcRules,
     PricingNetwork,
-    cycle_violations,
+    column_arcs,
+    cycle_feasible,
     price,
+    single_trip_columns,
     smallest_maintenance_stop,
 )
 from tests.oracles.brute_cycles import all_cycles, feasible
@@ -62,10 +65,10 @@ CASES = [
 ]
 
 
-def _rc(net: PricingNetwork, legs, pi) -> float:
+def _rc(net: PricingNetwork, legs, pi, a: float = 1.0, b: float = 0.0) -> float:
     k = net.n_stations
     empty = sum(int(net.km[divmod(-1 - c, k)]) for c in legs if c < 0)
-    return empty - float(sum(pi[c] for c in legs if c >= 0))
+    return a * empty + b - float(sum(pi[c] for c in legs if c >= 0))
 
 
 @pytest.fixture(scope="module", params=CASES, ids=lambda c: f"s{c['seed']}k{c['k']}tri{int(c['triangle'])}")
@@ -156,13 +159,13 @@ def test_label_cap_is_a_heuristic_that_returns_valid_columns(case):
 def test_cycle_check_matches_the_oracle(case):
     inst, net, cycles = case
     for (s, legs), m in list(cycles.items())[:60]:
-        assert cycle_violations(net, s, legs, m) == []
+        assert cycle_feasible(net, s, legs, m)
         assert smallest_maintenance_stop(net, s, legs) == m
         for mm in range(len(legs) + 1):
-            assert (cycle_violations(net, s, legs, mm) == []) == feasible(inst, s, legs, mm)
+            assert cycle_feasible(net, s, legs, mm) == feasible(inst, s, legs, mm)
         # a cycle that does not end at its start is rejected by both
         other = (s + 1) % net.n_stations
-        assert cycle_violations(net, other, legs, m) != [] and not feasible(inst, other, legs, m)
+        assert not cycle_feasible(net, other, legs, m) and not feasible(inst, other, legs, m)
 
 
 def test_two_empty_legs_need_the_maintenance_stop_between():
@@ -173,10 +176,98 @@ def test_two_empty_legs_need_the_maintenance_stop_between():
     o, d = int(net.origin[t]), int(net.destination[t])
     h = net.maint_station
     x = next(i for i in range(k) if i not in (d,))
-    legs = (t, encode_empty(d, x, k), encode_empty(x, o, k)) if x != o else None
-    if legs is not None:
-        assert cycle_violations(net, o, legs, 0) != []  # stop 2 is not the maintenance stop
-    assert "no scheduled trip" in cycle_violations(net, h, (encode_empty(h, 0, k),), 0)[0]
+    if x != o:
+        legs = (t, encode_empty(d, x, k), encode_empty(x, o, k))
+        assert not cycle_feasible(net, o, legs, 0)  # stop 2 is not the maintenance stop
+        assert cycle_feasible(net, o, legs, 0) == feasible(inst, o, legs, 0)
+    assert not cycle_feasible(net, h, (encode_empty(h, 0, k),), 0)  # no scheduled trip
+
+
+def test_cycle_costs_and_per_station_minimum(case):
+    """The reduced cost ``a e_j + b - sum pi`` of any costs, and the least one per start station."""
+    inst, net, cycles = case
+    rng = np.random.default_rng(13)
+    for a, b in ((1.0, 0.0), (1.0, 0.25), (0.0, 0.0), (2.5, -3.0)):
+        pi = rng.uniform(0, 300, inst.timetable.n_trips)
+        res = price(net, pi, km_cost=a, col_cost=b, max_columns=10**6, eps=-1e18)
+        for s in range(net.n_stations):
+            brute = min((_rc(net, legs, pi, a, b) for (st, legs) in cycles if st == s), default=np.inf)
+            assert res.station_min_rc[s] == pytest.approx(brute, abs=1e-9)
+        for col in res.columns:
+            assert col.reduced_cost == pytest.approx(_rc(net, col.legs, pi, a, b), abs=1e-9)
+
+
+def _respects(n, start, legs, decisions) -> bool:
+    trips = [c for c in legs if c >= 0]
+    arcs = column_arcs(n, start, trips)
+    succ = {a: b for a, b in arcs if a < n}
+    pred = {b: a for a, b in arcs if b < n}
+    for a, b, v in decisions:
+        if v == 0 and (a, b) in arcs:
+            return False
+        if v == 1 and ((a < n and a in succ and succ[a] != b) or (b < n and b in pred and pred[b] != a)):
+            return False
+    return True
+
+
+def _random_decisions(cycles, n, rng, count):
+    """Arc decisions drawn from the arcs of the oracle's cycles (forced ones kept consistent)."""
+    arcs = sorted({arc for (s, legs) in cycles for arc in column_arcs(n, s, [c for c in legs if c >= 0])})
+    rng.shuffle(arcs)
+    out, heads, tails = [], set(), set()
+    for a, b in arcs[: 3 * count]:
+        if len(out) >= count:
+            break
+        v = int(rng.integers(0, 2))
+        if v == 1:
+            if (a < n and a in heads) or (b < n and b in tails):
+                continue
+            heads.add(a)
+            tails.add(b)
+        out.append((a, b, v))
+    return out
+
+
+def test_arc_rules_match_the_oracle(case):
+    """Forbidden and forced arcs (trip-trip, start-first, last-home): pricing = brute force over the allowed cycles."""
+    inst, net, cycles = case
+    n = inst.timetable.n_trips
+    rng = np.random.default_rng(17)
+    for rep in range(12):
+        dec = _random_decisions(cycles, n, rng, 1 + rep % 4)
+        rules = ArcRules.from_decisions(n, net.n_stations, net.pos, dec)
+        pi = rng.uniform(0, 300, n)
+        res = price(net, pi, rules=rules, max_columns=10**6, eps=-1e18)
+        ok = [(s, legs) for (s, legs) in cycles if _respects(n, s, legs, dec)]
+        brute = min((_rc(net, legs, pi) for _, legs in ok), default=np.inf)
+        assert res.min_rc == pytest.approx(brute, abs=1e-9), dec
+        assert {(c.start, c.legs) for c in res.columns} <= set(ok)
+        # with the usual threshold the negative ones are found too
+        res2 = price(net, pi, rules=rules, max_columns=5)
+        if brute < -1e-6:
+            assert res2.columns and res2.columns[0].reduced_cost == pytest.approx(brute, abs=1e-9)
+
+
+def test_single_trip_columns_are_the_cheapest_lone_cycles(case):
+    inst, net, cycles = case
+    got = single_trip_columns(net)
+    for t in range(inst.timetable.n_trips):
+        alone = [(s, legs) for (s, legs) in cycles if [c for c in legs if c >= 0] == [t]]
+        if not alone:
+            assert got[t] is None
+            continue
+        best = min(_rc(net, legs, np.zeros(inst.timetable.n_trips)) for _, legs in alone)
+        assert got[t] is not None and got[t].trips == (t,)
+        assert got[t].empty_km == best and (got[t].start, got[t].legs) in cycles
+
+
+def test_threads_do_not_change_the_answer(case):
+    inst, net, _ = case
+    pi = np.random.default_rng(23).uniform(0, 300, inst.timetable.n_trips)
+    one = price(net, pi, max_columns=40, threads=1)
+    two = price(net, pi, max_columns=40, threads=3)
+    assert one.columns == two.columns and one.min_rc == two.min_rc
+    assert np.array_equal(one.station_min_rc, two.station_min_rc)
 
 
 def test_bad_input_is_rejected():
@@ -185,3 +276,7 @@ def test_bad_input_is_rejected():
         price(net, np.zeros(3))
     with pytest.raises(ValueError, match="max_labels"):
         price(net, np.zeros(net.n_trips), max_labels=-1)
+    with pytest.raises(ValueError, match="allowed: expected shape"):
+        price(net, np.zeros(net.n_trips), allowed=np.ones(2, dtype=bool))
+    with pytest.raises(ValueError, match="arc"):
+        ArcRules.from_decisions(net.n_trips, net.n_stations, net.pos, [(net.n_trips, net.n_trips + 1, 1)])
