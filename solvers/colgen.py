@@ -1,72 +1,102 @@
-"""Set partitioning over all mode-2 cycles by column generation.
+r"""Set partitioning over all mode-2 cycles by branch-and-price.
 
-The model (README "Problem semantics", mode 2) is
+The model (README "Problem semantics", mode 2) orders complete plans by
+(empty km, then trains), like the partitioning ILP of
+:mod:`rsbench.formulations.setpartition`:
 
 .. math::
 
-    \\min \\sum_j e_j x_j \\quad \\text{s.t.} \\quad
-    \\sum_{j \\ni t} x_j = 1 \\;\\; \\forall t, \\qquad x_j \\in \\{0, 1\\},
+    \min \sum_j \big(e_j + \tau\big) x_j \quad \text{s.t.} \quad
+    \sum_{j \ni t} x_j = 1 \;\; \forall t, \qquad x_j \in \{0, 1\},
 
 over *every* feasible mode-2 cycle ``j`` (``e_j`` its empty km), which is
-never enumerated. The restricted master LP runs in HiGHS (highspy, columns
-added incrementally and re-solved warm from the previous basis by the primal
-simplex); it starts from one artificial column per trip, so it is feasible
-from the first round, and from the columns of a greedy cover built by the
-pricing (:meth:`ColumnGeneration.initial_cover`). The artificial cost starts
-near the cost of one empty leg and is raised only while artificials stay in
-the LP optimum. Duals ``pi_t`` of the rows drive the pricing
-(:mod:`rsbench.solvers.pricing`), a resource-constrained shortest path per
-start station that returns many columns of negative reduced cost per round;
-by default every round is exact. Wentges dual smoothing prices at a convex
-combination of the LP duals and the best-bound duals, falling back to the LP
-duals on a mis-price. Beyond ``max_lp_columns`` the nonbasic columns of
-largest reduced cost leave the LP (they stay available to the MIP).
+never enumerated; ``tau = 1/(N+1)`` for ``N`` trips (0 with
+``tie_break_trains=False``). A plan of ``E`` empty km and ``T`` trains costs
+``E + tau T`` and ``1 <= T <= N``, so the integer ``C = (N+1) E + T``
+orders plans exactly by (E, T); any lower bound ``B`` on the cost gives
+``C >= ceil((N+1) B)`` and ``E >= ceil(((N+1) B - N) / (N+1))``.
+
+Column generation
+-----------------
+The restricted master LP (:mod:`rsbench.solvers.master`, HiGHS) starts from
+the columns of a complete plan of short cycles (:meth:`BranchAndPrice.
+trivial_plan`: each trip alone where the semantics allow it, otherwise a
+cheap cycle through it), so it is feasible from the first round; one
+artificial column per trip stays as a fallback for branch nodes. Duals
+``pi`` drive the pricing (:mod:`rsbench.solvers.pricing`), a resource-
+constrained shortest path per start station, priced in parallel threads.
+Wentges smoothing prices at ``alpha * center + (1 - alpha) * pi``, the
+center being the duals of the best Lagrangian bound so far, and falls back
+to ``pi`` on a mis-price; with ``heuristic_labels > 0`` rounds with a label
+cap come first and an exact round confirms. Beyond ``max_lp_columns`` the
+nonbasic columns of largest reduced cost leave the LP (they stay in the
+store for the MIP and the pool).
 
 The bound
 ---------
-For any duals ``pi`` and any integer plan ``x`` (``sum_j |j| x_j = N``, so at
-most ``N`` cycles), ``sum_j e_j x_j = sum_t pi_t + sum_j rc_j x_j >=
-sum_t pi_t + N min(0, rc_min)`` where ``rc_min`` is the least reduced cost of
-*any* cycle -- exactly what an exact pricing round computes. This Lagrangian
-bound is evaluated after every exact round; when the pricing proves
-``rc_min >= 0`` it is the LP optimum itself. Empty km are integers, so the
-reported bound is its ceiling (less a 1e-6 safety margin). It is valid with
-artificial columns still in the LP: those only relax the master further.
+For any duals ``pi`` and any plan ``x`` with ``n_s`` cycles starting at
+``s``, ``sum_j c_j x_j = sum_t pi_t + sum_j rc_j x_j >= sum_t pi_t + sum_s
+n_s min(0, rc_s)``, ``rc_s`` the least reduced cost of a cycle from ``s``
+(exact pricing computes it). With ``n_s <= U_s`` (trips departing from
+``s``; ``N`` at the maintenance station, where a cycle may start with an
+empty leg) and ``sum_s n_s <= N``, the worst case is filled greedily, most
+negative ``rc_s`` first: the Lagrangian bound, valid for every node whose
+decisions the pricing respected, whatever the master LP is (artificial
+columns included). Bounds come from these duals only, never from a MIP.
 
-The integer plan
+Branch-and-price
 ----------------
-Price-and-branch: a MIP in HiGHS over all generated columns. If a gap above
-``gap`` remains, a *dive* follows: fix the LP columns at 1 and the largest
-fractional one, forbid their trips in the pricing, re-generate columns to LP
-optimality on the rest, repeat until the LP is integral; every column met on
-the way joins the pool and the MIP is solved once more over all of them.
-The dive improves the incumbent, never the bound (no branch-and-price tree).
-Among plans of equal empty km the one with the fewest trains is then chosen,
-by a second MIP over the generated columns (``sum_j x_j`` subject to
-``sum_j e_j x_j <= E``): a tie-break within the generated columns, not a
-proof over all cycles.
+Arc branching (:mod:`rsbench.solvers.branching`): the most fractional arc
+flow of the node's LP (consecutive trips, or a start station and the first
+or last trip) is forbidden in one child and forced in the other; the
+pricing respects the decisions (:class:`~rsbench.solvers.pricing.ArcRules`)
+and the master switches incompatible columns off. Integral arc flows give
+an integer plan of the LP's cost. Node selection ``"depth"`` continues with
+the forcing child and restarts from the best bound when a node closes;
+``"best"`` always takes the best bound. The global bound is the least bound
+of the open nodes.
+
+Incumbents
+----------
+The trivial plan first; then integral node LPs, a fix-and-price dive at the
+root (fix the LP's 1-columns and the largest fractional ones, forbid their
+trips in the pricing, re-generate), and periodic restricted-master MIPs over
+all stored columns (a fresh HiGHS with a short limit, started from the
+incumbent). Every incumbent is checked to be an exact cover and its cost is
+recomputed from its columns, never read from a solver.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import heapq
 import math
+import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..formulations.pool import CyclePool
-from ._highs import new_highs
+from ..instances.args import fraction, one_of, seconds, whole
 from ..instances.model import Instance
-from .pricing import PricedColumn, PricingNetwork, price
-from .result import Result, Status, relative_gap
+from . import branching
+from ._highs import new_highs
+from .options import Options, make_options
+from .master import ColumnStore, RestrictedMaster, cover_mip, is_exact_cover
+from .pricing import ArcRules, PricingNetwork, check_maintenance_rule, price, single_trip_columns, warm_up
+from .result import Result, Status
 
-__all__ = ["ColgenOptions", "run_colgen", "ColumnGeneration"]
+__all__ = ["ColgenOptions", "run_colgen", "priced_pool", "BranchAndPrice"]
 
-#: share of the time limit the root column generation may use
-ROOT_SHARE = 0.7
-#: HiGHS simplex strategy of the master LP (4: primal; added columns keep the basis primal feasible)
-SIMPLEX_STRATEGY = 4
+NODE_SELECTIONS = ("depth", "best")
+IPM = False
+#: a dive stops generating columns once its LP is within this relative gap of its Lagrangian bound
+DIVE_TOLERANCE = 1e-3
+#: LP rounding (a cheap incumbent) every this many column-generation rounds
+ROUNDING_ROUNDS = 5
+#: pricing rounds of the greedy start at most
+GREEDY_ROUNDS = 10
 
 
 def _version() -> str:
@@ -80,362 +110,441 @@ def _version() -> str:
 
 
 @dataclass(frozen=True)
-class ColgenOptions:
-    """Knobs of :func:`run_colgen` (all checked on construction).
+class ColgenOptions(Options):
+    """Options of :func:`run_colgen` (the one place of their defaults; checked on construction).
 
     Attributes
     ----------
     time_limit : float
-        Wall seconds for the whole run.
+        Wall seconds for the whole run (compiling the pricing kernels is
+        done before the clock starts).
     gap : float
-        Target relative gap ``(objective - bound) / objective``; below it the
-        run stops and reports OPTIMAL.
+        Target relative gap of the combined objective ``C = (N+1) E + T``
+        (of ``E`` with ``tie_break_trains=False``); 0 proves the optimum.
     max_columns : int
-        Columns added per pricing round.
+        Columns added per pricing round (0: ``max(300, N // 2)``).
     heuristic_labels : int
-        Label cap per node in the heuristic rounds (0: every round exact).
+        Label cap of the heuristic pricing rounds (0: every round exact).
     dive : bool
-        Dive when the MIP over the generated columns leaves a gap.
+        Dive at the root when a gap is left.
+    branching : bool
+        Branch-and-price; False stops after the root and the heuristics.
+    node_selection : {"depth", "best"}
+        Depth first along the forcing child with best-bound restarts, or
+        best bound.
     tie_break_trains : bool
-        Prefer fewer trains among plans of equal empty km (generated columns).
+        Among plans of equal empty km prefer fewer trains (``tau = 1/(N+1)``).
     smoothing : float
         Wentges dual smoothing weight ``alpha`` of the stability center (0: off).
     max_lp_columns : int
-        When the master LP holds more columns, the nonbasic ones of largest
-        reduced cost are dropped from the LP down to 2/3 of it (0: never);
-        the final MIP still sees every generated column.
+        Columns in the master LP beyond which nonbasic ones of largest
+        reduced cost are dropped to 2/3 of it (they stay in the store;
+        0: ``max(3000, 6 N)``).
+    threads : int
+        Start stations priced in parallel (0: every core); the result does
+        not depend on it.
+    mip_seconds : float
+        Time limit of each restricted-master MIP.
+    mip_rounds : int
+        Column-generation rounds between two periodic MIPs (doubled after
+        each MIP that found nothing better); rounds, not seconds, so that
+        the same seed gives the same plan whenever no time limit binds.
     """
 
     time_limit: float = 60.0
     gap: float = 1e-3
-    max_columns: int = 300
+    max_columns: int = 0
     heuristic_labels: int = 0
     dive: bool = True
+    branching: bool = True
+    node_selection: str = "depth"
     tie_break_trains: bool = True
     smoothing: float = 0.5
-    max_lp_columns: int = 6000
+    max_lp_columns: int = 0
+    threads: int = 0
+    mip_seconds: float = 5.0
+    mip_rounds: int = 20
 
     def __post_init__(self):
-        if not (isinstance(self.smoothing, (int, float)) and 0 <= self.smoothing < 1):
-            raise ValueError(f"smoothing: expected 0 <= alpha < 1, got {self.smoothing!r}")
-        if not (isinstance(self.time_limit, (int, float)) and self.time_limit > 0):
-            raise ValueError(f"time_limit: expected seconds > 0, got {self.time_limit!r}")
-        if not (isinstance(self.gap, (int, float)) and 0 <= self.gap < 1):
-            raise ValueError(f"gap: expected 0 <= gap < 1, got {self.gap!r}")
-        for name, lo in (("max_columns", 1), ("heuristic_labels", 0), ("max_lp_columns", 0)):
-            v = getattr(self, name)
-            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < lo:
-                raise ValueError(f"{name}: expected a whole number >= {lo}, got {v!r}")
+        seconds(self.time_limit, "time_limit", hint="whole run")
+        fraction(self.gap, "gap")
+        fraction(self.smoothing, "smoothing")
+        seconds(self.mip_seconds, "mip_seconds")
+        for name in ("max_columns", "heuristic_labels", "max_lp_columns", "threads"):
+            whole(getattr(self, name), name, 0)
+        whole(self.mip_rounds, "mip_rounds", 1)
+        for name in ("dive", "branching", "tie_break_trains"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name}: expected True or False, got {getattr(self, name)!r}")
+        one_of(self.node_selection, "node_selection", NODE_SELECTIONS)
 
 
 @dataclass
-class _Master:
-    """The restricted master LP in HiGHS: rows = trips, columns appended."""
+class _NodeLP:
+    """What column generation at one node ended with."""
 
-    n_trips: int
-    big: float
-    max_lp_columns: int = 0  #: purge nonbasic columns beyond this many (0: never)
-    h: object = None
-    columns: list = field(default_factory=list)  #: every PricedColumn generated (ids = positions)
-    key_id: dict = field(default_factory=dict)  #: (start, legs) -> column id
-    lp_set: set = field(default_factory=set)  #: ids in the LP
-    in_lp: list = field(default_factory=list)  #: column id at LP position n_trips + i
-    fixed: set = field(default_factory=set)
-    purged: int = 0
-
-    def __post_init__(self):
-        import highspy
-
-        self.h = new_highs()
-        self.h.setOptionValue("simplex_strategy", SIMPLEX_STRATEGY)
-        n = self.n_trips
-        ones = np.ones(n)
-        self.h.addRows(n, ones, ones, 0, np.zeros(1, dtype=np.int32), np.zeros(0, dtype=np.int32), np.zeros(0))
-        # artificial column per trip: feasibility from round one
-        self.h.addCols(
-            n, np.full(n, self.big), np.zeros(n), np.full(n, highspy.kHighsInf), n,
-            np.arange(n, dtype=np.int32), np.arange(n, dtype=np.int32), np.ones(n),
-        )
-
-    def add(self, cols: list[PricedColumn]) -> int:
-        """Append columns not in the LP (new ones, or purged ones priced again); returns how many."""
-        import highspy
-
-        ids: list[int] = []
-        for c in cols:
-            key = (c.start, c.legs)
-            j = self.key_id.get(key)
-            if j is None:
-                j = self.key_id[key] = len(self.columns)
-                self.columns.append(c)
-            elif j in self.lp_set:
-                continue
-            self.lp_set.add(j)
-            ids.append(j)
-        if not ids:
-            return 0
-        starts, idx = [], []
-        for j in ids:
-            starts.append(len(idx))
-            idx += sorted(self.columns[j].trips)
-        m = len(ids)
-        self.h.addCols(
-            m, np.array([self.columns[j].empty_km for j in ids], dtype=np.float64), np.zeros(m),
-            np.full(m, highspy.kHighsInf), len(idx), np.array(starts, dtype=np.int32),
-            np.array(idx, dtype=np.int32), np.ones(len(idx)),
-        )
-        self.in_lp += ids
-        return m
-
-    def solve(self) -> tuple[float, np.ndarray, np.ndarray]:
-        """LP optimum: (objective, row duals, x) with ``x[:N]`` the artificials, ``x[N + id]`` column ``id``."""
-        self.h.run()
-        status = self.h.getModelStatus()
-        if str(status) not in ("HighsModelStatus.kOptimal",):
-            raise RuntimeError(f"restricted master LP: HiGHS status {status}")
-        sol = self.h.getSolution()
-        info = self.h.getInfo()
-        obj = float(info.objective_function_value)
-        self.iterations = int(info.simplex_iteration_count)
-        n = self.n_trips
-        val = np.array(sol.col_value, dtype=np.float64)
-        x = np.zeros(n + len(self.columns))
-        x[:n] = val[:n]
-        x[n + np.array(self.in_lp, dtype=np.int64)] = val[n:]
-        if self.max_lp_columns and len(self.in_lp) > self.max_lp_columns:
-            self._purge(val, np.array(sol.col_dual, dtype=np.float64))
-        return obj, np.array(sol.row_dual, dtype=np.float64), x
-
-    def _purge(self, val: np.ndarray, dual: np.ndarray) -> None:
-        """Drop the nonbasic columns of largest reduced cost down to 2/3 of the cap.
-
-        They stay in :attr:`columns` (the final MIP sees them) and may come
-        back if priced again; the basis stays valid (only nonbasic columns at 0 go).
-        """
-        n = self.n_trips
-        pos = np.arange(len(self.in_lp))
-        ids = np.array(self.in_lp, dtype=np.int64)
-        cand = pos[(val[n:] <= 1e-9) & (dual[n:] > 1e-6) & ~np.isin(ids, list(self.fixed))]
-        n_drop = min(len(cand), len(self.in_lp) - (2 * self.max_lp_columns) // 3)
-        if n_drop <= 0:
-            return
-        drop = np.sort(cand[np.argsort(-dual[n:][cand], kind="stable")[:n_drop]])
-        self.h.deleteCols(len(drop), (n + drop).astype(np.int32))
-        keep = np.ones(len(self.in_lp), dtype=bool)
-        keep[drop] = False
-        self.lp_set.difference_update(int(j) for j in ids[drop])
-        self.in_lp = [int(j) for j in ids[keep]]
-        self.purged += int(n_drop)
-
-    def set_big(self, big: float) -> None:
-        """Change the cost of the artificial columns."""
-        self.big = float(big)
-        n = self.n_trips
-        self.h.changeColsCost(n, np.arange(n, dtype=np.int32), np.full(n, self.big))
-
-    def _position(self, col_id: int) -> int:
-        return self.n_trips + self.in_lp.index(int(col_id))
-
-    def fix(self, col_ids) -> None:
-        """Fix columns (by id) at 1."""
-        for j in col_ids:
-            self.fixed.add(int(j))
-            self.h.changeColBounds(self._position(j), 1.0, 1.0)
-
-    def release(self) -> None:
-        """Undo :meth:`fix`."""
-        for j in self.fixed:
-            self.h.changeColBounds(self._position(j), 0.0, math.inf)
-        self.fixed.clear()
+    lp: object  #: LPSolution of the last master solve (None if none)
+    bound: float  #: best Lagrangian bound of the node (objective units)
+    converged: bool  #: the last exact pricing at the LP duals found no column
+    pruned: bool  #: the bound reached the cutoff
 
 
-def _mip(columns: list[PricedColumn], n_trips: int, time_limit: float, seed: int,
-         objective: str = "empty", cap: float | None = None, start: np.ndarray | None = None):
-    """Binary set partitioning over ``columns``; returns (selected indices, status, bound)."""
-    import highspy
-
-    h = new_highs()
-    h.setOptionValue("time_limit", max(float(time_limit), 0.5))
-    h.setOptionValue("random_seed", int(seed))
-    h.setOptionValue("mip_rel_gap", 0.0)
-    h.setOptionValue("mip_abs_gap", 1.0 - 1e-6)  # integral objective: a gap below 1 is optimality
-    n = len(columns)
-    ones = np.ones(n_trips)
-    h.addRows(n_trips, ones, ones, 0, np.zeros(1, dtype=np.int32), np.zeros(0, dtype=np.int32), np.zeros(0))
-    starts, idx = [], []
-    for c in columns:
-        starts.append(len(idx))
-        idx += sorted(c.trips)
-    cost = np.array([c.empty_km for c in columns], dtype=np.float64)
-    obj = cost if objective == "empty" else np.ones(n)
-    h.addCols(n, obj, np.zeros(n), np.ones(n), len(idx), np.array(starts, dtype=np.int32),
-              np.array(idx, dtype=np.int32), np.ones(len(idx)))
-    h.changeColsIntegrality(n, np.arange(n, dtype=np.int32), np.array([highspy.HighsVarType.kInteger] * n))
-    if cap is not None:
-        h.addRow(-highspy.kHighsInf, float(cap), n, np.arange(n, dtype=np.int32), cost)
-    if start is not None:
-        sol = highspy.HighsSolution()
-        sol.col_value = list(map(float, start))
-        sol.value_valid = True
-        h.setSolution(sol)
-    h.run()
-    info = h.getInfo()
-    status = str(h.getModelStatus()).split(".")[-1]
-    if info.primal_solution_status != 2:  # kSolutionStatusFeasible
-        return None, status, float(info.mip_dual_bound)
-    x = np.array(h.getSolution().col_value)
-    return np.flatnonzero(x > 0.5), status, float(info.mip_dual_bound)
-
-
-class ColumnGeneration:
-    """One column-generation run over an instance (see the module docstring)."""
+class BranchAndPrice:
+    """One run over an instance (see the module docstring)."""
 
     def __init__(self, instance: Instance, options: ColgenOptions, seed: int = 0):
+        self.t0 = time.perf_counter()
         self.instance = instance
         self.options = options
         self.seed = int(seed)
         self.net = PricingNetwork.from_instance(instance)
-        n = instance.timetable.n_trips
-        self.n = n
-        # artificial cost: starts near the cost of one empty leg, so the duals
-        # stay on the scale of empty km; raised while artificials stay in the
-        # LP optimum (any cost keeps the bound valid: artificials only relax)
-        self.big_final = float(2 * instance.params.l_max_km + 1)
-        self.master = _Master(n, big=float(min(self.big_final, 2 * int(instance.network.km.max()))),
-                              max_lp_columns=options.max_lp_columns)
+        n, k = self.net.n_trips, self.net.n_stations
+        self.n, self.k = n, k
+        tie = options.tie_break_trains
+        self.tau = 1.0 / (n + 1) if tie else 0.0
+        self.scale = n + 1 if tie else 1
+        self.threads = options.threads or (os.cpu_count() or 1)
+        self.max_cols = options.max_columns or max(300, n // 2)
+        self.store = ColumnStore(n, k)
+        # artificial cost near two empty legs: keeps the duals on the scale of empty km (raised when needed)
+        art = float(min(2 * instance.params.l_max_km, 2 * int(instance.network.km.max())) + 1)
+        self.master = RestrictedMaster(self.store, self.tau, art_cost=art,
+                                       max_lp_columns=options.max_lp_columns or max(3000, 6 * n))
+        caps = self.net.origin_count.astype(np.float64).copy()
+        caps[self.net.maint_station] = n
+        self.caps = np.minimum(caps, n)
+        self.no_rules = ArcRules.none(n, k)
+        #: combined value above every plan's: at most N cycles, each of at most l_max empty km (rule "once")
+        self.plan_cap = self.combined(n * float(instance.params.l_max_km), n)
+        self.incumbent: np.ndarray | None = None
+        self.inc_cost = (math.inf, math.inf)  # (E, T)
+        self.inc_source = ""
+        self.root_bound = -math.inf
+        self.global_bound = -math.inf  # objective units
+        self.root_lp = None
+        self.converged_root = False
         self.log: list[dict] = []
-        self.best_bound = -math.inf
-        self.lp_obj = math.inf
-        self.converged = False
-        self.t0 = time.perf_counter()
+        self.stats = {"nodes": 0, "pruned": 0, "integral_nodes": 0, "mip_runs": 0, "max_depth": 0,
+                      "art_raises": 0, "open_at_end": 0, "trivial_multi": 0}
+        self.rounds = 0  # column-generation rounds so far (every phase)
+        self.last_mip_round = 0
+        self.mip_interval = options.mip_rounds
+        self.last_duals = None
+        self.stop_reason = ""
 
+    # ------------------------------------------------------------------ time
     def elapsed(self) -> float:
         return time.perf_counter() - self.t0
 
     def left(self) -> float:
         return self.options.time_limit - self.elapsed()
 
-    # ------------------------------------------------------------------
-    def initial_cover(self, deadline: float) -> np.ndarray | None:
-        """A greedy complete plan from the pricing; its columns start the master.
+    # ------------------------------------------------------------------ units
+    def combined(self, e: float, t: float) -> float:
+        return self.scale * e + (t if self.options.tie_break_trains else 0)
 
-        Repeatedly price with ``pi_t = 2 km_t`` on the uncovered trips (so the
-        reduced cost is minus the paper's weight ``2 full_km - empty_km``) and
-        take the returned columns, best first, that are disjoint from what is
-        covered. Returns the master column indices of the plan, or None when
-        some trip stayed uncovered (the artificial columns then cover it).
+    def int_bound(self, b: float) -> float:
+        """Least integer combined value ``C`` not excluded by the objective bound ``b``."""
+        if math.isinf(b):
+            return b
+        v = b * self.scale
+        return float(math.ceil(v - 1e-6 - 1e-12 * abs(v)))
+
+    @property
+    def inc_combined(self) -> float:
+        return self.combined(*self.inc_cost)
+
+    def closed(self, bound: float) -> bool:
+        """Whether a node (or the run) with objective bound ``bound`` cannot improve the incumbent enough.
+
+        Without an incumbent: whether ``bound`` exceeds the cost of every
+        possible plan (:attr:`plan_cap`), which proves that the node has no
+        complete plan at all.
+        """
+        c = self.inc_combined
+        if not math.isfinite(c):
+            return self.int_bound(bound) > self.plan_cap
+        return c - self.int_bound(bound) <= self.options.gap * c
+
+    # ------------------------------------------------------------------ incumbent
+    def offer(self, ids, source: str) -> bool:
+        """Take ``ids`` (store ids) as the incumbent if it is an exact cover better than the current one."""
+        if ids is None:
+            return False
+        ids = np.unique(np.asarray(ids, dtype=np.int64))
+        if not is_exact_cover(self.store, ids, self.n):
+            return False
+        e = float(self.store.empty_km[ids].sum())  # recomputed from the columns, never from a solver
+        t = float(len(ids))
+        if self.combined(e, t) < self.inc_combined:
+            self.incumbent, self.inc_cost, self.inc_source = ids, (e, t), source
+            self.log.append({"phase": "incumbent", "t": round(self.elapsed(), 3), "source": source,
+                             "empty_km": e, "trains": t})
+            return True
+        return False
+
+    # ------------------------------------------------------------------ start
+    def trivial_plan(self) -> np.ndarray | None:
+        """A complete plan of short cycles: each trip alone where possible, a cheap cycle through the rest.
+
+        See :meth:`complete`; returns store ids, or None if some trip could
+        not be covered that way.
+        """
+        t = self.elapsed()
+        self.single = single_trip_columns(self.net, threads=self.threads)
+        self.no_single = np.array([c is None for c in self.single])
+        plan = self.complete(np.zeros(0, dtype=np.int64), timed=False)  # the first plan: never cut short
+        self.stats["trivial_multi"] = 0 if plan is None else int(sum(len(self.store.trips_of(j)) > 1 for j in plan))
+        self.log.append({"phase": "trivial", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
+                         "no_single": int(self.no_single.sum()), "complete": plan is not None})
+        return plan
+
+    def complete(self, chosen, timed: bool = True) -> np.ndarray | None:
+        """Complete disjoint columns ``chosen`` (store ids) to a plan.
+
+        Each uncovered trip goes alone in its cheapest single-trip cycle. A
+        trip without one (for example one arriving too late to return empty
+        before the end of the period) gets the cycle of least empty km that
+        covers the most such trips among the uncovered ones (pricing with
+        duals ``2 l_max + 1`` on them, -1 on the other uncovered trips).
+        Returns store ids, or None when that fails.
+        """
+        chosen = [int(j) for j in chosen]
+        used = np.zeros(self.n, dtype=bool)
+        for j in chosen:
+            used[list(self.store.trips_of(j))] = True
+        need = self.no_single & ~used
+        multi: list = []
+        big = 2.0 * self.instance.params.l_max_km + 1
+        while need.any() and (not timed or self.left() > 0):
+            pi = np.where(need, big, -1.0)
+            res = price(self.net, pi, allowed=~used, max_columns=max(50, int(need.sum())), threads=self.threads)
+            took = 0
+            for c in res.columns:
+                tr = list(c.trips)
+                if used[tr].any() or not need[tr].any():
+                    continue
+                multi.append(c)
+                used[tr] = True
+                need[tr] = False
+                took += 1
+            if took == 0:
+                break
+        if need.any():
+            return None
+        cols = multi + [c for t, c in enumerate(self.single) if c is not None and not used[t]]
+        ids = self.store.add(cols)
+        self.master.add(ids)
+        return np.array(chosen + ids, dtype=np.int64)
+
+    def greedy_cover(self, deadline: float) -> np.ndarray | None:
+        """The paper's greedy by the pricing: duals ``2 km_t`` on the uncovered trips, disjoint columns best first.
+
+        The reduced cost is then minus the paper's weight ``2 full_km -
+        empty_km``; every returned column joins the master, the chosen ones
+        are completed by :meth:`complete`.
         """
         allowed = np.ones(self.n, dtype=bool)
         pi = 2.0 * self.instance.timetable.km.astype(np.float64)
         chosen: list[int] = []
-        while allowed.any() and self.elapsed() < deadline:
-            res = price(self.net, np.where(allowed, pi, 0.0), allowed=allowed, max_columns=self.options.max_columns)
+        for _ in range(GREEDY_ROUNDS):
+            if not allowed.any() or self.elapsed() >= deadline:
+                break
+            res = price(self.net, np.where(allowed, pi, 0.0), allowed=allowed, max_columns=self.max_cols,
+                        threads=self.threads)
             if not res.columns:
                 break
-            self.master.add(res.columns)
-            for c in res.columns:
-                if all(allowed[t] for t in c.trips):
-                    chosen.append(self.master.key_id[(c.start, c.legs)])
+            ids = self.store.add(res.columns)
+            self.master.add(ids)
+            for c, j in zip(res.columns, ids):
+                if allowed[list(c.trips)].all():
+                    chosen.append(j)
                     allowed[list(c.trips)] = False
-            self.log.append({"phase": "greedy", "t": round(self.elapsed(), 3), "columns": len(self.master.columns),
-                             "uncovered": int(allowed.sum())})
-        return None if allowed.any() else np.array(chosen, dtype=np.int64)
+        return self.complete(chosen)
 
-    def generate(self, allowed: np.ndarray | None = None, deadline: float | None = None, phase: str = "root"):
-        """Column generation to LP optimality (or the deadline); returns (obj, duals, x, proven).
+    def round_lp(self, lp, source: str = "rounding") -> None:
+        """LP rounding: the support's columns by decreasing value while disjoint, then :meth:`complete`."""
+        ids, x = lp.support(1e-6)
+        taken = np.zeros(self.n, dtype=bool)
+        chosen = []
+        for j in ids[np.argsort(-x, kind="stable")]:
+            t = list(self.store.trips_of(int(j)))
+            if not taken[t].any():
+                taken[t] = True
+                chosen.append(int(j))
+        self.offer(self.complete(chosen), source)
 
-        Dual smoothing (Wentges): pricing runs at ``alpha * center + (1 -
-        alpha) * pi``, the center being the duals of the best Lagrangian bound
-        so far; columns negative at the LP duals ``pi`` are added. When none
-        is (a mis-price), the round is repeated at ``pi`` itself, so the run
-        only stops after an exact round at the LP duals finds nothing.
-        """
+    # ------------------------------------------------------------------ bounds
+    def lagrangian(self, pi: np.ndarray, station_min: np.ndarray) -> float:
+        """``sum pi + sum_s n_s min(0, rc_s)`` at the worst ``n_s <= U_s``, ``sum n_s <= N``."""
+        rc = np.minimum(station_min, 0.0)
+        lb = float(pi.sum())
+        left = float(self.n)
+        for s in np.argsort(rc, kind="stable"):
+            if rc[s] >= 0 or left <= 0:
+                break
+            take = min(self.caps[s], left)
+            lb += take * float(rc[s])
+            left -= take
+        return lb
+
+    # ------------------------------------------------------------------ column generation
+    def generate(self, rules: ArcRules, decisions=(), allowed=None, deadline: float | None = None,
+                 phase: str = "root") -> _NodeLP:
+        """Column generation at a node to LP optimality, the deadline, or the cutoff."""
         opt = self.options
-        deadline = self.options.time_limit if deadline is None else deadline
+        deadline = opt.time_limit if deadline is None else deadline
         heuristic = opt.heuristic_labels > 0
         center, center_lb = None, -math.inf
+        node_lb = -math.inf
+        lp = None
+        true_node = allowed is None
         while True:
+            self.periodic_heuristic()
+            if self.elapsed() >= deadline:
+                return _NodeLP(lp, node_lb, False, False)
             t_lp = time.perf_counter()
-            obj, pi, x = self.master.solve()
+            sol = self.master.solve(time_limit=deadline - self.elapsed(), interior=IPM)
             t_lp = time.perf_counter() - t_lp
-            if allowed is not None:
-                pi = np.where(allowed, pi, 0.0)
-            if self.elapsed() > deadline:
-                return obj, pi, x, False
+            if sol is None:
+                return _NodeLP(lp, node_lb, False, False)
+            lp = sol
+            if true_node:
+                self.last_duals = sol.duals
+            self.rounds += 1
+            if true_node and self.rounds % ROUNDING_ROUNDS == 1:
+                self.round_lp(sol)
+            pi = sol.duals if allowed is None else np.where(allowed, sol.duals, 0.0)
+            if self.elapsed() >= deadline:
+                return _NodeLP(lp, node_lb, False, False)
             exact = not heuristic
             alpha = opt.smoothing if (center is not None and exact) else 0.0
             t_pr = time.perf_counter()
             while True:
                 pis = pi if alpha == 0 else alpha * center + (1 - alpha) * pi
                 res = price(self.net, pis, allowed=allowed, max_labels=0 if exact else opt.heuristic_labels,
-                            max_columns=opt.max_columns)
-                lb = float(pis.sum()) + self.n * min(0.0, res.min_rc)
+                            max_columns=self.max_cols, km_cost=1.0, col_cost=self.tau, rules=rules,
+                            threads=self.threads)
                 if exact:
-                    if allowed is None:
-                        self.best_bound = max(self.best_bound, lb)
+                    lb = self.lagrangian(pis, res.station_min_rc)
                     if lb > center_lb:
                         center, center_lb = pis.copy(), lb
-                cols = [c for c in res.columns if c.empty_km - float(pi[list(c.trips)].sum()) < -1e-6]
+                    if true_node:
+                        node_lb = max(node_lb, lb)
+                cols = [c for c in res.columns
+                        if c.empty_km + self.tau - float(pi[list(c.trips)].sum()) < -1e-6]
                 if cols or alpha == 0:
                     break
                 alpha = 0.0  # mis-price: retry at the LP duals
             t_pr = time.perf_counter() - t_pr
-            added = self.master.add(cols)
-            entry = {"phase": phase, "t": round(self.elapsed(), 3), "lp": obj, "exact": exact, "alpha": alpha,
-                     "min_rc": res.min_rc, "added": added, "columns": len(self.master.columns),
-                     "labels": res.n_labels, "lp_s": round(t_lp, 4), "iters": self.master.iterations,
+            added = self.master.add(self.store.add(cols))
+            entry = {"phase": phase, "t": round(self.elapsed(), 3), "lp": sol.objective, "exact": exact,
+                     "alpha": alpha, "min_rc": res.min_rc, "added": added, "columns": len(self.store),
+                     "labels": res.n_labels, "lp_s": round(t_lp, 4), "iters": sol.iterations,
                      "price_s": round(t_pr, 4)}
-            if exact:
+            if exact and true_node:
                 entry["lagrangian"] = lb
             self.log.append(entry)
+            if true_node and self.closed(node_lb):
+                return _NodeLP(lp, node_lb, False, True)
+            tail = 0.25 * opt.gap if true_node else max(0.25 * opt.gap, DIVE_TOLERANCE)
+            if (exact and alpha == 0 and sol.artificial.max() <= 1e-9
+                    and -self.lagrangian(np.zeros(1), res.station_min_rc) <= tail * abs(sol.objective)):
+                # converged within a quarter of the target gap: the LP value minus its Lagrangian bound
+                return _NodeLP(lp, node_lb, True, False)
             if added == 0:
-                if exact and allowed is None and np.any(x[: self.n] > 1e-6) and self.master.big < self.big_final:
-                    self.master.set_big(min(4 * self.master.big, self.big_final))
+                if not exact:
+                    heuristic = False  # confirm with an exact round
+                    continue
+                if true_node and sol.artificial.max() > 1e-9 and self.master.art_cost < 1e9:
+                    # artificial columns in the optimum: make them dearer (the bound stays valid)
+                    self.master.set_art_cost(4 * self.master.art_cost)
+                    self.stats["art_raises"] += 1
                     center, center_lb = None, -math.inf
                     continue
-                if exact:
-                    return obj, pi, x, True
-                heuristic = False  # confirm with an exact round
-            else:
-                heuristic = opt.heuristic_labels > 0
+                return _NodeLP(lp, node_lb, True, False)
+            heuristic = opt.heuristic_labels > 0
 
-    # ------------------------------------------------------------------
-    def bound(self) -> float:
-        """Integer lower bound on the empty km (ceil of the best Lagrangian bound)."""
-        if not math.isfinite(self.best_bound):
-            return 0.0
-        return float(max(0, math.ceil(self.best_bound - 1e-6)))
+    # ------------------------------------------------------------------ heuristics
+    def reduced_costs(self, pi: np.ndarray) -> np.ndarray:
+        """Reduced cost of every stored column at duals ``pi``."""
+        st = self.store
+        if not len(st):
+            return np.zeros(0)
+        sums = np.add.reduceat(pi[st.trip_idx], st.trip_ptr[:-1]) if len(st.trip_idx) else np.zeros(len(st))
+        return st.empty_km + self.tau - sums
 
-    def dive(self, deadline: float) -> np.ndarray | None:
-        """Fix-and-regenerate dive; returns the plan it ends in (column indices) or None.
+    def periodic_heuristic(self, force: bool = False) -> None:
+        """A restricted-master MIP, every ``mip_interval`` rounds (doubled after each MIP that found nothing).
 
-        Every round: column generation to LP optimality over the trips not yet
-        covered by fixed columns, then fix the columns at 1 and the largest
-        fractional one (on large LPs the largest tenth of the fractional
-        columns, pairwise disjoint). Ends when the LP is integral (a plan), when it needs
-        an artificial column (a dead end), or at the deadline. The columns it
-        meets stay in the master for the final MIP.
+        Over the ``4 N`` stored columns of least reduced cost at the last LP
+        duals and the incumbent's columns; see :func:`~rsbench.solvers.master.cover_mip`.
         """
-        n_art = self.n
+        opt = self.options
+        if not force and self.rounds - self.last_mip_round < self.mip_interval:
+            return
+        self.last_mip_round = self.rounds
+        if self.incumbent is not None and self.closed(self.global_bound):
+            return
+        limit = min(opt.mip_seconds, 0.5 * self.left())
+        if limit < 0.05:
+            return
+        t = time.perf_counter()
+        ids = np.arange(len(self.store))
+        if self.last_duals is not None and len(ids) > 4 * self.n:
+            rc = self.reduced_costs(self.last_duals)
+            ids = np.argsort(rc, kind="stable")[: 4 * self.n]
+            if self.incumbent is not None:
+                ids = np.union1d(ids, self.incumbent)
+        sel = cover_mip(self.store, np.sort(ids), self.n, self.tau, limit, self.seed, start=self.incumbent)
+        self.stats["mip_runs"] += 1
+        better = self.offer(sel, "mip")
+        self.mip_interval = opt.mip_rounds if better else 2 * self.mip_interval
+        self.log.append({"phase": "mip", "t": round(self.elapsed(), 3), "columns": int(len(ids)),
+                         "seconds": round(time.perf_counter() - t, 3), "improved": better})
+
+    def dive(self, rules: ArcRules, deadline: float, lp=None) -> None:
+        """Fix-and-price dive from the current node (``lp``: its solved LP); offers the plan it ends in.
+
+        Each round fixes the LP's 1-columns and the ``k`` largest fractional
+        ones (pairwise disjoint) and re-generates columns over the trips not
+        yet covered. ``k`` starts at a fiftieth of the fractional columns,
+        doubles while the LP value does not rise (by more than 0.01 %) and
+        halves when it rises by more than 1 %. Ends when the LP is integral
+        (a plan), needs an artificial column, or at the deadline.
+        """
         allowed = np.ones(self.n, dtype=bool)
         fixed: list[int] = []
-        plan = None
+        k, prev = 0, None
+        last, done = lp, False
         while self.elapsed() < deadline:
-            obj, pi, x, proven = self.generate(allowed=allowed, deadline=deadline, phase="dive")
-            if np.any(x[:n_art] > 1e-6):
-                break  # artificial columns needed: the fixing went wrong
-            xr = x[n_art:]
-            frac = np.flatnonzero((xr > 1e-6) & (xr < 1 - 1e-6))
-            if len(frac) == 0:
-                plan = np.flatnonzero(xr > 0.5)
+            if lp is None:
+                res = self.generate(rules, allowed=allowed, deadline=deadline, phase="dive")
+                last = res.lp if res.lp is not None else last
+                if res.lp is None or not res.converged:
+                    break
+                lp = res.lp
+            if np.any(lp.artificial[allowed] > 1e-6):
                 break
-            fix = [int(j) for j in np.flatnonzero(xr >= 1 - 1e-6) if j not in fixed]
-            # the largest fractional columns, pairwise disjoint: one, or a tenth
-            # of the fractional ones on large LPs (fewer regeneration rounds)
+            ids, x = lp.support()
+            frac = (x > 1e-6) & (x < 1 - 1e-6)
+            if not frac.any():
+                self.offer(np.concatenate([np.array(fixed, dtype=np.int64), ids[x > 0.5]]), "dive")
+                done = True
+                break
+            n_frac = int(frac.sum())
+            if prev is None:
+                k = max(1, n_frac // 50)
+            else:
+                rise = (lp.objective - prev) / max(abs(prev), 1.0)
+                k = min(2 * k, max(1, n_frac // 4)) if rise <= 1e-4 else (max(1, k // 2) if rise > 1e-2 else k)
+            prev = lp.objective
+            fix = [int(j) for j in ids[x >= 1 - 1e-6] if int(j) not in fixed]
             taken = np.zeros(self.n, dtype=bool)
-            want = max(1, len(frac) // 10)
-            for j in frac[np.argsort(-xr[frac], kind="stable")]:
-                t = list(self.master.columns[int(j)].trips)
+            fids, fx = ids[frac], x[frac]
+            want = k
+            for j in fids[np.argsort(-fx, kind="stable")]:
+                t = list(self.store.trips_of(int(j)))
                 if not taken[t].any():
                     fix.append(int(j))
                     taken[t] = True
@@ -445,154 +554,283 @@ class ColumnGeneration:
             self.master.fix(fix)
             fixed += fix
             for j in fix:
-                allowed[list(self.master.columns[j].trips)] = False
+                allowed[list(self.store.trips_of(j))] = False
+            lp = None
+        if not done:  # stopped early (deadline, artificials): round what it has, the fixed columns first
+            if last is not None:
+                self.round_lp(last, "dive-rounding")
+            else:
+                self.offer(self.complete(fixed), "dive-rounding")
         self.master.release()
-        return plan
+
+    # ------------------------------------------------------------------ nodes
+    def node_rules(self, decisions) -> ArcRules:
+        if not decisions:
+            return self.no_rules
+        return ArcRules.from_decisions(self.n, self.k, self.net.pos, [(d.a, d.b, d.value) for d in decisions])
+
+    def enter(self, decisions) -> ArcRules:
+        """Make the master and the pricing respect ``decisions``."""
+        if decisions:
+            store = self.store
+            self.master.restrict(lambda ids: branching.compatible(store, decisions, ids))
+        else:
+            self.master.restrict(None)
+        return self.node_rules(decisions)
+
+    def evaluate(self, node: branching.Node, deadline: float):
+        """Price node ``node``; returns ("pruned" | "integral" | "branch" | "limit", arc or None)."""
+        rules = self.enter(node.decisions)
+        res = self.generate(rules, node.decisions, deadline=deadline, phase="root" if node.depth == 0 else "node")
+        node.bound = max(node.bound, res.bound)
+        if node.depth == 0:
+            self.root_bound = max(self.root_bound, res.bound)
+            self.root_lp = res.lp
+            self.converged_root = res.converged
+        if res.pruned or (res.converged and self.closed(node.bound)):
+            return "pruned", None
+        if not res.converged:
+            return "limit", None
+        lp = res.lp
+        ids, x = lp.support()
+        codes, flows = branching.arc_flows(self.store, ids, x)
+        arc = branching.choose_arc(codes, flows, self.n + self.k)
+        if arc is None:
+            self.offer(branching.plan_from_flows(self.store, ids, x), "lp" if node.depth == 0 else "node")
+            return "integral", None
+        return "branch", arc
+
+    def search(self) -> None:
+        """Root, heuristics and the tree, after :meth:`trivial_plan`."""
+        opt = self.options
+        t = self.elapsed()
+        self.offer(self.greedy_cover(deadline=t + 0.25 * opt.time_limit), "greedy")
+        self.log.append({"phase": "greedy", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
+                         "columns": len(self.store)})
+        root = branching.Node(-math.inf, 0)
+        self.global_bound = -math.inf
+        self.tolerance_bound = math.inf  # least bound of the nodes closed by the gap tolerance only
+        counter = 1
+        open_nodes: list = []
+        current = root
+        dived = False
+
+        def close(nd) -> None:
+            self.stats["pruned"] += 1
+            if self.incumbent is not None and self.int_bound(nd.bound) < self.inc_combined:
+                self.tolerance_bound = min(self.tolerance_bound, nd.bound)
+
+        while current is not None or open_nodes:
+            if current is None:
+                current = heapq.heappop(open_nodes)
+            node, current = current, None
+            if self.closed(node.bound):
+                close(node)
+                continue
+            if self.left() <= 0:
+                heapq.heappush(open_nodes, node)
+                break
+            self.stats["nodes"] += 1
+            self.stats["max_depth"] = max(self.stats["max_depth"], node.depth)
+            what, arc = self.evaluate(node, deadline=opt.time_limit)
+            if node.depth == 0:
+                self.global_bound = node.bound
+            if what == "limit":
+                heapq.heappush(open_nodes, node)
+                break
+            if node.depth == 0 and what == "branch":
+                if opt.dive and self.left() > 1:
+                    dived = True
+                    self.dive(self.enter(()), deadline=self.elapsed() + 0.5 * self.left(), lp=self.root_lp)
+                if not self.closed(node.bound):
+                    self.periodic_heuristic(force=True)
+            if what == "branch" and self.closed(node.bound):
+                what = "pruned"  # the heuristics closed the gap
+            if what == "pruned":
+                close(node)
+            elif what == "integral":
+                self.stats["integral_nodes"] += 1
+            elif not opt.branching:
+                heapq.heappush(open_nodes, node)
+                break
+            else:
+                a, b, _ = arc
+                kids = [branching.Node(node.bound, counter + v, node.decisions + (branching.Decision(a, b, v),),
+                                       node.depth + 1) for v in (1, 0)]
+                counter += 2
+                if opt.node_selection == "depth":
+                    current = kids[0]
+                    heapq.heappush(open_nodes, kids[1])
+                else:
+                    for kid in kids:
+                        heapq.heappush(open_nodes, kid)
+            bounds = [nd.bound for nd in open_nodes] + ([current.bound] if current is not None else [])
+            self.global_bound = min(bounds + [self.tolerance_bound])
+            if self.closed(self.global_bound):
+                break
+        self.stats["open_at_end"] = len(open_nodes) + (current is not None)
+        self.stats["dived"] = dived
+        rest = [nd.bound for nd in open_nodes] + ([current.bound] if current is not None else [])
+        # inf when the tree is exhausted with every node's bound at the incumbent: the incumbent is optimal
+        self.global_bound = min(rest + [self.tolerance_bound])
+        self.enter(())
 
 
-def run_colgen(
-    instance: Instance,
-    *,
-    seed: int = 0,
-    time_limit: float = 60.0,
-    gap: float = 1e-3,
-    max_columns: int = 300,
-    heuristic_labels: int = 0,
-    dive: bool = True,
-    tie_break_trains: bool = True,
-    smoothing: float = 0.5,
-    max_lp_columns: int = 6000,
-) -> Result:
-    """Minimum-empty-km complete plan by column generation and price-and-branch.
+def _check_instance(instance) -> None:
+    if not isinstance(instance, Instance):
+        raise TypeError(f"instance: expected an Instance, got {type(instance).__name__}")
+    check_maintenance_rule(instance.params)
+
+
+def run_colgen(instance: Instance, *, seed: int = 0, options: ColgenOptions | None = None, **overrides) -> Result:
+    """Least-empty-km (then fewest-trains) complete plan by branch-and-price.
 
     Parameters
     ----------
     instance : Instance
     seed : int
-        HiGHS ``random_seed`` of the MIPs (the column generation itself is
-        deterministic).
-    time_limit : float
-        Wall seconds for the whole run.
-    gap : float
-        Target relative gap; the run stops once ``(objective - bound) /
-        objective <= gap``.
-    max_columns, heuristic_labels, dive, tie_break_trains, smoothing, max_lp_columns
-        See :class:`ColgenOptions`.
+        HiGHS ``random_seed`` of the MIPs (everything else is deterministic).
+    options : ColgenOptions, optional
+        Defaults when omitted.
+    **overrides
+        Fields of :class:`ColgenOptions` (an unknown name raises ValueError
+        listing the valid ones).
 
     Returns
     -------
     Result
-        ``objective`` the empty km of the plan, ``bound`` the proven lower
-        bound (see the module docstring), status OPTIMAL when the gap is
-        within ``gap``, LIMIT when time ran out first (plan and bound kept),
-        INFEASIBLE when some trip is in no feasible cycle. ``raw`` holds the
-        round log, ``lp_bound`` (the converged LP value, None if not
-        converged), ``lagrangian_bound``, ``n_columns``, ``mip_status``,
-        ``dived``, ``trains``.
+        ``objective`` the plan's empty km, ``bound`` a proven lower bound on
+        them; status OPTIMAL when the combined gap is within ``gap``, LIMIT
+        when the time ran out first (with the best plan and the bound),
+        INFEASIBLE when a trip is in no feasible cycle. ``raw``: ``trains``,
+        ``trains_bound`` (fewest trains a plan of the incumbent's empty km
+        can have, when those are proven optimal), ``combined`` /
+        ``combined_bound`` (``C``), ``root_bound`` (the root's Lagrangian
+        bound, objective units ``E + tau T``), ``lagrangian_bound`` (the
+        run's final bound in those units: the least over the open nodes, at
+        most the incumbent's value), ``lp_bound`` (the converged root LP,
+        None if not converged), ``n_columns``, ``nodes``, ``source``, ``log``.
     """
-    if not isinstance(instance, Instance):
-        raise TypeError(f"instance: expected an Instance, got {type(instance).__name__}")
-    opts = ColgenOptions(time_limit=time_limit, gap=gap, max_columns=max_columns,
-                         heuristic_labels=heuristic_labels, dive=dive, tie_break_trains=tie_break_trains, smoothing=smoothing,
-                         max_lp_columns=max_lp_columns)
-    wall0 = time.perf_counter()
-    cpu0 = time.process_time()
-    cg = ColumnGeneration(instance, opts, seed)
-    tt = instance.timetable
-    raw: dict = {"dived": False}
-    greedy = cg.initial_cover(deadline=0.2 * opts.time_limit)
-    # the root may use 70 % of the time: the rest is kept for the dive and the MIP
-    obj_lp, pi, x, proven = cg.generate(deadline=ROOT_SHARE * opts.time_limit)
-    if proven:
-        cg.converged = True
-        cg.lp_obj = obj_lp
-    art = x[: cg.n]
-    raw["artificial_in_lp"] = float(art.sum())
-    bound = cg.bound()
+    _check_instance(instance)
+    opts = make_options(ColgenOptions, options, overrides)
+    warm_up()  # numba kernels compiled or loaded before any clock starts
+    wall0, cpu0 = time.perf_counter(), time.process_time()
+    bp = BranchAndPrice(instance, opts, seed)
+    bp.t0 = wall0
+    trivial = bp.trivial_plan()
+    if trivial is None:
+        from ..instances.checks import unserviceable_trips
 
-    def finish(status, sel, termination, mip_status=""):
-        res = Result("colgen", status, termination=termination, version=_version())
-        res.bound = bound
-        res.raw = raw
-        raw.update(
-            log=cg.log, lp_bound=cg.lp_obj if cg.converged else None, lagrangian_bound=cg.best_bound,
-            n_columns=len(cg.master.columns), purged=cg.master.purged, mip_status=mip_status,
-        )
-        if sel is not None:
-            cols = [cg.master.columns[j] for j in sel]
-            pool = CyclePool.from_cycles(tt, 2, [(c.start, c.legs, c.maint_stop) for c in cols])
-            res.plan = pool.to_plan(range(len(cols)))
-            res.objective = float(sum(c.empty_km for c in cols))
-            raw["trains"] = len(cols)
-            res.metrics = _metrics(res.plan, instance)
-        res.seconds = time.perf_counter() - wall0
-        res.cpu_seconds = time.process_time() - cpu0
-        return res
+        bad = unserviceable_trips(instance)
+        if bad:
+            res = Result("colgen", Status.INFEASIBLE, version=_version(),
+                         termination=f"trip {bad[0]!r} is in no feasible cycle ({len(bad)} such trips)")
+            res.seconds = time.perf_counter() - wall0
+            res.cpu_seconds = time.process_time() - cpu0
+            return res
+    bp.offer(trivial, "trivial")
+    bp.search()
+    return _result(bp, instance, wall0, cpu0)
 
-    cols = cg.master.columns
-    covered = np.zeros(cg.n, dtype=bool)
-    for c in cols:
-        covered[list(c.trips)] = True
-    if proven and not covered.all():
-        t = int(np.flatnonzero(~covered)[0])
-        return finish(Status.INFEASIBLE, None, f"trip {tt.ids[t]!r} is in no feasible cycle")
-    if not covered.all():
-        return finish(Status.LIMIT, None, "time limit before every trip was in a column")
 
-    cost = lambda sel: float(sum(cols[j].empty_km for j in sel))  # noqa: E731
-    xr = x[cg.n :]
-    sel, best, mip_status = None, None, ""
-    if greedy is not None:
-        sel, best = greedy, cost(greedy)
-        raw["source"] = "greedy"
-    if raw["artificial_in_lp"] <= 1e-6 and np.all((xr < 1e-6) | (xr > 1 - 1e-6)):
-        lp_sel = np.flatnonzero(xr > 0.5)  # the LP solution is integral
-        if best is None or cost(lp_sel) < best:
-            sel, best = lp_sel, cost(lp_sel)
-            raw["source"] = "lp"
-    if (best is None or relative_gap(best, bound) > opts.gap) and opts.dive and cg.left() > 1:
-        raw["dived"] = True
-        t_dive = time.perf_counter()
-        d = cg.dive(deadline=cg.elapsed() + 0.5 * cg.left())
-        raw["dive_s"] = time.perf_counter() - t_dive
-        cols = cg.master.columns
-        if d is not None and (best is None or cost(d) < best):
-            sel, best = d, cost(d)
-            raw["source"] = "dive"
-    if (best is None or relative_gap(best, bound) > opts.gap) and cg.left() > 0.5:
-        t_mip = time.perf_counter()
-        start = None
-        if sel is not None:
-            start = np.zeros(len(cols))
-            start[sel] = 1
-        sel2, mip_status, _ = _mip(cols, cg.n, max(cg.left(), 1.0), seed, start=start)
-        raw["mip_s"] = time.perf_counter() - t_mip
-        if sel2 is not None and (best is None or cost(sel2) < best):
-            sel, best = sel2, cost(sel2)
-            raw["source"] = "mip"
-    if sel is None:
-        return finish(Status.LIMIT, None, f"no integer plan over the generated columns (MIP {mip_status})")
-    t_tb = time.perf_counter()
-    if opts.tie_break_trains and cg.left() > 0.5:
-        start = np.zeros(len(cols))
-        start[sel] = 1
-        sel3, _, _ = _mip(cols, cg.n, min(max(cg.left(), 1.0), 10.0), seed,
-                          objective="trains", cap=best + 0.5, start=start)
-        if sel3 is not None and len(sel3) <= len(sel) and sum(cols[j].empty_km for j in sel3) <= best:
-            sel = sel3
-    raw["tie_break_s"] = time.perf_counter() - t_tb
-    g = relative_gap(best, bound)
-    if g is not None and g <= opts.gap:
-        return finish(Status.OPTIMAL, sel, f"gap {g:.2e} <= {opts.gap:g}", mip_status)
-    why = "LP converged" if cg.converged else "time limit during column generation"
-    return finish(Status.LIMIT, sel, f"gap {g:.2e} > {opts.gap:g} ({why})", mip_status)
+def _result(bp: BranchAndPrice, instance: Instance, wall0: float, cpu0: float) -> Result:
+    opts = bp.options
+    res = Result("colgen", Status.LIMIT, version=_version())
+    res.raw.update(
+        log=bp.log, n_columns=len(bp.store), purged=bp.master.purged, source=bp.inc_source,
+        root_bound=bp.root_bound,
+        lagrangian_bound=min(bp.global_bound, bp.inc_cost[0] + bp.tau * bp.inc_cost[1]),
+        lp_bound=bp.root_lp.objective if (bp.converged_root and bp.root_lp is not None) else None,
+        threads=bp.threads, max_columns=bp.max_cols, tau=bp.tau, **bp.stats,
+    )
+    if bp.incumbent is None:  # only when the trivial plan failed and no heuristic found a plan
+        if bp.global_bound == math.inf:  # every node closed without a plan: each bound above every plan's cost
+            res.status = Status.INFEASIBLE
+            res.termination = (f"no set of cycles covers every trip exactly once (Lagrangian bounds above "
+                               f"the cost of any plan; {bp.stats['nodes']} nodes)")
+        else:
+            res.status = Status.LIMIT
+            res.termination = ("time limit before a complete plan was found (some trip has no single-trip "
+                               "cycle) or infeasibility was proven")
+    else:
+        e, t = bp.inc_cost
+        c_inc = bp.inc_combined
+        c_lb = min(bp.int_bound(bp.global_bound), c_inc)  # global_bound = inf: the tree is exhausted
+        if opts.tie_break_trains:
+            e_lb = math.ceil((c_lb - bp.n) / bp.scale) if math.isfinite(c_lb) else 0
+        else:
+            e_lb = c_lb if math.isfinite(c_lb) else 0
+        res.objective = float(e)
+        res.bound = float(min(max(e_lb, 0), e))
+        cols = [bp.store.columns[int(j)] for j in bp.incumbent]
+        pool = CyclePool.from_cycles(instance.timetable, 2, [(c.start, c.legs, c.maint_stop) for c in cols])
+        res.plan = pool.to_plan(range(len(cols)))
+        res.metrics = _metrics(res.plan, instance)
+        gap_c = 0.0 if c_lb >= c_inc else ((c_inc - c_lb) / c_inc if math.isfinite(c_lb) else math.inf)
+        res.raw.update(trains=int(t), combined=c_inc, combined_bound=c_lb if math.isfinite(c_lb) else None,
+                       combined_gap=gap_c if math.isfinite(gap_c) else None)
+        if opts.tie_break_trains and res.bound >= e:
+            res.raw["trains_bound"] = int(max(1, c_lb - bp.scale * e))
+        nodes = f"{bp.stats['nodes']} nodes"
+        if gap_c <= opts.gap:
+            res.status = Status.OPTIMAL
+            what = "empty km, then trains" if opts.tie_break_trains else "empty km"
+            res.termination = f"optimal in {what} (combined gap {gap_c:.2e} <= {opts.gap:g}; {nodes})"
+        elif not opts.branching and bp.converged_root and bp.stop_reason != "time":
+            res.termination = f"combined gap {gap_c:.2e} > {opts.gap:g} after the root (branching off; {nodes})"
+        else:
+            where = "tree" if bp.converged_root else "root column generation"
+            res.termination = (f"time limit in the {where}: combined gap {gap_c:.2e} > {opts.gap:g} "
+                               f"({nodes}, {bp.stats['open_at_end']} open)")
+    res.seconds = time.perf_counter() - wall0
+    res.cpu_seconds = time.process_time() - cpu0
+    return res
+
+
+def priced_pool(instance: Instance, *, seed: int = 0, time_limit: float = 60.0, max_columns: int | None = None,
+                options: ColgenOptions | None = None) -> CyclePool:
+    """The mode-2 columns that column generation generates at the root, as a pool.
+
+    Runs the root of :func:`run_colgen` (no dive, no branching) for at most
+    ``time_limit`` seconds and returns every column it generated and kept
+    (each a feasible cycle, once each, with its smallest feasible
+    maintenance stop); with ``max_columns``, the ones of least reduced cost
+    at the last duals. The trivial plan's columns are among them, so the
+    pool holds a complete plan whenever the instance has one that way.
+
+    Examples
+    --------
+    >>> from rsbench.instances.generator import generate_sized
+    >>> pool = priced_pool(generate_sized(12, 3, seed=1), time_limit=10)
+    >>> pool.mode, pool.n_cycles > 0
+    (2, True)
+    >>> priced_pool(generate_sized(12, 3, seed=1), max_columns=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: max_columns: expected a whole number >= 1, got 0
+    """
+    _check_instance(instance)
+    if max_columns is not None:
+        whole(max_columns, "max_columns", 1)
+    base = options if options is not None else ColgenOptions()
+    opts = dataclasses.replace(base, time_limit=time_limit, branching=False, dive=False)
+    warm_up()
+    bp = BranchAndPrice(instance, opts, seed)
+    bp.offer(bp.trivial_plan(), "trivial")
+    bp.evaluate(branching.Node(-math.inf, 0), deadline=opts.time_limit)
+    st = bp.store
+    ids = np.arange(len(st))
+    if max_columns is not None and len(ids) > max_columns:
+        pi = bp.root_lp.duals if bp.root_lp is not None else np.zeros(bp.n)
+        rc = np.array([c.empty_km + bp.tau - pi[list(c.trips)].sum() for c in st.columns])
+        ids = np.sort(np.argsort(rc, kind="stable")[:max_columns])
+    cols = [st.columns[int(j)] for j in ids]
+    return CyclePool.from_cycles(instance.timetable, 2, [(c.start, c.legs, c.maint_stop) for c in cols])
 
 
 def _metrics(plan, instance: Instance) -> dict:
-    try:
-        from ..formulations.validate import validate
-    except ImportError:  # pragma: no cover
-        return {}
+    from ..formulations.validate import validate
+
     rep = validate(plan, instance.timetable, instance.params)
     return {
         "empty_km": rep.empty_km, "full_km": rep.full_km, "trains": rep.trains, "weight": rep.weight,

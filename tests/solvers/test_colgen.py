@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from rsbench.formulations.enumerate import enumerate_cycles
+from rsbench.formulations.pool import CyclePool
 from rsbench.solvers.ilp import solve_pool
 from rsbench.formulations.validate import validate
 from rsbench.instances.generator import generate_sized
@@ -24,13 +25,30 @@ SMALL = [
 ]
 
 
-def _ilp_optimum(inst: Instance) -> float | None:
+def _ilp_optimum(inst: Instance) -> tuple[float, int] | None:
+    """(empty km, trains) of the partitioning ILP over the full mode-2 pool, or None if it has no plan."""
     pool = enumerate_cycles(inst.timetable, inst.params, mode=2)
     res = solve_pool(pool, kind="partitioning", mip_rel_gap=0.0)
     if res.status == Status.INFEASIBLE:
         return None
     assert res.status == Status.OPTIMAL
-    return res.objective
+    return res.objective, res.raw["trains"]
+
+
+def _objective_units(inst: Instance, best: tuple[float, int]) -> float:
+    """The master objective ``E + T / (N + 1)`` of a plan of ``E`` empty km and ``T`` trains."""
+    return best[0] + best[1] / (inst.timetable.n_trips + 1)
+
+
+def _check_bounds(inst, res, best) -> None:
+    """Every bound colgen reports is at most the optimum (in its own units)."""
+    opt = _objective_units(inst, best)
+    assert res.bound <= best[0]
+    assert res.raw["root_bound"] <= opt + 1e-6
+    assert res.raw["lagrangian_bound"] <= opt + 1e-6
+    if res.raw["lp_bound"] is not None:  # None when the root was closed by its bound before the LP converged
+        assert res.raw["root_bound"] <= res.raw["lp_bound"] + 1e-6 <= opt + 2e-6
+    assert res.raw["combined_bound"] <= (inst.timetable.n_trips + 1) * best[0] + best[1]
 
 
 @pytest.mark.parametrize("name,make", SMALL, ids=[n for n, _ in SMALL])
@@ -42,23 +60,23 @@ def test_colgen_optimum_equals_the_enumerated_ilp(name, make):
         assert res.status == Status.INFEASIBLE
         return
     assert res.status == Status.OPTIMAL, res.termination
-    assert res.objective == want
-    assert res.bound <= res.objective
-    assert res.raw["lp_bound"] <= want + 1e-6  # the LP bound never exceeds the integer optimum
-    assert res.raw["lagrangian_bound"] <= want + 1e-6
+    assert (res.objective, res.raw["trains"]) == want  # empty km, then trains
+    assert res.bound == res.objective
+    _check_bounds(inst, res, want)
     rep = validate(res.plan, inst.timetable, inst.params)
     assert rep.valid and rep.complete, rep.violations
     assert rep.empty_km == res.objective == res.metrics["empty_km"]
-    assert res.metrics["trains"] == len(res.plan.cycles)
+    assert res.metrics["trains"] == len(res.plan.cycles) == res.raw["trains"]
 
 
 def test_lp_bound_below_integer_optimum_with_a_gap_left():
-    """With the dive and the MIP off, the plan is any incumbent; the bound must stay below it."""
+    """With the dive, the MIP and branching off, the plan is any incumbent; the bounds stay below the optimum."""
     inst = generate_sized(24, 4, seed=9)
-    res = run_colgen(inst, time_limit=60, dive=False)
+    want = _ilp_optimum(inst)
+    res = run_colgen(inst, time_limit=60, dive=False, branching=False, mip_rounds=10**6)
     assert res.status in (Status.OPTIMAL, Status.LIMIT)
-    assert res.bound <= res.objective
-    assert res.raw["lp_bound"] <= res.objective + 1e-6
+    assert (res.objective, res.raw["trains"]) >= want
+    _check_bounds(inst, res, want)
 
 
 def test_same_seed_same_plan():
@@ -92,9 +110,10 @@ def test_result_carries_bound_gap_and_round_log():
     inst = generate_sized(20, 3, seed=1)
     res = run_colgen(inst, time_limit=60)
     assert res.gap is not None and res.gap <= 1e-3
-    log = res.raw["log"]
-    assert log and log[-1]["exact"] and log[-1]["added"] == 0  # the last round proves the LP optimum
+    rounds = [e for e in res.raw["log"] if e["phase"] == "root"]
+    assert rounds and all(e["exact"] for e in rounds)
     assert np.isfinite(res.raw["lagrangian_bound"])
+    assert max(e["lagrangian"] for e in rounds) == res.raw["root_bound"]
 
 
 def test_purging_the_master_keeps_the_optimum():
@@ -102,5 +121,73 @@ def test_purging_the_master_keeps_the_optimum():
     want = _ilp_optimum(inst)
     res = run_colgen(inst, time_limit=60, gap=0.0, max_lp_columns=30, smoothing=0.0)
     assert res.raw["purged"] > 0
-    assert res.status == Status.OPTIMAL and res.objective == want
-    assert res.raw["lp_bound"] <= want + 1e-6
+    assert res.status == Status.OPTIMAL and (res.objective, res.raw["trains"]) == want
+    _check_bounds(inst, res, want)
+
+
+@pytest.mark.parametrize("field,value", [("maintenance_rule", "interval"), ("maintenance_stations", ["HAM", "X"])])
+def test_maintenance_rules_beyond_the_paper_refused(field, value):
+    """Until the pricing has the km-since-maintenance resource, colgen refuses them, naming the field."""
+    import dataclasses
+
+    if field not in {f.name for f in dataclasses.fields(Params)}:
+        pytest.skip(f"Params has no field {field} yet (branch rules)")
+    inst = generate_sized(10, 3, seed=0)
+    if field == "maintenance_stations":
+        home = inst.params.maintenance_station
+        value = [home, next(c for c in inst.timetable.network.codes if c != home)]
+    params = dataclasses.replace(inst.params, **{field: value})
+    bad = Instance(inst.name, inst.timetable, params)
+    with pytest.raises(ValueError, match=field):
+        run_colgen(bad, time_limit=5)
+
+
+def test_maintenance_guard_reads_fields_that_params_may_not_have_yet():
+    from types import SimpleNamespace
+
+    from rsbench.solvers.pricing import check_maintenance_rule
+
+    check_maintenance_rule(SimpleNamespace(maintenance_station="H"))  # before the fields exist: the paper's rule
+    check_maintenance_rule(SimpleNamespace(maintenance_station="H", maintenance_rule="once",
+                                           maintenance_stations=["H"]))
+    with pytest.raises(ValueError, match="maintenance_rule"):
+        check_maintenance_rule(SimpleNamespace(maintenance_station="H", maintenance_rule="interval"))
+    with pytest.raises(ValueError, match="maintenance_stations"):
+        check_maintenance_rule(SimpleNamespace(maintenance_station="H", maintenance_stations=["H", "A"]))
+
+
+@pytest.mark.parametrize("time_limit", [0.01, 0.3, 1.5])
+def test_every_limit_returns_a_complete_plan_and_a_valid_bound(time_limit):
+    """paper-190 (optimum 6,927 empty km, 47 trains) under limits far below what a proof needs."""
+    from rsbench.instances.generator import generate
+
+    inst = generate("paper-190", seed=0)
+    res = run_colgen(inst, time_limit=time_limit)
+    assert res.status in (Status.LIMIT, Status.OPTIMAL), res.termination
+    rep = validate(res.plan, inst.timetable, inst.params)
+    assert rep.valid and rep.complete, rep.violations[:3]
+    assert rep.empty_km == res.objective and rep.trains == res.raw["trains"]
+    assert 0 <= res.bound <= 6927 <= res.objective
+    assert res.raw["lagrangian_bound"] <= 6927 + 47 / 191 + 1e-6
+
+
+def test_trivial_plan_of_single_trip_cycles_is_valid():
+    """The first incumbent: each trip alone where the semantics allow it, a short cycle for the rest."""
+    from rsbench.instances.generator import generate
+    from rsbench.solvers.colgen import BranchAndPrice
+
+    for inst in (generate("paper-190", seed=0), generate_sized(30, 5, seed=1), tiny_instance(23, n=9, k=3)):
+        bp = BranchAndPrice(inst, ColgenOptions(), seed=0)
+        ids = bp.trivial_plan()
+        assert ids is not None
+        cols = [bp.store.columns[int(j)] for j in ids]
+        assert sorted(t for c in cols for t in c.trips) == list(range(inst.timetable.n_trips))
+        multi = [c for c in cols if len(c.trips) > 1]
+        assert len(multi) <= int(bp.no_single.sum())  # each longer cycle takes a trip that cannot go alone
+        assert all(bp.no_single[list(c.trips)].any() for c in multi)
+        assert all(c == bp.single[c.trips[0]] for c in cols if len(c.trips) == 1)
+
+        pool = CyclePool.from_cycles(inst.timetable, 2, [(c.start, c.legs, c.maint_stop) for c in cols])
+        rep = validate(pool.to_plan(range(len(cols))), inst.timetable, inst.params)
+        assert rep.valid and rep.complete, rep.violations[:3]
+        assert rep.empty_km == sum(c.empty_km for c in cols)

@@ -120,7 +120,7 @@ def test_method(name):
 
 
 #: known faults, each with its reason (strict: a fix turns the xfail into a failure, so the entry goes)
-KNOWN = {"colgen": "colgen ends at 'limit without a plan' instead of proving infeasibility"}
+KNOWN: dict[str, str] = {}
 
 
 def _no_cover_param(name):
