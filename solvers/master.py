@@ -219,8 +219,11 @@ class RestrictedMaster:
         self.iterations = int(info.simplex_iteration_count) + int(info.ipm_iteration_count)
         n = self.n
         val = np.array(sol.col_value, dtype=np.float64)
-        out = LPSolution(info.objective_function_value, np.array(sol.row_dual, dtype=np.float64),
-                         np.array(self.in_lp, dtype=np.int64), val[n:], val[:n], self.iterations)
+        ids = np.array(self.in_lp, dtype=np.int64)
+        # the objective recomputed from the values, never read from the solver
+        objective = self.art_cost * float(val[:n].sum()) + float(self.cost(ids) @ val[n:])
+        out = LPSolution(objective, np.array(sol.row_dual, dtype=np.float64), ids, val[n:], val[:n],
+                         self.iterations)
         if self.max_lp_columns and len(self.in_lp) > self.max_lp_columns:
             self._purge(val, np.array(sol.col_dual, dtype=np.float64))
         return out
