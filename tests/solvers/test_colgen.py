@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from rsbench.formulations.enumerate import enumerate_cycles
+from rsbench.formulations.plan import Plan
 from rsbench.formulations.pool import CyclePool
 from rsbench.solvers.ilp import solve_pool
 from rsbench.formulations.validate import validate
@@ -191,3 +192,78 @@ def test_trivial_plan_of_single_trip_cycles_is_valid():
         rep = validate(pool.to_plan(range(len(cols))), inst.timetable, inst.params)
         assert rep.valid and rep.complete, rep.violations[:3]
         assert rep.empty_km == sum(c.empty_km for c in cols)
+
+
+def test_no_numba_compilation_after_the_warm_up():
+    """The time limit never counts JIT: after ``warm_up`` runs (branching, dive, label caps) compile nothing.
+
+    In a fresh interpreter, so that no other test has compiled the kernels
+    already; numba's disk cache may load them, which is what warm_up is for.
+    """
+    import json
+    import subprocess
+    import sys
+
+    code = """
+import json, sys
+import numba
+from numba.core.registry import CPUDispatcher
+import rsbench.solvers.pricing as P
+from rsbench.solvers.colgen import run_colgen
+from rsbench.instances.generator import generate_sized
+
+def sigs():
+    out = {}
+    for name, mod in list(sys.modules.items()):
+        if name.startswith("rsbench"):
+            for k, f in vars(mod).items():
+                if isinstance(f, CPUDispatcher):
+                    out[name + "." + k] = len(f.signatures)
+    return out
+
+P.warm_up()
+inst = generate_sized(40, 5, seed=0)
+before = sigs()
+res = run_colgen(inst, time_limit=60, gap=0.0)
+nodes = res.raw["nodes"]
+res = run_colgen(generate_sized(12, 3, seed=1), time_limit=60, heuristic_labels=2, dive=False)
+after = sigs()
+new = {k: [before.get(k, 0), v] for k, v in after.items() if v != before.get(k, 0)}
+print(json.dumps({"new": new, "nodes": nodes, "kernels": sum(1 for v in before.values() if v)}))
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    got = json.loads(out.stdout.strip().splitlines()[-1])
+    assert got["nodes"] > 1 and got["kernels"] >= 5  # the tree was searched, the pricing kernels were loaded
+    assert got["new"] == {}, f"compiled inside the clock: {got['new']}"
+
+
+def test_tie_break_fewest_trains_proven():
+    """Issue 12.5: ``generate --trips 40 --stations 5 --seed 3`` has 5,966 empty km with 14 trains at best
+    (the exact ILP over the full mode-2 pool; the slow test re-derives it); colgen proves both."""
+    inst = generate_sized(40, 5, seed=3)
+    res = run_colgen(inst, time_limit=60, gap=0.0)
+    assert res.status == Status.OPTIMAL, res.termination
+    assert (res.objective, res.raw["trains"]) == (5966, 14)
+    assert res.bound == 5966 and res.raw["trains_bound"] == 14
+    assert res.raw["combined"] == res.raw["combined_bound"] == 41 * 5966 + 14
+    off = run_colgen(inst, time_limit=60, gap=0.0, tie_break_trains=False)  # empty km only: same km, trains free
+    assert off.status == Status.OPTIMAL and off.objective == 5966 and "trains_bound" not in off.raw
+
+
+def test_priced_pool_holds_feasible_distinct_cycles_and_a_complete_plan():
+    from rsbench.solvers.colgen import priced_pool
+
+    inst = generate_sized(30, 4, seed=2)
+    pool = priced_pool(inst, time_limit=30)
+    assert pool.mode == 2 and pool.n_cycles > inst.timetable.n_trips
+    cycles = pool.to_plan(range(pool.n_cycles)).cycles
+    for cyc in cycles:  # each cycle alone: valid (only incomplete)
+        rep = validate(Plan((cyc,)), inst.timetable, inst.params)
+        assert rep.valid, rep.violations[:3]
+    assert len({(c.start, c.legs) for c in cycles}) == pool.n_cycles  # once each
+    best = _ilp_optimum(inst)
+    got = solve_pool(pool, kind="partitioning", mip_rel_gap=0.0)
+    assert got.status == Status.OPTIMAL and (got.objective, got.raw["trains"]) >= best
+    small = priced_pool(inst, time_limit=30, max_columns=40)
+    assert small.n_cycles == 40

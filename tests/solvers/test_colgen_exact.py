@@ -1,0 +1,49 @@
+"""Slow: colgen against full mode-2 enumeration + the partitioning ILP on 50 generated instances (issue 18).
+
+Each must end OPTIMAL with the ILP's (empty km, trains) within 60 s, and a
+plan the validator accepts. ``make test-slow`` runs it; the benchmark
+``bench/benchmarks/bench_colgen.py::test_exact_fifty`` records the times.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from rsbench.formulations.enumerate import enumerate_cycles
+from rsbench.formulations.validate import validate
+from rsbench.instances.generator import generate_sized
+from rsbench.solvers.colgen import run_colgen
+from rsbench.solvers.ilp import solve_pool
+from rsbench.solvers.result import Status
+
+#: (trips, stations, seed): 20-80 trips, 2-8 stations; the issue's two 40-trip cases first
+FIFTY = [(40, 5, 0), (40, 5, 3)] + [
+    (20 + (i * 13) % 61, 2 + (i * 5) % 7, 100 + i) for i in range(48)
+]
+LIMIT_S = 60.0
+
+
+def ilp_optimum(inst):
+    """(empty km, trains) of the partitioning ILP over the full mode-2 pool, or None without a plan."""
+    pool = enumerate_cycles(inst.timetable, inst.params, mode=2)
+    res = solve_pool(pool, kind="partitioning", mip_rel_gap=0.0)
+    if res.status == Status.INFEASIBLE:
+        return None
+    assert res.status == Status.OPTIMAL, res.termination
+    return res.objective, res.raw["trains"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("trips,stations,seed", FIFTY, ids=[f"{t}x{s}-{d}" for t, s, d in FIFTY])
+def test_colgen_reaches_the_enumerated_optimum(trips, stations, seed):
+    inst = generate_sized(trips, stations, seed=seed)
+    want = ilp_optimum(inst)
+    res = run_colgen(inst, time_limit=LIMIT_S, gap=0.0)
+    if want is None:
+        assert res.status == Status.INFEASIBLE, res.termination
+        return
+    assert res.status == Status.OPTIMAL, res.termination
+    assert (res.objective, res.raw["trains"]) == want
+    assert res.bound == want[0]
+    rep = validate(res.plan, inst.timetable, inst.params)
+    assert rep.valid and rep.complete and rep.empty_km == want[0] and rep.trains == want[1]
