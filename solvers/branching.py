@@ -86,11 +86,25 @@ def arc_flows(store: ColumnStore, ids: np.ndarray, values: np.ndarray):
     return uniq, np.bincount(inv, weights=flows, minlength=len(uniq))
 
 
-def choose_arc(codes: np.ndarray, flows: np.ndarray, n_codes: int, tol: float = 1e-6):
-    """The most fractional arc ``(a, b, flow)`` (ties: the smallest code), or None if all are integral."""
+def choose_arc(codes: np.ndarray, flows: np.ndarray, n_codes: int, n_trips: int | None = None,
+               tol: float = 1e-6):
+    """The arc to branch on ``(a, b, flow)``, or None if every flow is integral.
+
+    With ``n_trips``, the fractional arcs at a start station (``N+s -> j``
+    or ``i -> N+s``) come first: they decide where cycles begin and end,
+    which moves the bound on the degenerate LPs of our timetables far more
+    than an arc between two trips (measured: the 46-trip case of the slow
+    test closes in 6 s instead of staying open after 60 s). Among the
+    candidates, the most fractional; ties: the smallest code.
+    """
     frac = (flows > tol) & (flows < 1 - tol)
     if not frac.any():
         return None
+    if n_trips is not None:
+        a_all, b_all = np.divmod(codes, n_codes)
+        outer = frac & ((a_all >= n_trips) | (b_all >= n_trips))
+        if outer.any():
+            frac = outer
     cand = np.flatnonzero(frac)
     i = cand[np.argmin(np.abs(flows[cand] - 0.5), axis=0)]
     a, b = divmod(int(codes[i]), n_codes)

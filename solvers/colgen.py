@@ -594,7 +594,7 @@ class BranchAndPrice:
         lp = res.lp
         ids, x = lp.support()
         codes, flows = branching.arc_flows(self.store, ids, x)
-        arc = branching.choose_arc(codes, flows, self.n + self.k)
+        arc = branching.choose_arc(codes, flows, self.n + self.k, self.n)
         if arc is None:
             self.offer(branching.plan_from_flows(self.store, ids, x), "lp" if node.depth == 0 else "node")
             return "integral", None

@@ -16,9 +16,11 @@ from rsbench.solvers.colgen import run_colgen
 from rsbench.solvers.ilp import solve_pool
 from rsbench.solvers.result import Status
 
-#: (trips, stations, seed): 20-80 trips, 2-8 stations; the issue's two 40-trip cases first
+#: (trips, stations, seed): 20-80 trips, 2-8 stations (3 for an odd count, which 2 cannot balance);
+#: the issue's two 40-trip cases first
 FIFTY = [(40, 5, 0), (40, 5, 3)] + [
-    (20 + (i * 13) % 61, 2 + (i * 5) % 7, 100 + i) for i in range(48)
+    (t, 3 if (k == 2 and t % 2) else k, 100 + i)
+    for i, t, k in ((i, 20 + (i * 13) % 61, 2 + (i * 5) % 7) for i in range(48))
 ]
 LIMIT_S = 60.0
 
