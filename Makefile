@@ -6,7 +6,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 PYTEST  := $(BIN)/python -m pytest
 
-.PHONY: venv demo test test-slow ci-fresh bench report-reference report-db2019 report-qaoa clean
+.PHONY: venv demo test test-slow ci-fresh bench report-reference report-db2019 report-qaoa report-scale clean
 
 venv: $(STAMP)
 
@@ -45,6 +45,11 @@ report-reference: $(STAMP)
 	$(BIN)/rsbench sweep reports/paper-190/sweep.toml --out reports/paper-190/results.jsonl --workers 2
 	$(BIN)/rsbench report reports/paper-190/results.jsonl --out reports/paper-190/ --title "rsbench reference report: paper-190" \
 		--note "Records made by \`make report-reference\`: \`rsbench sweep reports/paper-190/sweep.toml --out reports/paper-190/results.jsonl --workers 2\` (resumable)."
+
+# Column generation's scale ladder (issue 12.4; DB 2019 rows need ../shared/data): each row
+# in its own process with a 600 s limit, plus greedy and dnc where they finish.
+report-scale: $(STAMP)
+	$(BIN)/python -m rsbench.scale_report --out reports/scale
 
 # The real DB 2019 timetable (needs ../shared/data): import, sweep, report.
 report-db2019: $(STAMP)

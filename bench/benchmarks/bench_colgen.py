@@ -1,10 +1,15 @@
-"""Column generation: proven gaps on paper-190, the real DB 2019 timetable, growing sizes.
+"""Column generation: exact optima, proven gaps on paper-190, the real DB 2019 timetable, growing sizes.
 
-``pytest --benchmark-only bench/benchmarks/bench_colgen.py``. Targets (issue 7):
+``pytest --benchmark-only bench/benchmarks/bench_colgen.py``. Targets (issues 7, 12, 18):
 
-- ``paper-190`` to a proven gap of at most 0.1 % in under 60 s;
-- the real 2-day, 5-hub DB Fernverkehr 2019 timetable (about 640 legs) to a
-  gap of at most 1 % within 10 minutes (skipped when
+- the 50 generated instances of ``tests/solvers/test_colgen_exact.py``
+  (20-80 trips): the optimum of full mode-2 enumeration + the partitioning
+  ILP in (empty km, trains), each within 60 s (``test_exact_fifty``);
+- ``paper-190`` optimal (seed 0: 6,927 empty km, 47 trains), faster than
+  the committed 2.4-4.1 s (recorded, not asserted);
+- every time limit ends with a complete plan (``test_tiny_limits``);
+- the real 2-day, 5-hub DB Fernverkehr 2019 timetable (623 legs) optimal
+  at 12,205 empty km and 115 trains within 10 minutes (skipped when
   ``../shared/data/gtfs/db-fv-2019`` is absent);
 - the growing-size sweep past the sizes where full mode-2 enumeration stops:
   for every size, ``extra_info`` records whether ``enumerate_cycles(mode=2)``
@@ -46,14 +51,58 @@ def _record(benchmark, res) -> None:
     )
 
 
+def _load() -> str:
+    import os
+
+    return " ".join(f"{v:.2f}" for v in os.getloadavg())
+
+
+def test_exact_fifty(benchmark):
+    """Colgen against enumeration + the partitioning ILP on the slow test's 50 instances (ILP outside the clock)."""
+    from tests.solvers.test_colgen_exact import FIFTY, LIMIT_S, ilp_optimum
+
+    cases = [(generate_sized(t, k, seed=d), (t, k, d)) for t, k, d in FIFTY]
+    want = {key: ilp_optimum(inst) for inst, key in cases}
+    got = {}
+
+    def run_all():
+        for inst, key in cases:
+            got[key] = run_colgen(inst, time_limit=LIMIT_S, gap=0.0)
+
+    load = _load()
+    benchmark.pedantic(run_all, rounds=1, iterations=1)
+    rows = {f"{t}x{k}-{d}": {"status": r.status.value, "empty_km": r.objective, "trains": r.raw.get("trains"),
+                             "want": want[(t, k, d)], "seconds": round(r.seconds, 3), "nodes": r.raw.get("nodes")}
+            for (t, k, d), r in got.items()}
+    exact = [key for key, r in got.items()
+             if r.status.value == "optimal" and (r.objective, r.raw.get("trains")) == want[key]]
+    benchmark.extra_info.update(load_before=load, cases=rows, exact=len(exact), of=len(cases),
+                                max_seconds=max(r.seconds for r in got.values()))
+    assert len(exact) == len(cases), sorted(set(got) - set(exact))
+
+
 @pytest.mark.parametrize("seed", [0, 1])
 def test_paper190_proven_gap(benchmark, seed):
     inst = generate("paper-190", seed=seed)
+    load = _load()
     res = benchmark.pedantic(run_colgen, args=(inst,), kwargs={"seed": seed, "time_limit": 60.0}, rounds=1,
                              iterations=1)
     _record(benchmark, res)
+    benchmark.extra_info.update(load_before=load, committed_seconds="2.4-4.1 s (README, before branch-and-price)")
     assert res.metrics["valid"] and res.metrics["complete"]
     assert res.gap is not None and res.gap <= 1e-3, res.termination
+    if seed == 0:
+        assert (res.objective, res.raw["trains"]) == (6927, 47)
+
+
+@pytest.mark.parametrize("time_limit", [0.05, 0.5, 2.0])
+def test_tiny_limits(benchmark, time_limit):
+    """Every limit ends with a complete, validated plan and a valid bound (numba compiled before the clock)."""
+    inst = generate("paper-190", seed=0)
+    res = benchmark.pedantic(run_colgen, args=(inst,), kwargs={"time_limit": time_limit}, rounds=1, iterations=1)
+    _record(benchmark, res)
+    assert res.plan is not None and res.metrics["valid"] and res.metrics["complete"]
+    assert res.bound <= 6927 <= res.objective
 
 
 @pytest.mark.skipif(not FEED.is_dir(), reason=f"real GTFS feed not found at {FEED}")
@@ -61,11 +110,14 @@ def test_db2019_five_hubs(benchmark):
     from rsbench.instances.gtfs import import_gtfs
 
     inst, _ = import_gtfs(FEED, "KOE,MUC,BER,FRA,HAM", "2019-05-14,2019-05-15")
+    load = _load()
     res = benchmark.pedantic(run_colgen, args=(inst,), kwargs={"time_limit": 600.0}, rounds=1, iterations=1)
     _record(benchmark, res)
-    benchmark.extra_info["n_trips"] = inst.timetable.n_trips
+    benchmark.extra_info.update(n_trips=inst.timetable.n_trips, load_before=load,
+                                committed_seconds="66 s (reports/db-2019, before branch-and-price)")
     assert res.plan is not None and res.metrics["valid"] and res.metrics["complete"]
     assert res.gap is not None and res.gap <= 1e-2, res.termination
+    assert (res.objective, res.raw["trains"]) == (12205, 115)
 
 
 @pytest.mark.parametrize("n_trips,n_stations,limit", [(100, 5, 120), (190, 5, 120), (300, 5, 120), (400, 8, 120),

@@ -1,0 +1,231 @@
+"""The scale ladder of column generation (issue 12.4): ``make report-scale`` -> ``reports/scale/``.
+
+Rows (two-day part): the real DB Fernverkehr 2019 timetable of 2019-05-14/15
+between 5, 9 and 13 hubs, and ``generate_sized(n, 13, days=2)`` for ``n`` =
+400, 800, 1,600, 3,200 and 6,400 trips. The 3-, 4- and 7-day rows of the
+``"interval"`` maintenance rule are listed as pending until the pricing has
+that rule (:data:`PENDING`).
+
+Each row runs in its own interpreter (``python -m rsbench.scale_report
+--row NAME``) under a wall-clock timeout, so that its peak RSS is its own;
+it prints one JSON record: trips, columns, the root LP value, the best plan
+(empty km and trains, checked by the validator), the proven bound, the gap,
+seconds and peak RSS, and the paper's pipelines (``greedy``, ``dnc``) where
+they finish within their run timeout. The driver writes ``results.jsonl``,
+``README.md`` (the table and how it was made) and ``seconds_vs_trips.png``
+(log-log, with the exponent of a least-squares line through the colgen
+rows), each atomically.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+__all__ = ["ROWS", "PENDING", "run_row", "main"]
+
+FEED = Path("../shared/data/gtfs/db-fv-2019")
+DATES = "2019-05-14,2019-05-15"
+#: name -> how to make the instance: ("gtfs", hubs) or ("sized", trips)
+ROWS = {
+    "db-5hub-2d": ("gtfs", 5),
+    "db-9hub-2d": ("gtfs", 9),
+    "db-13hub-2d": ("gtfs", 13),
+    "gen-400": ("sized", 400),
+    "gen-800": ("sized", 800),
+    "gen-1600": ("sized", 1600),
+    "gen-3200": ("sized", 3200),
+    "gen-6400": ("sized", 6400),
+}
+#: the week-long rows of issue 12.3/12.4, waiting for the "interval" rule in the pricing
+PENDING = ["db-5hub-3d-interval", "db-5hub-4d-interval", "db-5hub-7d-interval"]
+COLGEN_LIMIT_S = 600.0
+PIPELINE_TIMEOUT_S = 600.0
+
+
+def _instance(name: str, feed: Path):
+    from rsbench.instances.generator import generate_sized
+    from rsbench.instances.gtfs import import_gtfs
+    from rsbench.instances.networks import HUBS_13
+
+    kind, size = ROWS[name]
+    if kind == "gtfs":
+        inst, _ = import_gtfs(feed, ",".join(HUBS_13[:size]), DATES, name=name)
+        return inst
+    return generate_sized(size, 13, seed=0, days=2, name=name)
+
+
+def _peak_rss_mib() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # kB on Linux
+
+
+def run_row(name: str, feed: Path, method: str = "colgen", time_limit: float = COLGEN_LIMIT_S) -> dict:
+    """Solve one row with ``method`` in this process; the record of :mod:`rsbench.scale_report`."""
+    from rsbench.formulations.validate import validate
+    from rsbench.solvers.api import solve
+    from rsbench.solvers.warmup import warm_up
+
+    inst = _instance(name, feed)
+    opts = {"time_limit": time_limit}
+    warm_up(method, opts)
+    t0 = time.perf_counter()
+    res = solve(inst, method, seed=0, **opts)
+    secs = time.perf_counter() - t0
+    rec = {"row": name, "method": method, "trips": inst.timetable.n_trips, "status": res.status.value,
+           "seconds": round(secs, 2), "peak_rss_mib": round(_peak_rss_mib(), 1), "termination": res.termination}
+    if res.plan is not None:
+        rep = validate(res.plan, inst.timetable, inst.params)
+        rec.update(empty_km=rep.empty_km, trains=rep.trains, valid=bool(rep.valid and rep.complete))
+    if method == "colgen":
+        rec.update(bound=res.bound, gap=res.gap, columns=res.raw.get("n_columns"), lp_bound=res.raw.get("lp_bound"),
+                   root_bound=res.raw.get("root_bound"), nodes=res.raw.get("nodes"))
+    return rec
+
+
+def _child(name: str, feed: Path, method: str, timeout: float) -> dict:
+    cmd = [sys.executable, "-m", "rsbench.scale_report", "--row", name, "--method", method, "--feed", str(feed)]
+    t0 = time.perf_counter()
+    try:
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout + 120)
+    except subprocess.TimeoutExpired:
+        return {"row": name, "method": method, "status": "timeout", "seconds": round(time.perf_counter() - t0, 1)}
+    lines = [ln for ln in out.stdout.splitlines() if ln.startswith("{")]
+    if out.returncode != 0 or not lines:
+        return {"row": name, "method": method, "status": "error", "termination": out.stderr.strip()[-300:]}
+    return json.loads(lines[-1])
+
+
+def _fmt(v, nd=0):
+    if v is None:
+        return "-"
+    if isinstance(v, float):
+        return f"{v:,.{nd}f}"
+    return f"{v:,}" if isinstance(v, int) else str(v)
+
+
+def _markdown(records: list[dict], command: str, load: str) -> str:
+    cg = {r["row"]: r for r in records if r["method"] == "colgen"}
+    pipes = {(r["row"], r["method"]): r for r in records if r["method"] != "colgen"}
+    lines = [
+        "# Scale ladder: column generation (issue 12.4, two-day part)", "",
+        f"Made by `{command}` on {platform.node()} ({os.cpu_count()} cores), load before the run: {load}.",
+        f"colgen: `time_limit` {COLGEN_LIMIT_S:g} s per row (whole run; numba kernels compiled before the clock); "
+        f"pipelines: `greedy`, `dnc` with the same time limit and a run timeout. Each row in its own process "
+        "(peak RSS is that process's). Every plan checked by `rsbench.formulations.validate`.", "",
+        "| row | trips | columns | root LP | bound | best plan (empty km / trains) | gap | seconds | peak RSS MiB "
+        "| greedy | dnc |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name in ROWS:
+        r = cg.get(name)
+        if r is None:
+            continue
+        plan = f"{_fmt(r.get('empty_km'))} / {_fmt(r.get('trains'))}" if "empty_km" in r else r["status"]
+        gap = "-" if r.get("gap") is None else f"{100 * r['gap']:.2f} %"
+        cells = []
+        for m in ("greedy", "dnc"):
+            p = pipes.get((name, m))
+            if p is None:
+                cells.append("not run")
+            elif "empty_km" in p:
+                cells.append(f"{_fmt(p['empty_km'])} / {_fmt(p['trains'])} in {p['seconds']:.0f} s")
+            else:
+                cells.append(p["status"])
+        lp = r.get("lp_bound")
+        lines.append(f"| {name} | {_fmt(r.get('trips'))} | {_fmt(r.get('columns'))} | "
+                     f"{_fmt(lp, 1) if lp is not None else '-'} | {_fmt(r.get('bound'))} | {plan} | {gap} | "
+                     f"{_fmt(r.get('seconds'), 1)} | {_fmt(r.get('peak_rss_mib'))} | {cells[0]} | {cells[1]} |")
+    for name in PENDING:
+        lines.append(f"| {name} | pending: the `interval` maintenance rule is not in the pricing yet | | | | | | | | | |")
+    exp = _exponent([r for r in cg.values() if r.get("trips") and r.get("seconds")])
+    lines += ["", f"Fitted exponent of seconds against trips (least squares in log-log over the rows above): "
+              f"{exp:.2f}." if exp is not None else "", "", "![seconds against trips](seconds_vs_trips.png)", ""]
+    return "\n".join(lines)
+
+
+def _exponent(rows: list[dict]) -> float | None:
+    import numpy as np
+
+    if len(rows) < 2:
+        return None
+    x = np.log([r["trips"] for r in rows])
+    y = np.log([max(r["seconds"], 1e-3) for r in rows])
+    return float(np.polyfit(x, y, 1)[0])
+
+
+def _plot(records: list[dict], path: Path) -> bytes:
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for method, marker in (("colgen", "o"), ("greedy", "s"), ("dnc", "^")):
+        pts = sorted((r["trips"], r["seconds"]) for r in records
+                     if r["method"] == method and r.get("trips") and r.get("seconds") and "empty_km" in r)
+        if pts:
+            ax.loglog(*zip(*pts), marker=marker, label=method)
+    ax.set_xlabel("trips")
+    ax.set_ylabel("wall seconds")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m rsbench.scale_report", description=__doc__.splitlines()[0])
+    p.add_argument("--out", type=Path, help="report folder (results.jsonl, README.md, seconds_vs_trips.png)")
+    p.add_argument("--rows", default=",".join(ROWS), help="comma-separated rows (default: all)")
+    p.add_argument("--pipelines", action=argparse.BooleanOptionalAction, default=True,
+                   help="also run greedy and dnc on each row")
+    p.add_argument("--feed", type=Path, default=FEED, help="DB 2019 GTFS folder")
+    p.add_argument("--row", help=argparse.SUPPRESS)
+    p.add_argument("--method", default="colgen", help=argparse.SUPPRESS)
+    a = p.parse_args(argv)
+    if a.row:  # child: one row, one JSON line
+        if a.row not in ROWS:
+            p.error(f"--row: expected one of {', '.join(ROWS)}, got {a.row!r}")
+        print(json.dumps(run_row(a.row, a.feed, a.method)))
+        return 0
+    if a.out is None:
+        p.error("--out: required")
+    rows = [r.strip() for r in a.rows.split(",") if r.strip()]
+    bad = [r for r in rows if r not in ROWS]
+    if bad:
+        p.error(f"--rows: unknown {', '.join(bad)}; valid: {', '.join(ROWS)}")
+    from rsbench.instances.files import atomic_write_files
+
+    load = " ".join(f"{v:.2f}" for v in os.getloadavg())
+    records = []
+    for name in rows:
+        if ROWS[name][0] == "gtfs" and not a.feed.is_dir():
+            records.append({"row": name, "method": "colgen", "status": f"skipped: no feed at {a.feed}"})
+            continue
+        for method in ("colgen",) + (("greedy", "dnc") if a.pipelines else ()):
+            rec = _child(name, a.feed, method, COLGEN_LIMIT_S if method == "colgen" else PIPELINE_TIMEOUT_S)
+            records.append(rec)
+            print(json.dumps(rec), file=sys.stderr)
+    command = "make report-scale" if len(rows) == len(ROWS) else f"python -m rsbench.scale_report --rows {a.rows}"
+    a.out.mkdir(parents=True, exist_ok=True)
+    atomic_write_files({
+        a.out / "results.jsonl": "".join(json.dumps(r) + "\n" for r in records),
+        a.out / "README.md": _markdown(records, command, load),
+        a.out / "seconds_vs_trips.png": _plot(records, a.out / "seconds_vs_trips.png"),
+    })
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,36 @@
+"""The scale-ladder report: its table, the fitted exponent, the pending interval rows, bad rows refused."""
+
+from __future__ import annotations
+
+import pytest
+
+from rsbench import scale_report as sr
+
+
+def _records():
+    recs = []
+    for n in (400, 800, 1600):
+        recs.append({"row": f"gen-{n}", "method": "colgen", "trips": n, "status": "optimal", "seconds": 0.001 * n**1.5,
+                     "empty_km": n, "trains": n // 5, "valid": True, "bound": n, "gap": 0.0, "columns": 10 * n,
+                     "lp_bound": n - 0.5, "peak_rss_mib": 100.0})
+        recs.append({"row": f"gen-{n}", "method": "greedy", "trips": n, "status": "feasible", "seconds": 2.0,
+                     "empty_km": 2 * n, "trains": n // 4})
+    return recs
+
+
+def test_exponent_of_a_power_law():
+    assert sr._exponent([r for r in _records() if r["method"] == "colgen"]) == pytest.approx(1.5)
+
+
+def test_markdown_has_every_row_the_pending_ones_and_the_command():
+    md = sr._markdown(_records(), "make report-scale", "1.00 1.00 1.00")
+    for n in (400, 800, 1600):
+        assert f"| gen-{n} | {n:,} |" in md
+    assert all(p in md for p in sr.PENDING) and "make report-scale" in md and "exponent" in md
+    assert "not run" in md  # dnc was not run in these records
+
+
+def test_unknown_rows_are_refused(capsys, tmp_path):
+    with pytest.raises(SystemExit):
+        sr.main(["--out", str(tmp_path), "--rows", "gen-400,nope"])
+    assert "nope" in capsys.readouterr().err
