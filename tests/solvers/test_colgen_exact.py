@@ -23,15 +23,25 @@ FIFTY = [(40, 5, 0), (40, 5, 3)] + [
     for i, t, k in ((i, 20 + (i * 13) % 61, 2 + (i * 5) % 7) for i in range(48))
 ]
 LIMIT_S = 60.0
+#: the oracle's own limit: on a few cases (67 trips on 4 stations: 423,207 cycles) the ILP proves nothing in 300 s
+ORACLE_LIMIT_S = 900.0
+
+
+class OracleOpen(Exception):
+    """The enumeration ILP stopped without proving its optimum: ``(objective, bound)`` in empty km."""
 
 
 def ilp_optimum(inst):
-    """(empty km, trains) of the partitioning ILP over the full mode-2 pool, or None without a plan."""
+    """(empty km, trains) of the partitioning ILP over the full mode-2 pool, or None without a plan.
+
+    Raises :class:`OracleOpen` when the ILP stops at its limit without a proof.
+    """
     pool = enumerate_cycles(inst.timetable, inst.params, mode=2)
-    res = solve_pool(pool, kind="partitioning", mip_rel_gap=0.0)
+    res = solve_pool(pool, kind="partitioning", mip_rel_gap=0.0, time_limit=ORACLE_LIMIT_S)
     if res.status == Status.INFEASIBLE:
         return None
-    assert res.status == Status.OPTIMAL, res.termination
+    if res.status != Status.OPTIMAL:
+        raise OracleOpen(res.objective, res.bound)
     return res.objective, res.raw["trains"]
 
 
@@ -39,8 +49,15 @@ def ilp_optimum(inst):
 @pytest.mark.parametrize("trips,stations,seed", FIFTY, ids=[f"{t}x{s}-{d}" for t, s, d in FIFTY])
 def test_colgen_reaches_the_enumerated_optimum(trips, stations, seed):
     inst = generate_sized(trips, stations, seed=seed)
-    want = ilp_optimum(inst)
     res = run_colgen(inst, time_limit=LIMIT_S, gap=0.0)
+    try:
+        want = ilp_optimum(inst)
+    except OracleOpen as exc:  # no oracle: the two must still agree where both proved something
+        ilp_obj, ilp_bound = exc.args
+        assert res.bound <= (ilp_obj if ilp_obj is not None else res.bound)
+        assert ilp_bound is None or res.objective >= ilp_bound
+        pytest.skip(f"the ILP oracle proved nothing in {ORACLE_LIMIT_S:g} s (incumbent {ilp_obj}, bound {ilp_bound}); "
+                    f"colgen: {res.status.value} {res.objective} >= {res.bound}")
     if want is None:
         assert res.status == Status.INFEASIBLE, res.termination
         return
