@@ -52,7 +52,7 @@ rc_B``, ``km_A <= km_B`` and ``flag_A = flag_B``, and also across flags
 km[a, H] + km[H, b]`` and ``min[a, b] <= min[a, H] + M + min[H, b]``. (A
 maintenance rule with a resource "km since the last maintenance" adds that
 resource to the label, to the connection table -- maintenance connections
-reset it -- and to the closure check; see ``_extend`` and ``_targets``.)
+reset it -- and to the closure check; see ``_price_station``, ``_targets`` and ``_close``.)
 
 Completion bounds
 -----------------
@@ -238,18 +238,10 @@ class PricingNetwork:
             line_deps=line_deps,
             line_next=line_next,
             cross_flag=cross,
-            conn_ptr=conn[0],
-            conn_node=conn[1],
-            conn_x=conn[2],
-            conn_ekm=conn[3],
-            conn_kind=conn[4],
+            **dict(zip(("conn_ptr", "conn_node", "conn_x", "conn_ekm", "conn_kind"), conn)),
             close_km=close_km,
             close_kind=close_kind,
-            start_node=starts[0],
-            start_kind=starts[1],
-            start_x=starts[2],
-            start_ekm=starts[3],
-            start_flag=starts[4],
+            **dict(zip(("start_node", "start_kind", "start_x", "start_ekm", "start_flag"), starts)),
             origin_count=np.bincount(tt.origin, minlength=k).astype(np.int64),
         )
 
@@ -554,6 +546,14 @@ def _record(f, g, rc, km, q_rc, q_km, p_rc, p_km):
 
 
 @nb.njit(cache=True)
+def _flag_after(kind, flag):
+    """Maintenance flag after a connection of ``kind`` from a label with ``flag`` (-1: a second maintenance)."""
+    if _is_maint(kind):
+        return -1 if flag == 1 else 1
+    return flag
+
+
+@nb.njit(cache=True)
 def _is_maint(kind):
     return kind == MAINT_DIRECT or kind == EMPTY_MAINT or kind == MAINT_EMPTY or kind == EMPTY_MAINT_EMPTY
 
@@ -597,12 +597,9 @@ def _completion_bounds(s, n, order, line_next, allowed, pi, kcost, ccost, tkm, c
                         A[r] = c
             if not single:
                 for e in range(conn_ptr[u], conn_ptr[u + 1]):
-                    kd = conn_kind[e]
-                    nf = f
-                    if _is_maint(kd):
-                        if f == 1:
-                            continue
-                        nf = 1
+                    nf = _flag_after(conn_kind[e], f)
+                    if nf < 0:
+                        continue
                     sh = conn_ekm[e] // unit
                     c = kcost * conn_ekm[e]
                     src = cb[nf, conn_node[e]]
@@ -803,11 +800,9 @@ def _price_station(
                 continue
             for e in range(conn_ptr[u], conn_ptr[u + 1]):
                 kd = conn_kind[e]
-                nf = lfl
-                if _is_maint(kd):
-                    if lfl == 1:
-                        continue
-                    nf = 1
+                nf = _flag_after(kd, lfl)
+                if nf < 0:
+                    continue
                 kx = lkm + conn_ekm[e]
                 if kx > lmax:
                     continue

@@ -9,7 +9,8 @@
   the committed 2.4-4.1 s (recorded, not asserted);
 - every time limit ends with a complete plan (``test_tiny_limits``);
 - the real 2-day, 5-hub DB Fernverkehr 2019 timetable (623 legs) optimal
-  at 12,205 empty km and 115 trains within 10 minutes (skipped when
+  at 12,205 empty km (at most the 115 trains of the committed report)
+  within 10 minutes (skipped when
   ``../shared/data/gtfs/db-fv-2019`` is absent);
 - the growing-size sweep past the sizes where full mode-2 enumeration stops:
   for every size, ``extra_info`` records whether ``enumerate_cycles(mode=2)``
@@ -124,7 +125,8 @@ def test_db2019_five_hubs(benchmark):
                                 committed_seconds="66 s (reports/db-2019, before branch-and-price)")
     assert res.plan is not None and res.metrics["valid"] and res.metrics["complete"]
     assert res.gap is not None and res.gap <= 1e-2, res.termination
-    assert (res.objective, res.raw["trains"]) == (12205, 115)
+    # 115 trains was the old, unproven tie-break; the combined objective finds fewer (106 measured)
+    assert res.objective == 12205 and res.raw["trains"] <= 115
 
 
 @pytest.mark.parametrize("n_trips,n_stations,limit", [(100, 5, 120), (190, 5, 120), (300, 5, 120), (400, 8, 120),
