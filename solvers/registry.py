@@ -169,7 +169,7 @@ METHODS: dict[str, SolverSpec] = _specs(
     SolverSpec(
         "colgen",
         "solvers.colgen:run_colgen",
-        "set partitioning by column generation and price-and-branch (proven bound)",
+        "set partitioning by column generation and branch-and-price (proven bound)",
         options="solvers.colgen:ColgenOptions",
     ),
     SolverSpec("enumerate", "solvers.enumeration:run_enumerate",
