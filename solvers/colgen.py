@@ -708,8 +708,9 @@ def run_colgen(instance: Instance, *, seed: int = 0, options: ColgenOptions | No
         ``combined_bound`` (``C``), ``root_bound`` (the root's Lagrangian
         bound, objective units ``E + tau T``), ``lagrangian_bound`` (the
         run's final bound in those units: the least over the open nodes, at
-        most the incumbent's value), ``lp_bound`` (the converged root LP,
-        None if not converged), ``n_columns``, ``nodes``, ``source``, ``log``.
+        most the incumbent's value), ``lp_bound`` (the root master LP value
+        at convergence, which is within ``gap / 4`` of its Lagrangian bound
+        and exact with ``gap=0``; None if the root did not converge), ``n_columns``, ``nodes``, ``source``, ``log``.
     """
     _check_instance(instance)
     opts = make_options(ColgenOptions, options, overrides)
