@@ -8,7 +8,9 @@ JSON instance format, version 1::
       "name": "paper-190",
       "days": 2,
       "params": {"maintenance_station": "HAM", "maintenance_minutes": 120,
-                 "l_max_km": 4000, "min_turnaround": 0, "threshold": 40},
+                 "l_max_km": 4000, "min_turnaround": 0, "threshold": 40,
+                 "maintenance_rule": "interval",              # optional
+                 "maintenance_stations": ["HAM", "FRA"]},     # optional
       "network": {"stations": [{"code": "KOE", "name": "Koeln Hbf"}, ...],
                   "km": [[0, 592, ...], ...],
                   "minutes": [[0, 277, ...], ...]},
@@ -19,7 +21,12 @@ JSON instance format, version 1::
 
 ``network`` may instead be ``{"builtin": ["KOE", "MUC", ...]}``, the built-in
 hub matrix restricted to those codes. ``params`` fields are optional (paper
-defaults); ``meta`` is free-form provenance.
+defaults); ``maintenance_rule`` (``"once"`` or ``"interval"``) and
+``maintenance_stations`` (a list whose first entry is
+``maintenance_station``; give either or both) are written only when they
+differ from the defaults, so a file without them means rule ``"once"`` at
+the one ``maintenance_station`` and files of such instances are unchanged;
+the format version stays 1. ``meta`` is free-form provenance.
 
 CSV trips format: a header ``id,origin,destination,departure,arrival,km``
 and one trip per line, times in whole minutes from the start of day 1.
@@ -59,7 +66,13 @@ __all__ = [
 FORMAT = "rsbench-instance"
 VERSION = 1
 TRIP_FIELDS = ("id", "origin", "destination", "departure", "arrival", "km")
-PARAM_FIELDS = ("maintenance_station", "maintenance_minutes", "l_max_km", "min_turnaround", "threshold")
+#: the fields every file has (written always, in this order)
+BASE_PARAM_FIELDS = ("maintenance_station", "maintenance_minutes", "l_max_km", "min_turnaround", "threshold")
+#: every ``params`` field a file may have; the last two are optional and
+#: written only when they differ from the defaults (rule ``"once"``, the one
+#: station ``maintenance_station``), so files of "once" instances stay as
+#: they were
+PARAM_FIELDS = BASE_PARAM_FIELDS + ("maintenance_rule", "maintenance_stations")
 
 
 def atomic_write_text(path: str | os.PathLike, text: str) -> None:
@@ -97,7 +110,7 @@ def instance_to_json(inst: Instance) -> dict:
         "version": VERSION,
         "name": inst.name,
         "days": tt.days,
-        "params": {f: getattr(inst.params, f) for f in PARAM_FIELDS},
+        "params": _params_to_json(inst.params),
         "network": {
             "stations": [{"code": c, "name": n} for c, n in zip(net.codes, net.names)],
             "km": net.km.tolist(),
@@ -116,6 +129,15 @@ def instance_to_json(inst: Instance) -> dict:
         ],
         "meta": inst.meta,
     }
+
+
+def _params_to_json(params: Params) -> dict:
+    out = {f: getattr(params, f) for f in BASE_PARAM_FIELDS}
+    if params.maintenance_rule != "once":
+        out["maintenance_rule"] = params.maintenance_rule
+    if len(params.maintenance_stations) > 1:
+        out["maintenance_stations"] = list(params.maintenance_stations)
+    return out
 
 
 def _require(obj: dict, key: str, where: str) -> Any:
@@ -230,6 +252,9 @@ def instance_from_json(obj, source: str = "<json>") -> Instance:
         raise InstanceError(
             f"{source}: params: unknown field {sorted(unknown)[0]!r}; valid: {', '.join(PARAM_FIELDS)}"
         )
+    for key, value in pobj.items():
+        if value is None:
+            raise InstanceError(f"{source}: params.{key}: expected a value, got null (leave the field out for its default)")
     try:
         params = Params(**pobj)
     except (InstanceError, TypeError) as exc:

@@ -11,7 +11,9 @@ Semantics (binding, see DESIGN.md "The problem, precisely"):
   diagonal, positive elsewhere);
 - a :class:`Timetable` holds trips over ``days`` days; every trip departs and
   arrives inside the planning period ``[0, days * 1440]``;
-- :class:`Params` are the planning parameters (paper defaults).
+- :class:`Params` are the planning parameters (paper defaults), including
+  the maintenance rule (``"once"`` or ``"interval"``) and the maintenance
+  stations.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from .errors import InstanceError
 
 __all__ = [
     "MINUTES_PER_DAY",
+    "MAINTENANCE_RULES",
     "Network",
     "Trip",
     "Timetable",
@@ -329,6 +332,12 @@ class Timetable:
         return hash((self.ids, self.days, self.departure.tobytes()))
 
 
+#: the maintenance rules (README "Problem semantics")
+MAINTENANCE_RULES = ("once", "interval")
+#: the paper's maintenance station
+DEFAULT_MAINTENANCE_STATION = "HAM"
+
+
 @dataclass(frozen=True)
 class Params:
     """Planning parameters; defaults are the paper's.
@@ -336,36 +345,105 @@ class Params:
     Attributes
     ----------
     maintenance_station : str
-        Code of the station where maintenance happens (paper: Hamburg).
+        The first (for one station: the only) maintenance station, paper:
+        Hamburg. Always ``maintenance_stations[0]``.
     maintenance_minutes : int
-        Minimum length of the maintenance stop (paper: 120).
+        Minimum length of a maintenance stop (paper: 120).
     l_max_km : int
-        Limit on full + empty km of one cycle (paper: 4000).
+        Distance limit in km (full + empty; paper: 4000): of the whole cycle
+        under the rule ``"once"``, between consecutive maintenance stops
+        under ``"interval"``.
     min_turnaround : int
         Minimum minutes between an arrival and the next scheduled departure
         of the same train (paper: 0).
     threshold : int
         Mode-switch threshold T: the outer loop enumerates with empty trips
         once fewer than T trips are unserviced (paper: 40).
+    maintenance_rule : {"once", "interval"}
+        ``"once"`` (the paper's): exactly one maintenance stop per cycle
+        and ``full + empty km <= l_max_km``. ``"interval"``: one or more
+        maintenance stops and at most ``l_max_km`` km between consecutive
+        ones, counted cyclically (README "Problem semantics").
+    maintenance_stations : tuple of str
+        Stations where maintenance may happen; default
+        ``(maintenance_station,)``.
+
+    Notes
+    -----
+    ``maintenance_station`` and ``maintenance_stations`` describe one
+    thing: give either, or both with ``maintenance_station ==
+    maintenance_stations[0]``. :meth:`replace` keeps them consistent (a new
+    ``maintenance_station`` alone replaces the list by that one station; a
+    new list alone sets ``maintenance_station`` to its first entry).
+
+    Examples
+    --------
+    >>> Params().maintenance_stations
+    ('HAM',)
+    >>> p = Params(maintenance_stations=["HAM", "MUC"], maintenance_rule="interval")
+    >>> p.maintenance_station, p.maintenance_stations
+    ('HAM', ('HAM', 'MUC'))
+    >>> p.replace(maintenance_station="KOE").maintenance_stations
+    ('KOE',)
+    >>> Params(maintenance_rule="weekly")
+    Traceback (most recent call last):
+    ...
+    rsbench.instances.errors.InstanceError: params.maintenance_rule: expected one of 'once', 'interval', got 'weekly'
     """
 
-    maintenance_station: str = "HAM"
+    maintenance_station: str | None = None
     maintenance_minutes: int = 120
     l_max_km: int = 4000
     min_turnaround: int = 0
     threshold: int = 40
+    maintenance_rule: str = "once"
+    maintenance_stations: tuple[str, ...] | None = None
 
     def __post_init__(self):
-        if not isinstance(self.maintenance_station, str) or not self.maintenance_station:
-            raise InstanceError(
-                f"params.maintenance_station: expected a station code, got {self.maintenance_station!r}"
-            )
+        station, stations = self.maintenance_station, self.maintenance_stations
+        if station is not None and (not isinstance(station, str) or not station):
+            raise InstanceError(f"params.maintenance_station: expected a station code, got {station!r}")
+        if stations is not None:
+            if isinstance(stations, str) or not isinstance(stations, (tuple, list)):
+                raise InstanceError(
+                    f"params.maintenance_stations: expected a list of station codes, got {stations!r}"
+                )
+            stations = tuple(stations)
+            if not stations:
+                raise InstanceError("params.maintenance_stations: expected at least one station code, got none")
+            for c in stations:
+                if not isinstance(c, str) or not c:
+                    raise InstanceError(f"params.maintenance_stations: expected station codes, got {c!r}")
+            dup = [c for i, c in enumerate(stations) if c in stations[:i]]
+            if dup:
+                raise InstanceError(f"params.maintenance_stations: duplicate station {dup[0]!r}")
+            if station is not None and station != stations[0]:
+                raise InstanceError(
+                    f"params.maintenance_station: {station!r} differs from the first of maintenance_stations "
+                    f"({', '.join(stations)}); expected {stations[0]!r} or only one of the two fields"
+                )
+            station = stations[0]
+        else:
+            station = DEFAULT_MAINTENANCE_STATION if station is None else station
+            stations = (station,)
+        object.__setattr__(self, "maintenance_station", station)
+        object.__setattr__(self, "maintenance_stations", stations)
         for name, lo in (("maintenance_minutes", 0), ("l_max_km", 1), ("min_turnaround", 0), ("threshold", 0)):
             v = getattr(self, name)
             if not _is_int(v) or v < lo:
                 raise InstanceError(f"params.{name}: expected a whole number >= {lo}, got {v!r}")
+        if self.maintenance_rule not in MAINTENANCE_RULES:
+            raise InstanceError(
+                f"params.maintenance_rule: expected one of {', '.join(map(repr, MAINTENANCE_RULES))}, "
+                f"got {self.maintenance_rule!r}"
+            )
 
     def replace(self, **changes) -> "Params":
+        """A copy with ``changes``; see the class Notes for the two station fields."""
+        if "maintenance_station" in changes and "maintenance_stations" not in changes:
+            changes["maintenance_stations"] = None
+        elif "maintenance_stations" in changes and "maintenance_station" not in changes:
+            changes["maintenance_station"] = None
         return dataclasses.replace(self, **changes)
 
 
@@ -383,11 +461,13 @@ class Instance:
     meta: dict = field(default_factory=dict, compare=False)
 
     def __post_init__(self):
-        if self.params.maintenance_station not in self.timetable.network:
-            raise InstanceError(
-                f"params.maintenance_station: unknown station {self.params.maintenance_station!r}; "
-                f"expected one of {', '.join(self.timetable.network.codes)}"
-            )
+        net = self.timetable.network
+        field_name = "maintenance_stations" if len(self.params.maintenance_stations) > 1 else "maintenance_station"
+        for code in self.params.maintenance_stations:
+            if code not in net:
+                raise InstanceError(
+                    f"params.{field_name}: unknown station {code!r}; expected one of {', '.join(net.codes)}"
+                )
 
     @property
     def network(self) -> Network:
@@ -395,7 +475,13 @@ class Instance:
 
     @property
     def maintenance_index(self) -> int:
+        """Index of ``params.maintenance_station`` (the first maintenance station)."""
         return self.network.index(self.params.maintenance_station)
+
+    @property
+    def maintenance_indices(self) -> tuple[int, ...]:
+        """Indices of every maintenance station, in ``params.maintenance_stations`` order."""
+        return tuple(self.network.index(c) for c in self.params.maintenance_stations)
 
     def replace(self, **changes) -> "Instance":
         return dataclasses.replace(self, **changes)
