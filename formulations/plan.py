@@ -2,7 +2,8 @@
 
 A plan is independent of any solver's internal numbering: a cycle names its
 start station, its legs (a scheduled trip by id, or an empty trip between two
-stations) and the stop at which maintenance happens. The validator
+stations) and the stops at which maintenance happens (one under the
+maintenance rule ``"once"``, one or more under ``"interval"``). The validator
 (:mod:`rsbench.formulations.validate`) judges a plan against a timetable.
 
 Stops of a cycle with legs ``l_0 .. l_{L-1}``: stop ``0`` is the wait at the
@@ -16,6 +17,11 @@ Plan file format (JSON)::
      "instance": "paper-190",
      "cycles": [{"start": "HAM", "maintenance_stop": 0,
                  "legs": ["t001", {"empty": ["FRA", "HAM"]}]}]}
+
+A cycle with several maintenance stops (rule ``"interval"``) also has
+``"maintenance_stops": [0, 4, 9]`` (ascending; ``maintenance_stop`` is its
+first entry and may be left out). Files with one stop per cycle are written
+exactly as before.
 """
 
 from __future__ import annotations
@@ -49,13 +55,47 @@ class EmptyLeg:
 Leg = Union[str, EmptyLeg]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Cycle:
-    """One train's plan for the whole period."""
+    """One train's plan for the whole period.
+
+    ``maintenance_stops`` lists every maintenance stop (ascending) and
+    ``maintenance_stop`` is its first entry; give either. With only
+    ``maintenance_stop`` the cycle has that one stop. Whether the stops are
+    feasible is for the validator to judge, not checked here.
+
+    Examples
+    --------
+    >>> Cycle("A", ("t1", "t2"), 2).maintenance_stops
+    (2,)
+    >>> Cycle("A", ("t1", "t2"), maintenance_stops=(0, 2)).maintenance_stop
+    0
+    """
 
     start: str
     legs: tuple[Leg, ...]
-    maintenance_stop: int
+    maintenance_stop: int | None = None
+    maintenance_stops: tuple[int, ...] = ()
+
+    def __post_init__(self):
+        stops = tuple(self.maintenance_stops)
+        if stops:
+            if self.maintenance_stop is None:
+                object.__setattr__(self, "maintenance_stop", stops[0])
+            elif self.maintenance_stop != stops[0]:
+                raise ValueError(
+                    f"Cycle: maintenance_stop {self.maintenance_stop!r} is not the first of "
+                    f"maintenance_stops {stops!r}; give one of the two"
+                )
+        elif self.maintenance_stop is None:
+            raise ValueError("Cycle: expected maintenance_stop or maintenance_stops")
+        else:
+            stops = (self.maintenance_stop,)
+        object.__setattr__(self, "maintenance_stops", stops)
+
+    def __repr__(self) -> str:
+        stops = f", maintenance_stops={self.maintenance_stops!r}" if len(self.maintenance_stops) > 1 else ""
+        return f"Cycle(start={self.start!r}, legs={self.legs!r}, maintenance_stop={self.maintenance_stop!r}{stops})"
 
     @property
     def trip_ids(self) -> tuple[str, ...]:
@@ -66,24 +106,37 @@ class Cycle:
         return tuple(leg for leg in self.legs if isinstance(leg, EmptyLeg))
 
     def to_json(self) -> dict:
-        return {
-            "start": self.start,
-            "maintenance_stop": self.maintenance_stop,
-            "legs": [leg if isinstance(leg, str) else {"empty": [leg.origin, leg.destination]} for leg in self.legs],
-        }
+        out = {"start": self.start, "maintenance_stop": self.maintenance_stop}
+        if len(self.maintenance_stops) > 1:
+            out["maintenance_stops"] = list(self.maintenance_stops)
+        out["legs"] = [leg if isinstance(leg, str) else {"empty": [leg.origin, leg.destination]} for leg in self.legs]
+        return out
 
     @classmethod
     def from_json(cls, obj, where: str = "cycle") -> "Cycle":
         if not isinstance(obj, dict):
             raise PlanFormatError(f"{where}: expected an object, got {type(obj).__name__}")
-        for key in ("start", "maintenance_stop", "legs"):
+        keys = ("start",) + (() if "maintenance_stops" in obj else ("maintenance_stop",)) + ("legs",)
+        for key in keys:
             if key not in obj:
                 raise PlanFormatError(f"{where}: missing field {key!r}")
         if not isinstance(obj["start"], str):
             raise PlanFormatError(f"{where}.start: expected a station code")
-        ms = obj["maintenance_stop"]
-        if not isinstance(ms, int) or isinstance(ms, bool):
+
+        def whole(v):
+            return isinstance(v, int) and not isinstance(v, bool)
+
+        ms = obj.get("maintenance_stop")
+        if "maintenance_stop" in obj and not whole(ms):
             raise PlanFormatError(f"{where}.maintenance_stop: expected a whole number, got {ms!r}")
+        stops = obj.get("maintenance_stops", ())
+        if "maintenance_stops" in obj:
+            if not isinstance(stops, list) or not stops or not all(whole(v) for v in stops):
+                raise PlanFormatError(f"{where}.maintenance_stops: expected a non-empty list of whole numbers, got {stops!r}")
+            if ms is not None and ms != stops[0]:
+                raise PlanFormatError(
+                    f"{where}.maintenance_stop: {ms} is not the first of maintenance_stops {stops}; expected {stops[0]}"
+                )
         if not isinstance(obj["legs"], list):
             raise PlanFormatError(f"{where}.legs: expected a list")
         legs: list[Leg] = []
@@ -102,7 +155,7 @@ class Cycle:
                 raise PlanFormatError(
                     f"{where}.legs[{j}]: expected a trip id or {{\"empty\": [FROM, TO]}}, got {leg!r}"
                 )
-        return cls(obj["start"], tuple(legs), ms)
+        return cls(obj["start"], tuple(legs), ms, tuple(stops))
 
 
 @dataclass(frozen=True)

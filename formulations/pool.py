@@ -8,9 +8,12 @@ A pool of ``n`` cycles over a timetable of ``N`` trips holds
   scheduled trip as its index ``t >= 0`` and an empty trip from station ``a``
   to station ``b`` as ``-1 - (a * K + b)`` (``K`` stations);
 - per cycle: ``start`` station index, ``maint_stop`` (the stop index where
-  maintenance is done, see :mod:`rsbench.formulations.plan`), ``full_km``,
-  ``empty_km``, ``n_full`` (number of scheduled trips) and
-  ``weight = 2 * full_km - empty_km``.
+  maintenance is done, see :mod:`rsbench.formulations.plan`; the first one
+  when there are several), ``full_km``, ``empty_km``, ``n_full`` (number of
+  scheduled trips) and ``weight = 2 * full_km - empty_km``;
+- optionally ``stop_ptr`` (n+1,), ``stop_idx``: CSR rows of every
+  maintenance stop of each cycle, ascending (pools of the maintenance rule
+  ``"interval"``); ``None`` means one stop per cycle, ``maint_stop``.
 
 The incidence is everything the conflict graph needs: two cycles conflict
 when they share a trip, so the graph is never stored.
@@ -59,6 +62,8 @@ class CyclePool:
     empty_km: np.ndarray
     n_full: np.ndarray
     weight: np.ndarray
+    stop_ptr: np.ndarray | None = None
+    stop_idx: np.ndarray | None = None
 
     def __post_init__(self):
         n = len(self.start)
@@ -67,6 +72,13 @@ class CyclePool:
         for name in _INT_FIELDS:
             if len(getattr(self, name)) != n:
                 raise ValueError(f"CyclePool.{name}: expected {n} entries")
+        if (self.stop_ptr is None) != (self.stop_idx is None):
+            raise ValueError("CyclePool: stop_ptr and stop_idx go together")
+        if self.stop_ptr is not None:
+            if len(self.stop_ptr) != n + 1:
+                raise ValueError("CyclePool.stop_ptr: expected n_cycles + 1 entries")
+            self.stop_ptr.setflags(write=False)
+            self.stop_idx.setflags(write=False)
         for name in ("trip_ptr", "trip_idx", "leg_ptr", "leg_code", *_INT_FIELDS):
             getattr(self, name).setflags(write=False)
 
@@ -84,7 +96,8 @@ class CyclePool:
 
     @property
     def nbytes(self) -> int:
-        return sum(
+        extra = 0 if self.stop_ptr is None else self.stop_ptr.nbytes + self.stop_idx.nbytes
+        return extra + sum(
             getattr(self, f).nbytes for f in ("trip_ptr", "trip_idx", "leg_ptr", "leg_code", *_INT_FIELDS)
         )
 
@@ -94,6 +107,12 @@ class CyclePool:
 
     def legs_of(self, i: int) -> np.ndarray:
         return self.leg_code[self.leg_ptr[i] : self.leg_ptr[i + 1]]
+
+    def stops_of(self, i: int) -> tuple[int, ...]:
+        """Every maintenance stop of cycle ``i``, ascending."""
+        if self.stop_ptr is None:
+            return (int(self.maint_stop[i]),)
+        return tuple(int(x) for x in self.stop_idx[self.stop_ptr[i] : self.stop_ptr[i + 1]])
 
     def cycle(self, i: int) -> Cycle:
         """Cycle ``i`` in plan form (trip ids and station codes)."""
@@ -107,7 +126,7 @@ class CyclePool:
             else:
                 a, b = decode_empty(c, k)
                 legs.append(EmptyLeg(codes[a], codes[b]))
-        return Cycle(codes[self.start[i]], tuple(legs), int(self.maint_stop[i]))
+        return Cycle(codes[self.start[i]], tuple(legs), maintenance_stops=self.stops_of(i))
 
     def to_plan(self, indices) -> Plan:
         """The plan made of the cycles at ``indices``."""
@@ -141,6 +160,7 @@ class CyclePool:
         idx = np.asarray(indices, dtype=np.int64)
         tp, ti = _gather_csr(self.trip_ptr, self.trip_idx, idx)
         lp, lc = _gather_csr(self.leg_ptr, self.leg_code, idx)
+        sp_, si = (None, None) if self.stop_ptr is None else _gather_csr(self.stop_ptr, self.stop_idx, idx)
         return CyclePool(
             self.timetable,
             self.mode,
@@ -149,21 +169,30 @@ class CyclePool:
             lp,
             lc,
             *(np.array(getattr(self, f)[idx]) for f in _INT_FIELDS),
+            sp_,
+            si,
         )
 
     @classmethod
     def from_cycles(cls, timetable: Timetable, mode: int, rows) -> "CyclePool":
         """Build a pool from ``(start, leg_codes, maint_stop)`` rows.
 
-        Distances are computed from the timetable and network; meant for tests
-        and small pools (the enumerator fills the arrays directly).
+        ``maint_stop`` is a stop index or a sequence of them (ascending; the
+        pool then keeps them all in ``stop_ptr`` / ``stop_idx``). Distances
+        are computed from the timetable and network; meant for tests and
+        small pools (the enumerator fills the arrays directly).
         """
         rows = list(rows)
         k = timetable.network.n_stations
         km = timetable.network.km
         starts, maints, full, empty, nfull = [], [], [], [], []
         trip_ptr, trip_idx, leg_ptr, leg_code = [0], [], [0], []
+        stop_ptr, stop_idx = [0], []
         for start, legs, ms in rows:
+            stops = [int(x) for x in ms] if np.ndim(ms) else [int(ms)]
+            stop_idx.extend(stops)
+            stop_ptr.append(len(stop_idx))
+            ms = stops[0]
             f = e = nf = 0
             for c in legs:
                 c = int(c)
@@ -197,6 +226,11 @@ class CyclePool:
             empty_a,
             np.array(nfull, dtype=np.int32),
             2 * full_a - empty_a,
+            *(
+                (np.array(stop_ptr, dtype=np.int64), np.array(stop_idx, dtype=np.int16))
+                if len(stop_idx) > len(rows)
+                else (None, None)
+            ),
         )
 
 
