@@ -1,20 +1,26 @@
 """Brute-force cycle enumeration over tiny timetables, judged by a literal checker.
 
 :func:`check_cycle` transcribes README "Problem semantics" rule by rule for
-one candidate ``(start, legs, m)`` and returns the broken rules. It shares
-nothing with the enumerator or the DFS reference.
+one candidate ``(start, legs, stops)`` and returns the broken rules, under
+either maintenance rule and with any number of maintenance stations. It
+shares nothing with the enumerator or the DFS reference.
 
 :func:`brute_enumerate` generates candidates without any feasibility logic:
 every start station, every ordering of every non-empty subset of the trips,
 and (mode 2) every insertion of empty legs into the gaps (before the first
-trip, between trips, after the last), then every maintenance stop, keeping
-the smallest ``m`` the checker accepts. In a gap it inserts up to
-``max_empty_per_gap`` empty legs whose stations chain from the previous leg's
-destination to the next leg's origin (the last gap ends at the start
-station), with every choice of intermediate stations; a gap with three or
-more empty legs would need two maintenance stops, which the checker would
-reject. Cost grows factorially: keep to about 6 trips in mode 1 and 3-4
-trips on 3 stations in mode 2.
+trip, between trips, after the last), then every set of maintenance stops
+in the canonical order (fewest stops first, then lexicographically; under
+``"once"`` the single stops ``0 .. L``), keeping the first one the checker
+accepts. In a gap it inserts up to ``max_empty_per_gap`` empty legs whose
+stations chain from the previous leg's destination to the next leg's
+origin (the last gap ends at the start station), with every choice of
+intermediate stations; a gap with three or more empty legs breaks the rule
+"at most two empty legs in a row", which the checker rejects. Cost grows
+factorially: keep to about 6 trips in mode 1 and 3-4 trips on 3 stations in
+mode 2.
+
+Results are ``{(start, legs): m}`` with ``m`` the stop index under
+``"once"`` and the ascending tuple of stops under ``"interval"``.
 """
 
 from __future__ import annotations
@@ -26,7 +32,7 @@ import numpy as np
 from rsbench.formulations.pool import decode_empty, encode_empty
 from rsbench.instances.model import Network, Params, Timetable
 
-__all__ = ["check_cycle", "brute_enumerate", "random_timetable"]
+__all__ = ["check_cycle", "brute_enumerate", "random_timetable", "random_case", "canonical_stop_sets"]
 
 
 class _Data:
@@ -35,7 +41,8 @@ class _Data:
     def __init__(self, timetable, params):
         net = timetable.network
         self.K = net.n_stations
-        self.H = net.index(params.maintenance_station)
+        self.maint = {net.index(c) for c in params.maintenance_stations}
+        self.interval = params.maintenance_rule == "interval"
         self.M = params.maintenance_minutes
         self.turn = params.min_turnaround
         self.lmax = params.l_max_km
@@ -49,48 +56,79 @@ class _Data:
         self.emin = [[int(x) for x in row] for row in net.minutes]
 
 
-def check_cycle(timetable, params, start: int, legs, m: int) -> list[str]:
+def check_cycle(timetable, params, start: int, legs, m) -> list[str]:
     """Violated README rules of the cycle ``(start, legs, m)``; empty if feasible.
 
-    ``legs`` are pool leg codes (trip index ``>= 0`` or an encoded empty leg).
+    ``legs`` are pool leg codes (trip index ``>= 0`` or an encoded empty leg);
+    ``m`` is one maintenance stop index or a sequence of them.
     """
-    return list(_violations(_Data(timetable, params), start, legs, m))
+    stops = tuple(int(x) for x in m) if np.ndim(m) else (int(m),)
+    return list(_violations(_Data(timetable, params), start, legs, stops))
 
 
-def _violations(D: _Data, start: int, legs, m: int):
+def _violations(D: _Data, start: int, legs, stops: tuple[int, ...]):
     """Yield every broken rule, cheap checks first (so the first one comes fast)."""
-    K, H, M, P = D.K, D.H, D.M, D.P
+    K, M, P = D.K, D.M, D.P
     L = len(legs)
     if L < 1:
         yield "no legs"
         return
-    if not 0 <= m <= L:
-        yield f"m={m} outside 0..{L}"
+    if not stops:
+        yield "no maintenance stop"
         return
+    if not D.interval and len(stops) != 1:
+        yield f"{len(stops)} maintenance stops; the rule 'once' has exactly one"
+        return
+    if any(not 0 <= x <= L for x in stops):
+        yield f"a maintenance stop outside 0..{L}"
+        return
+    if list(stops) != sorted(set(stops)):
+        yield "maintenance stops not ascending"
+        return
+    S = set(stops)
     sched = [c >= 0 for c in legs]
     if not any(sched):
         yield "no scheduled trip"
     # stations and km of every leg
-    o, d, km = [], [], 0
+    o, d, leg_km = [], [], []
     for c in legs:
         if c >= 0:
             o.append(D.origin[c])
             d.append(D.dest[c])
-            km += D.tkm[c]
+            leg_km.append(D.tkm[c])
         else:
             a, b = decode_empty(c, K)
             o.append(a)
             d.append(b)
-            km += D.ekm[a][b]
+            leg_km.append(D.ekm[a][b])
     # station of each stop (stop 0 at the start, stop k where leg k-1 arrived)
     stop_station = [start] + d
-    if stop_station[m] != H:
-        yield f"maintenance stop {m} is not at the maintenance station"
-    if km > D.lmax:
-        yield f"{km} km over l_max"
+    for x in stops:
+        if stop_station[x] not in D.maint:
+            yield f"maintenance stop {x} is not at a maintenance station"
+    # an empty leg departs right after a scheduled trip, or from a maintenance stop
+    for k in range(L):
+        if not sched[k] and k not in S:
+            if k == 0:
+                yield "empty leg at stop 0 without maintenance there"
+            elif not sched[k - 1]:
+                yield f"empty leg {k} follows an empty leg without maintenance between"
+    if D.interval:
+        # km between consecutive stops; the last one to the end plus the start to the first
+        for x, y in zip(stops, stops[1:]):
+            if sum(leg_km[x:y]) > D.lmax:
+                yield f"{sum(leg_km[x:y])} km between maintenance stops {x} and {y}, over l_max"
+        wrap = sum(leg_km[stops[-1]:]) + sum(leg_km[: stops[0]])
+        if wrap > D.lmax:
+            yield f"{wrap} km from maintenance stop {stops[-1]} around to stop {stops[0]}, over l_max"
+    elif sum(leg_km) > D.lmax:
+        yield f"{sum(leg_km)} km over l_max"
     for k in range(L):
         if not sched[k] and o[k] == d[k]:
             yield f"leg {k}: empty leg from a station to itself"
+    for k in range(2, L):
+        if not (sched[k] or sched[k - 1] or sched[k - 2]):
+            yield f"legs {k - 2}..{k}: three empty legs in a row"
     # chaining
     if o[0] != start:
         yield "first leg does not depart from the start"
@@ -105,30 +143,51 @@ def _violations(D: _Data, start: int, legs, m: int):
         if c >= 0:
             dep_k, arr_k = D.dep[c], D.arr[c]
         else:
-            if k == 0:
-                if m != 0:
-                    yield "empty leg at stop 0 without maintenance there"
-                dep_k = begin + M
-            elif m == k:
-                dep_k = begin + M
-            elif not sched[k - 1]:
-                yield f"empty leg {k} follows an empty leg without maintenance between"
-                dep_k = begin
-            else:
-                dep_k = begin
+            dep_k = begin + M if k in S else begin  # (where an empty leg may depart: checked above)
             arr_k = dep_k + D.emin[o[k]][d[k]]
         duration = dep_k - begin
         if duration < 0:
             yield f"stop {k} has negative duration {duration}"
         if c >= 0 and 1 <= k <= L - 1 and duration < D.turn:
             yield f"stop {k} shorter than the turnaround"
-        if m == k and duration < M:
+        if k in S and duration < M:
             yield f"maintenance stop {k} shorter than M"
         begin = arr_k
     if begin > P:
         yield "last arrival after the end of the period"
-    if m == L and P - begin < M:
+    if L in S and P - begin < M:
         yield "final maintenance stop shorter than M"
+
+
+def _times_can_work(D: _Data, legs) -> bool:
+    """False when the legs miss a departure even without any maintenance delay.
+
+    Maintenance only delays (an empty leg leaves ``M`` later at a maintenance
+    stop), so such legs fail the checker for every set of stops.
+    """
+    begin = 0
+    for k, c in enumerate(legs):
+        if c >= 0:
+            wait = D.dep[c] - begin
+            if wait < 0 or (1 <= k <= len(legs) - 1 and wait < D.turn):
+                return False
+            begin = D.arr[c]
+        else:
+            a, b = decode_empty(c, D.K)
+            begin += D.emin[a][b]
+    return begin <= D.P
+
+
+def canonical_stop_sets(stops, interval: bool):
+    """Every candidate set of maintenance stops drawn from ``stops`` (ascending), in the canonical order.
+
+    ``"once"``: the single stops; ``"interval"``: all non-empty subsets,
+    fewest stops first, then lexicographically.
+    """
+    stops = sorted(stops)
+    sizes = range(1, len(stops) + 1) if interval else (1,)
+    for r in sizes:
+        yield from itertools.combinations(stops, r)
 
 
 def _gap_fillings(frm: int, to: int, K: int, max_empty: int):
@@ -142,19 +201,40 @@ def _gap_fillings(frm: int, to: int, K: int, max_empty: int):
 
 
 def brute_enumerate(timetable, params, mode: int = 1, *, max_empty_per_gap: int = 2):
-    """All cycles as ``{(start, legs): smallest feasible m}``, by brute force."""
+    """All cycles as ``{(start, legs): canonical stops}``, by brute force.
+
+    The value is the smallest feasible stop under ``"once"`` and the first
+    feasible set of :func:`canonical_stop_sets` (a tuple) under
+    ``"interval"``.
+    """
     if mode not in (1, 2):
         raise ValueError(f"mode: expected 1 or 2, got {mode!r}")
     data = _Data(timetable, params)
     K = data.K
     n = timetable.n_trips
-    found: dict[tuple[int, tuple[int, ...]], int] = {}
+    found: dict[tuple[int, tuple[int, ...]], object] = {}
 
     def consider(s, legs):
-        for m in range(len(legs) + 1):
-            if next(_violations(data, s, legs, m), None) is None:
-                found[(s, tuple(legs))] = m
+        # legs that do not chain from s back to s are no cycle with any stops (the checker would say so)
+        stations = [s]
+        for c in legs:
+            a, b = (data.origin[c], data.dest[c]) if c >= 0 else decode_empty(c, K)
+            if a != stations[-1]:
                 return
+            stations.append(b)
+        if stations[-1] != s:
+            return
+        if not _times_can_work(data, legs):
+            return
+        # stops at other stations the checker would reject anyway
+        at_maint = [k for k, x in enumerate([s] + [_dest(c) for c in legs]) if x in data.maint]
+        for stops in canonical_stop_sets(at_maint, data.interval):
+            if next(_violations(data, s, legs, stops), None) is None:
+                found[(s, tuple(legs))] = stops if data.interval else stops[0]
+                return
+
+    def _dest(c):
+        return data.dest[c] if c >= 0 else decode_empty(c, K)[1]
 
     for s in range(K):
         for r in range(1, n + 1):
@@ -245,3 +325,24 @@ def random_timetable(seed: int, n_trips: int, n_stations: int, *, days: int = 1)
         min_turnaround=int(rng.choice([0, 0, 20, 60])),
     )
     return tt, params
+
+
+def random_case(seed: int, n_trips: int, n_stations: int, *, rule: str = "once", n_maint: int = 1,
+                days: int = 1) -> tuple[Timetable, Params]:
+    """:func:`random_timetable` with the maintenance rule and ``n_maint`` maintenance stations.
+
+    The timetable and the first station are those of :func:`random_timetable`
+    (same seed); the further stations are drawn from the other stations by a
+    second generator of the same seed. Under ``"interval"`` ``l_max_km`` is
+    redrawn between 1.5 and 3 average trips, so that longer cycles need
+    several maintenance stops.
+    """
+    tt, params = random_timetable(seed, n_trips, n_stations, days=days)
+    rng = np.random.default_rng([seed, 7])
+    first = params.maintenance_station
+    others = [c for c in tt.network.codes if c != first]
+    extra = [str(c) for c in rng.choice(others, size=min(n_maint - 1, len(others)), replace=False)] if n_maint > 1 else []
+    changes = {"maintenance_stations": (first, *extra), "maintenance_rule": rule}
+    if rule == "interval":
+        changes["l_max_km"] = max(1, int(float(np.mean(tt.km)) * rng.uniform(1.5, 3.0)))
+    return tt, params.replace(**changes)
