@@ -2,31 +2,44 @@
 
 :func:`unserviceable_trips` finds the trips that no feasible mode-2 cycle
 (README "Problem semantics") can contain: such a timetable has no complete
-plan, and every solver should refuse it up front, naming the trips.
+plan, and every solver should refuse it up front, naming the trips. Both
+maintenance rules and any number of maintenance stations ``H`` apply.
 
 Method
 ------
 For each trip ``i`` (``a -> b``, departing ``d``, arriving ``e``):
 
 1. *Cheap sufficient constructions.* The cycles whose only scheduled trip is
-   ``i``: the start is ``s = a`` or ``s = H`` (a cycle may only start with an
-   empty leg when it starts at ``H`` with maintenance at stop 0); the legs
-   are an optional prefix ``H -> a`` (empty, only for ``s = H``), the trip,
-   and one of the suffixes: nothing (``b = s``), ``b -> s`` (empty), or
-   ``b -> H``, maintenance, ``H -> s`` (two empty legs with the maintenance
-   stop between them); every maintenance stop index is tried. If one of them
-   is feasible the trip is serviceable.
-2. *Exact* for the rest: a minimum-km dynamic programme over prefixes and
-   suffixes through the trips (``_exact_serviceable``), ``O(K n^2)`` time
-   in a numba kernel, ``O(K n)`` memory. It is exact because after a scheduled trip the train's place and
-   time are fixed, so only the km used and whether maintenance has happened
-   matter for what can follow.
+   ``i``: the start is ``s = a`` or ``s`` in ``H`` (a cycle may only start
+   with an empty leg when it starts at a maintenance station with
+   maintenance at stop 0); the legs are an optional prefix ``s -> a``
+   (empty, only for ``s`` in ``H``), the trip, and one of the suffixes:
+   nothing (``b = s``), ``b -> s`` (empty), or ``b -> h``, maintenance,
+   ``h -> s`` for ``h`` in ``H`` (two empty legs with the maintenance stop
+   between them); every maintenance stop index is tried (under
+   ``"interval"`` every set of stops). If one of them is feasible the trip
+   is serviceable.
+2. *Exact* for the rest: a dynamic programme over prefixes and suffixes
+   through the trips, in a numba kernel. It is exact because after a
+   scheduled trip the train's place and time are fixed, so only the km used
+   and where maintenance happened matter for what can follow. Rule
+   ``"once"`` (``_exact_serviceable``): the minimum km per maintenance flag,
+   ``O(K |H| n^2)`` time, ``O(K n)`` memory. Rule ``"interval"``
+   (``_exact_serviceable_interval``, run on the trips that the "once" check
+   leaves, since a "once" cycle is an "interval" cycle with its one stop):
+   per prefix the Pareto front of (km before the first maintenance stop, km
+   since the last), per suffix of (km to the first, km after the last),
+   over every way of connecting two trips (at most two empty legs, any
+   choice of maintenance stops between them); ``O(K n^2 F)`` time for
+   fronts of ``F`` labels.
 
 Both parts re-derive feasibility from the README rules in this module (the
 ``instances`` layer does not depend on ``formulations``).
 """
 
 from __future__ import annotations
+
+import itertools
 
 import numba
 import numpy as np
@@ -36,11 +49,12 @@ from .model import Instance
 __all__ = ["unserviceable_trips", "cycle_feasible"]
 
 
-def cycle_feasible(inst: Instance, start: int, legs, m: int) -> bool:
+def cycle_feasible(inst: Instance, start: int, legs, m) -> bool:
     """Whether a cycle given by station indices is feasible (README rules).
 
     ``legs`` is a sequence of ``("T", i)`` (scheduled trip ``i``) and
-    ``("E", a, b)`` (empty leg ``a -> b``); ``m`` the maintenance stop index.
+    ``("E", a, b)`` (empty leg ``a -> b``); ``m`` the maintenance stop index,
+    or a sequence of them (one under the rule ``"once"``).
 
     Examples
     --------
@@ -56,15 +70,21 @@ def cycle_feasible(inst: Instance, start: int, legs, m: int) -> bool:
     tt = inst.timetable
     net = tt.network
     p = inst.params
-    h = inst.maintenance_index
+    depots = set(inst.maintenance_indices)
     mm, tau, period = p.maintenance_minutes, p.min_turnaround, tt.period
+    stops = [m] if isinstance(m, (int, np.integer)) else list(m)
     n_legs = len(legs)
-    if n_legs == 0 or not 0 <= m <= n_legs:
+    if n_legs == 0 or not stops or stops != sorted(set(stops)) or not all(0 <= x <= n_legs for x in stops):
         return False
-    cur, t, km, prev = start, 0, 0, None
+    if p.maintenance_rule == "once" and len(stops) != 1:
+        return False
+    chosen = set(stops)
+    cur, t, prev, in_row = start, 0, None, 0
+    km_at = [0]  # km at each stop
     scheduled = 0
     for k, leg in enumerate(legs):
-        if k == m and cur != h:
+        here = k in chosen
+        if here and cur not in depots:
             return False
         if leg[0] == "T":
             i = leg[1]
@@ -72,19 +92,20 @@ def cycle_feasible(inst: Instance, start: int, legs, m: int) -> bool:
                 return False
             dep = int(tt.departure[i])
             need = t + (tau if k >= 1 else 0)
-            if k == m:
+            if here:
                 need = max(need, t + mm)
             if dep < need:
                 return False
             t = int(tt.arrival[i])
             cur = int(tt.destination[i])
-            km += int(tt.km[i])
+            km_at.append(km_at[-1] + int(tt.km[i]))
             scheduled += 1
+            in_row = 0
         else:
             _, a, b = leg
-            if a != cur or a == b:
+            if a != cur or a == b or in_row == 2:
                 return False
-            if k == m:
+            if here:
                 dep = t + mm
             elif k >= 1 and prev == "T":
                 dep = t
@@ -92,34 +113,44 @@ def cycle_feasible(inst: Instance, start: int, legs, m: int) -> bool:
                 return False
             t = dep + int(net.minutes[a, b])
             cur = b
-            km += int(net.km[a, b])
+            km_at.append(km_at[-1] + int(net.km[a, b]))
+            in_row += 1
         prev = leg[0]
-    if cur != start or t > period or km > p.l_max_km or scheduled == 0:
+    if cur != start or t > period or scheduled == 0:
         return False
-    if m == n_legs and (cur != h or period - t < mm):
+    if n_legs in chosen and (cur not in depots or period - t < mm):
         return False
-    return True
+    total = km_at[-1]
+    if p.maintenance_rule == "once":
+        return total <= p.l_max_km
+    gaps = [km_at[y] - km_at[x] for x, y in zip(stops, stops[1:])]
+    gaps.append(total - km_at[stops[-1]] + km_at[stops[0]])  # around the end of the period
+    return max(gaps) <= p.l_max_km
 
 
 def _single_trip_ok(inst: Instance, i: int) -> bool:
     tt = inst.timetable
-    h = inst.maintenance_index
+    depots = inst.maintenance_indices
     a, b = int(tt.origin[i]), int(tt.destination[i])
-    for s in {a, h}:
+    interval = inst.params.maintenance_rule == "interval"
+    for s in dict.fromkeys((a, *depots)):
         prefixes = [[]] if s == a else []
-        if s == h and a != h:
-            prefixes.append([("E", h, a)])
-        suffixes = []
-        if b == s:
-            suffixes.append([])
-        else:
-            suffixes.append([("E", b, s)])
-        if b != h and s != h:
-            suffixes.append([("E", b, h), ("E", h, s)])
+        if s in depots and a != s:
+            prefixes.append([("E", s, a)])
+        suffixes = [[]] if b == s else [[("E", b, s)]]
+        for h in depots:
+            if h != b and h != s:
+                suffixes.append([("E", b, h), ("E", h, s)])
         for pre in prefixes:
             for suf in suffixes:
                 legs = pre + [("T", i)] + suf
-                if any(cycle_feasible(inst, s, legs, m) for m in range(len(legs) + 1)):
+                n_stops = len(legs) + 1
+                sets = (
+                    [list(c) for r in range(1, n_stops + 1) for c in itertools.combinations(range(n_stops), r)]
+                    if interval
+                    else [[m] for m in range(n_stops)]
+                )
+                if any(cycle_feasible(inst, s, legs, m) for m in sets):
                     return True
     return False
 
@@ -128,10 +159,11 @@ INF = np.iinfo(np.int64).max // 4
 
 
 @numba.njit(cache=True)
-def _connection(x, t, y, dep2, h, mm, tau, ekm, emin):
+def _connection(x, t, y, dep2, hs, mm, tau, ekm, emin):
     """km of the cheapest connection from (station x, time t) to a trip from y at dep2.
 
-    Returns (without maintenance, with maintenance); INF when impossible.
+    Returns (without maintenance, with one maintenance at a station of
+    ``hs``); INF when impossible.
     """
     c0 = INF
     if y == x:
@@ -141,35 +173,40 @@ def _connection(x, t, y, dep2, h, mm, tau, ekm, emin):
         c0 = ekm[x, y]
     c1 = INF
     mt = max(mm, tau)
-    if x == h:
-        if y == h:
-            if dep2 >= t + mt:
-                c1 = 0
-        elif dep2 >= t + mm + emin[h, y] + tau:
-            c1 = ekm[h, y]
-    else:
-        if y == h:
-            if dep2 >= t + emin[x, h] + mt:
-                c1 = ekm[x, h]
-        elif dep2 >= t + emin[x, h] + mm + emin[h, y] + tau:
-            c1 = ekm[x, h] + ekm[h, y]
+    for h in hs:
+        if x == h:
+            if y == h:
+                if dep2 >= t + mt:
+                    c1 = min(c1, 0)
+            elif dep2 >= t + mm + emin[h, y] + tau:
+                c1 = min(c1, ekm[h, y])
+        else:
+            if y == h:
+                if dep2 >= t + emin[x, h] + mt:
+                    c1 = min(c1, ekm[x, h])
+            elif dep2 >= t + emin[x, h] + mm + emin[h, y] + tau:
+                c1 = min(c1, ekm[x, h] + ekm[h, y])
     return c0, c1
 
 
 @numba.njit(cache=True)
-def _serviceable_core(o, d, dep, arr, tkm, ekm, emin, h, mm, tau, period, lmax):
+def _serviceable_core(o, d, dep, arr, tkm, ekm, emin, hs, mm, tau, period, lmax):
     n = o.shape[0]
     k = ekm.shape[0]
+    is_h = np.zeros(k, dtype=np.bool_)
+    for h in hs:
+        is_h[h] = True
     pre = np.full((k, 2, n), INF, dtype=np.int64)
     suf = np.full((k, 2, n), INF, dtype=np.int64)
     # starts: (s, minute 0) -> first trip j
     for j in range(n):
         y = o[j]
         pre[y, 0, j] = tkm[j]
-        if y == h and dep[j] >= mm:
+        if is_h[y] and dep[j] >= mm:
             pre[y, 1, j] = tkm[j]
-        if y != h and dep[j] >= mm + emin[h, y] + tau:
-            pre[h, 1, j] = min(pre[h, 1, j], ekm[h, y] + tkm[j])
+        for h in hs:
+            if y != h and dep[j] >= mm + emin[h, y] + tau:
+                pre[h, 1, j] = min(pre[h, 1, j], ekm[h, y] + tkm[j])
     # ends: after trip j -> back at s by the end of the period
     for j in range(n):
         x = d[j]
@@ -177,15 +214,17 @@ def _serviceable_core(o, d, dep, arr, tkm, ekm, emin, h, mm, tau, period, lmax):
         for s in range(k):
             if x == s:
                 suf[s, 0, j] = 0
-                if s == h and period - t >= mm:
+                if is_h[s] and period - t >= mm:
                     suf[s, 1, j] = 0
             else:
                 a2 = t + emin[x, s]
                 if a2 <= period:
                     suf[s, 0, j] = min(suf[s, 0, j], ekm[x, s])
-                    if s == h and period - a2 >= mm:
+                    if is_h[s] and period - a2 >= mm:
                         suf[s, 1, j] = min(suf[s, 1, j], ekm[x, s])
-            if s != h:
+            for h in hs:
+                if s == h:
+                    continue
                 if x == h:
                     if t + mm + emin[h, s] <= period:
                         suf[s, 1, j] = min(suf[s, 1, j], ekm[h, s])
@@ -196,7 +235,7 @@ def _serviceable_core(o, d, dep, arr, tkm, ekm, emin, h, mm, tau, period, lmax):
         for j2 in range(j + 1, n):
             if dep[j2] < arr[j]:
                 continue
-            c0, c1 = _connection(d[j], arr[j], o[j2], dep[j2], h, mm, tau, ekm, emin)
+            c0, c1 = _connection(d[j], arr[j], o[j2], dep[j2], hs, mm, tau, ekm, emin)
             if c0 >= INF and c1 >= INF:
                 continue
             cm = min(c0, c1)
@@ -215,7 +254,7 @@ def _serviceable_core(o, d, dep, arr, tkm, ekm, emin, h, mm, tau, period, lmax):
         for j2 in range(j + 1, n):
             if dep[j2] < arr[j]:
                 continue
-            c0, c1 = _connection(d[j], arr[j], o[j2], dep[j2], h, mm, tau, ekm, emin)
+            c0, c1 = _connection(d[j], arr[j], o[j2], dep[j2], hs, mm, tau, ekm, emin)
             if c0 >= INF and c1 >= INF:
                 continue
             for s in range(k):
@@ -246,8 +285,18 @@ def _serviceable_core(o, d, dep, arr, tkm, ekm, emin, h, mm, tau, period, lmax):
     return ok
 
 
+def _sorted_trip_arrays(inst: Instance):
+    """The trips' arrays in departure order (and the order)."""
+    tt = inst.timetable
+    order = np.argsort(tt.departure, kind="stable")
+    arrays = tuple(
+        np.ascontiguousarray(a[order]) for a in (tt.origin, tt.destination, tt.departure, tt.arrival, tt.km)
+    )
+    return order, arrays
+
+
 def _exact_serviceable(inst: Instance) -> np.ndarray:
-    """Exact: for every trip, whether some feasible mode-2 cycle contains it.
+    """Exact under the rule "once": for every trip, whether some feasible mode-2 cycle contains it.
 
     Dynamic programme over the trips in departure order. After a scheduled
     trip ``j`` the train is at ``destination[j]`` at ``arrival[j]``, fixed
@@ -255,29 +304,290 @@ def _exact_serviceable(inst: Instance) -> np.ndarray:
     ``j`` done) for each maintenance flag decides feasibility of every
     continuation; the same holds backwards for suffixes (after trip ``j`` ..
     back at ``s`` by ``P``). Between two trips a *connection* is a direct
-    wait, one empty leg, or (with maintenance) a wait at ``H`` with at most
-    one empty leg before and one after. Trip ``i`` is serviceable iff for
-    some ``s``: ``pre[s, f1, i] + suf[s, f2, i] <= l_max`` with ``f1 or f2``.
-    ``O(K n^2)`` time (numba), ``O(K n)`` memory.
+    wait, one empty leg, or (with maintenance) a wait at a station ``h`` of
+    ``H`` with at most one empty leg before and one after. Trip ``i`` is
+    serviceable iff for some ``s``: ``pre[s, f1, i] + suf[s, f2, i] <=
+    l_max`` with ``f1 or f2``. ``O(K |H| n^2)`` time (numba), ``O(K n)``
+    memory. (Under "interval" a sufficient check: a "once" cycle is an
+    "interval" cycle.)
     """
     tt = inst.timetable
     net = tt.network
     p = inst.params
-    order = np.argsort(tt.departure, kind="stable")
+    order, (o, d, dep, arr, tkm) = _sorted_trip_arrays(inst)
     ok_sorted = _serviceable_core(
-        np.ascontiguousarray(tt.origin[order]),
-        np.ascontiguousarray(tt.destination[order]),
-        np.ascontiguousarray(tt.departure[order]),
-        np.ascontiguousarray(tt.arrival[order]),
-        np.ascontiguousarray(tt.km[order]),
+        o, d, dep, arr, tkm,
         np.ascontiguousarray(net.km),
         np.ascontiguousarray(net.minutes),
-        inst.maintenance_index,
+        np.array(inst.maintenance_indices, dtype=np.int64),
         p.maintenance_minutes,
         p.min_turnaround,
         tt.period,
         p.l_max_km,
     )
+    ok = np.empty(tt.n_trips, dtype=bool)
+    ok[order] = ok_sorted
+    return ok
+
+
+# --- the rule "interval" ------------------------------------------------------------------
+
+#: where a gap between two scheduled legs (or the period's ends) lies in the cycle
+_CONN, _START, _END = 0, 1, 2
+
+
+def _gap_options(inst: Instance, context: int) -> np.ndarray:
+    """Every non-dominated way through a gap, by station pair: ``(need, kind, a, b)``.
+
+    A gap runs from a stop at ``x`` to a scheduled departure from ``y``
+    (``_CONN``: after a scheduled trip; ``_START``: from stop 0 at ``x`` at
+    minute 0) or to the end of the period at ``y`` (``_END``), through at
+    most two empty legs ``x -> z -> y``, each of its stops maintained or
+    not (README rules: maintenance only at ``H``; an empty leg right after a
+    scheduled trip or from a maintenance stop; a maintenance stop followed
+    by an empty leg delays it ``M``, followed by a scheduled leg lasts ``M``;
+    the turnaround before a scheduled leg at a stop ``k >= 1``; maintenance
+    in the final stop needs ``P - r >= M``). ``need``: the least minutes
+    from the gap's start to the departure (``_END``: to the end of the
+    period). ``kind`` 0 (no maintenance): ``a`` = its km. ``kind`` 1: ``a``
+    the km before its first maintenance stop, ``b`` after its last, the km
+    between two of its stops ``<= l_max``. Returns ``(K, K, Q, 4)`` with
+    ``need = -1`` for unused rows.
+    """
+    net = inst.timetable.network
+    p = inst.params
+    K = net.n_stations
+    depots = set(inst.maintenance_indices)
+    M, tau, lmax = p.maintenance_minutes, p.min_turnaround, p.l_max_km
+    ekm, emin = net.km, net.minutes
+    table: dict[tuple[int, int], list[tuple[int, int, int, int]]] = {}
+    for x in range(K):
+        for y in range(K):
+            paths = [[x]] if x == y else [[x, y]]
+            paths += [[x, z, y] for z in range(K) if z != x and z != y]
+            found = []
+            for path in paths:
+                m = len(path) - 1
+                legs = [(path[k], path[k + 1]) for k in range(m)]
+                for mask in itertools.product((0, 1), repeat=m + 1):
+                    if any(mask[k] and path[k] not in depots for k in range(m + 1)):
+                        continue
+                    # an empty leg departs right after the scheduled trip, or from a maintenance stop
+                    if any(not mask[k] and not (k == 0 and context != _START) for k in range(m)):
+                        continue
+                    r = 0
+                    for k, (u, v) in enumerate(legs):
+                        r += M * mask[k] + int(emin[u, v])
+                    if context == _CONN:
+                        need = r + max(tau, M * mask[m])
+                    elif context == _START:
+                        need = r + max(tau if m >= 1 else 0, M * mask[m])
+                    else:
+                        need = r + M * mask[m]
+                    km = [int(ekm[u, v]) for u, v in legs]
+                    pos = [k for k in range(m + 1) if mask[k]]
+                    if not pos:
+                        found.append((need, 0, sum(km), 0))
+                        continue
+                    parts = [sum(km[pos[i]:pos[i + 1]]) for i in range(len(pos) - 1)]
+                    a, b = sum(km[: pos[0]]), sum(km[pos[-1]:])
+                    if max([a, b, *parts]) <= lmax:
+                        found.append((need, 1, a, b))
+            table[(x, y)] = [
+                o for o in found
+                if not any(q != o and q[1] == o[1] and q[0] <= o[0] and q[2] <= o[2] and q[3] <= o[3] for q in found)
+            ]
+    width = max(1, max(len(v) for v in table.values()))
+    out = np.full((K, K, width, 4), -1, dtype=np.int64)
+    for (x, y), opts in table.items():
+        for q, o in enumerate(sorted(set(opts))):
+            out[x, y, q] = o
+    return out
+
+
+_OVERFLOW = -1
+
+
+@numba.njit(cache=True, inline="always")
+def _front_add(fh, ft, fn, s, j, h, t):
+    """Add ``(h, t)`` to the Pareto front of ``(s, j)`` (both smaller is better); ``False`` if it is full."""
+    n = fn[s, j]
+    for i in range(n):
+        if fh[s, j, i] <= h and ft[s, j, i] <= t:
+            return True
+    k = 0
+    for i in range(n):
+        if not (h <= fh[s, j, i] and t <= ft[s, j, i]):
+            fh[s, j, k] = fh[s, j, i]
+            ft[s, j, k] = ft[s, j, i]
+            k += 1
+    if k >= fh.shape[2]:
+        fn[s, j] = k
+        return False
+    fh[s, j, k] = h
+    ft[s, j, k] = t
+    fn[s, j] = k + 1
+    return True
+
+
+@numba.njit(cache=True)
+def _interval_core(o, d, dep, arr, tkm, conn, start, end, period, lmax, cap):
+    """Whether each trip (sorted by departure) lies on an "interval" cycle; see ``_exact_serviceable_interval``.
+
+    Returns ``(ok, status)``; status ``_OVERFLOW`` when a front needs more
+    than ``cap`` labels.
+    """
+    n = o.shape[0]
+    K = conn.shape[0]
+    Q = conn.shape[2]
+    ok = np.zeros(n, dtype=np.bool_)
+    # prefixes: P0 unmaintained km; front (h, t)
+    P0 = np.full((K, n), INF, dtype=np.int64)
+    ph = np.zeros((K, n, cap), dtype=np.int64)
+    pt = np.zeros((K, n, cap), dtype=np.int64)
+    pn = np.zeros((K, n), dtype=np.int64)
+    # suffixes: Q0 unmaintained km; front (f, l): km to the first stop, from the last one
+    Q0 = np.full((K, n), INF, dtype=np.int64)
+    qf = np.zeros((K, n, cap), dtype=np.int64)
+    ql = np.zeros((K, n, cap), dtype=np.int64)
+    qn = np.zeros((K, n), dtype=np.int64)
+    for j in range(n):
+        y = o[j]
+        for s in range(K):
+            for q in range(Q):
+                need, kind, a, b = start[s, y, q, 0], start[s, y, q, 1], start[s, y, q, 2], start[s, y, q, 3]
+                if need < 0 or dep[j] < need:
+                    continue
+                if kind == 0:
+                    if a + tkm[j] <= lmax:
+                        P0[s, j] = min(P0[s, j], a + tkm[j])
+                elif b + tkm[j] <= lmax:
+                    if not _front_add(ph, pt, pn, s, j, a, b + tkm[j]):
+                        return ok, _OVERFLOW
+        x = d[j]
+        for s in range(K):
+            for q in range(Q):
+                need, kind, a, b = end[x, s, q, 0], end[x, s, q, 1], end[x, s, q, 2], end[x, s, q, 3]
+                if need < 0 or period - arr[j] < need:
+                    continue
+                if kind == 0:
+                    Q0[s, j] = min(Q0[s, j], a)
+                elif not _front_add(qf, ql, qn, s, j, a, b):
+                    return ok, _OVERFLOW
+    # forward (a trip's successors depart after it, so they come later in this order)
+    for j in range(n):
+        x = d[j]
+        for j2 in range(j + 1, n):
+            gap = dep[j2] - arr[j]
+            if gap < 0:
+                continue
+            y = o[j2]
+            w = tkm[j2]
+            for q in range(Q):
+                need, kind, a, b = conn[x, y, q, 0], conn[x, y, q, 1], conn[x, y, q, 2], conn[x, y, q, 3]
+                if need < 0 or gap < need:
+                    continue
+                for s in range(K):
+                    if kind == 0:
+                        if P0[s, j] + a + w <= lmax:
+                            P0[s, j2] = min(P0[s, j2], P0[s, j] + a + w)
+                        for i in range(pn[s, j]):
+                            t2 = pt[s, j, i] + a + w
+                            if t2 <= lmax and not _front_add(ph, pt, pn, s, j2, ph[s, j, i], t2):
+                                return ok, _OVERFLOW
+                    else:
+                        if b + w > lmax:
+                            continue
+                        h = INF
+                        if P0[s, j] + a <= lmax:
+                            h = P0[s, j] + a  # the first maintenance stop is in this gap
+                        for i in range(pn[s, j]):
+                            if pt[s, j, i] + a <= lmax and ph[s, j, i] < h:
+                                h = ph[s, j, i]
+                        if h < INF and not _front_add(ph, pt, pn, s, j2, h, b + w):
+                            return ok, _OVERFLOW
+    # backward
+    for j in range(n - 1, -1, -1):
+        x = d[j]
+        for j2 in range(j + 1, n):
+            gap = dep[j2] - arr[j]
+            if gap < 0:
+                continue
+            y = o[j2]
+            w = tkm[j2]
+            for q in range(Q):
+                need, kind, a, b = conn[x, y, q, 0], conn[x, y, q, 1], conn[x, y, q, 2], conn[x, y, q, 3]
+                if need < 0 or gap < need:
+                    continue
+                for s in range(K):
+                    if kind == 0:
+                        if a + w + Q0[s, j2] <= lmax:
+                            Q0[s, j] = min(Q0[s, j], a + w + Q0[s, j2])
+                        for i in range(qn[s, j2]):
+                            f2 = a + w + qf[s, j2, i]
+                            if f2 <= lmax and not _front_add(qf, ql, qn, s, j, f2, ql[s, j2, i]):
+                                return ok, _OVERFLOW
+                    else:
+                        last = INF
+                        if b + w + Q0[s, j2] <= lmax:
+                            last = b + w + Q0[s, j2]  # the last maintenance stop is in this gap
+                        for i in range(qn[s, j2]):
+                            if b + w + qf[s, j2, i] <= lmax and ql[s, j2, i] < last:
+                                last = ql[s, j2, i]
+                        if last < INF and not _front_add(qf, ql, qn, s, j, a, last):
+                            return ok, _OVERFLOW
+    # trip j on a cycle from s: a prefix through j and a suffix after it, with a maintenance stop
+    for j in range(n):
+        for s in range(K):
+            if ok[j]:
+                break
+            p0 = P0[s, j]
+            q0 = Q0[s, j]
+            for i in range(qn[s, j]):
+                if ql[s, j, i] + p0 + qf[s, j, i] <= lmax:
+                    ok[j] = True
+            for i in range(pn[s, j]):
+                if pt[s, j, i] + q0 + ph[s, j, i] <= lmax:
+                    ok[j] = True
+                for i2 in range(qn[s, j]):
+                    if pt[s, j, i] + qf[s, j, i2] <= lmax and ql[s, j, i2] + ph[s, j, i] <= lmax:
+                        ok[j] = True
+    return ok, 0
+
+
+def _exact_serviceable_interval(inst: Instance, cap: int = 8) -> np.ndarray:
+    """Exact under the rule "interval": for every trip, whether some feasible mode-2 cycle contains it.
+
+    As in the rule "once", after a scheduled trip ``j`` place and time are
+    fixed. A prefix (start ``s`` at minute 0 .. trip ``j`` done) is
+    unmaintained with ``P0`` km, or maintained with ``h`` km before its first
+    maintenance stop and ``t`` since its last; every interval before is
+    ``<= l_max``, and smaller ``h`` and ``t`` are better for every
+    continuation, so the Pareto front of ``(h, t)`` is exact. Suffixes
+    (after ``j`` .. back at ``s`` by ``P``) likewise: ``Q0`` km, or ``f`` km
+    to the first maintenance stop and ``l`` after the last. A gap between
+    two trips is any option of :func:`_gap_options`; through one with
+    maintenance a prefix keeps its ``h`` and restarts ``t`` (when ``t + a <=
+    l_max``), so only the least ``h`` is carried. Trip ``i`` is serviceable
+    iff for some ``s`` either ``l + P0 + f``, ``t + Q0 + h``, or both ``t +
+    f`` and ``l + h`` are ``<= l_max`` (the cycle's stretch around the
+    period's end is ``l + h``). ``O(K n^2 Q F)`` time for ``Q`` gap options
+    and fronts of ``F`` labels (grown when full), ``O(K n F)`` memory.
+    """
+    tt = inst.timetable
+    p = inst.params
+    order, (o, d, dep, arr, tkm) = _sorted_trip_arrays(inst)
+    tables = [_gap_options(inst, c) for c in (_CONN, _START, _END)]
+    width = max(t.shape[2] for t in tables)
+    conn, start, end = (
+        np.concatenate([t, np.full(t.shape[:2] + (width - t.shape[2], 4), -1, dtype=np.int64)], axis=2)
+        for t in tables
+    )
+    while True:
+        ok_sorted, status = _interval_core(o, d, dep, arr, tkm, conn, start, end, tt.period, p.l_max_km, cap)
+        if status != _OVERFLOW:
+            break
+        cap *= 2
     ok = np.empty(tt.n_trips, dtype=bool)
     ok[order] = ok_sorted
     return ok
@@ -306,4 +616,8 @@ def unserviceable_trips(inst: Instance) -> list[str]:
     if not rest:
         return []
     ok = _exact_serviceable(inst)
-    return [tt.ids[i] for i in rest if not ok[i]]
+    rest = [i for i in rest if not ok[i]]
+    if rest and inst.params.maintenance_rule == "interval":
+        ok = _exact_serviceable_interval(inst)
+        rest = [i for i in rest if not ok[i]]
+    return [tt.ids[i] for i in rest]

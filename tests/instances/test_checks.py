@@ -79,3 +79,79 @@ def test_names_each_unserviceable_trip():
              Trip("ok2", "KOE", "HAM", 700, 944, 452)]
     inst = Instance("x", Timetable.from_trips(net, trips, 1), Params())
     assert unserviceable_trips(inst) == ["late"]
+
+
+# --- the rule "interval" and several maintenance stations -------------------------------------
+
+from rsbench.instances.checks import _exact_serviceable_interval, cycle_feasible  # noqa: E402
+
+
+def _rule_instance(seed: int, rule: str, n_maint: int) -> Instance:
+    """``_random_instance`` with the rule and extra maintenance stations; under "interval" a tighter l_max."""
+    inst = _random_instance(seed)
+    rng = np.random.default_rng([seed, 11])
+    codes = inst.network.codes
+    others = [c for c in codes if c != "HAM"]
+    extra = [str(c) for c in rng.choice(others, size=min(n_maint - 1, len(others)), replace=False)] if n_maint > 1 else []
+    changes = {"maintenance_stations": ("HAM", *extra), "maintenance_rule": rule}
+    if rule == "interval":
+        changes["l_max_km"] = int(rng.choice([500, 700, 900, 1200]))
+    return inst.replace(params=inst.params.replace(**changes))
+
+
+RULES = [("once", 2), ("once", 3), ("interval", 1), ("interval", 2), ("interval", 3)]
+
+
+@pytest.mark.parametrize("seed", range(30))
+@pytest.mark.parametrize("rule, n_maint", RULES)
+def test_rules_exact_dp_matches_dfs_oracle(rule, n_maint, seed):
+    inst = _rule_instance(seed, rule, n_maint)
+    truth = _oracle_serviceable(inst)
+    n = inst.timetable.n_trips
+    dp = _exact_serviceable_interval(inst) if rule == "interval" else _exact_serviceable(inst)
+    assert {i for i in range(n) if dp[i]} == truth
+    assert all(i in truth for i in range(n) if _single_trip_ok(inst, i))
+    assert unserviceable_trips(inst) == [inst.timetable.ids[i] for i in range(n) if i not in truth]
+
+
+def test_the_rule_cases_are_not_trivial():
+    """Guard: under "interval" some trips are unserviceable, some only by the exact DP, some only under
+    "interval", and a small front cap must grow."""
+    bad = needs_dp = only_interval = 0
+    for seed in range(30):
+        for n_maint in (1, 2, 3):
+            inst = _rule_instance(seed, "interval", n_maint)
+            bad += len(unserviceable_trips(inst))
+            needs_dp += sum(not _single_trip_ok(inst, i) and i in _oracle_serviceable(inst)
+                            for i in range(inst.timetable.n_trips))
+            once = inst.replace(params=inst.params.replace(maintenance_rule="once"))
+            only_interval += len(set(unserviceable_trips(once)) - set(unserviceable_trips(inst)))
+    assert bad > 0 and needs_dp > 0 and only_interval > 0
+    inst = _rule_instance(3, "interval", 3)
+    assert np.array_equal(_exact_serviceable_interval(inst, cap=1), _exact_serviceable_interval(inst))
+
+
+def test_a_trip_only_a_second_maintenance_station_serves():
+    """BER -> MUC late in the day: no time back to BER or on to HAM, but a start at MUC with maintenance there."""
+    net = hub_network(("MUC", "BER", "HAM"))
+    trips = [Trip("a", "HAM", "BER", 300, 410, 284), Trip("b", "BER", "MUC", 1000, 1270, 620)]
+    inst = Instance("x", Timetable.from_trips(net, trips, 1), Params(l_max_km=1800))
+    assert "b" in unserviceable_trips(inst)
+    two = inst.replace(params=inst.params.replace(maintenance_stations=("HAM", "MUC")))
+    assert "b" not in unserviceable_trips(two)
+
+
+def test_a_trip_that_needs_two_maintenance_stops():
+    """A round HAM -> MUC -> HAM of 1550 km with l_max 1000: serviceable only with a stop at each end."""
+    net = hub_network(("MUC", "HAM"))
+    trips = [Trip("out", "HAM", "MUC", 300, 640, 775), Trip("back", "MUC", "HAM", 900, 1240, 775)]
+    inst = Instance("x", Timetable.from_trips(net, trips, 1),
+                    Params(maintenance_stations=("HAM", "MUC"), l_max_km=1000))
+    assert unserviceable_trips(inst) == ["out", "back"]
+    interval = inst.replace(params=inst.params.replace(maintenance_rule="interval"))
+    assert unserviceable_trips(interval) == []
+    ham, muc = inst.network.index("HAM"), inst.network.index("MUC")
+    assert cycle_feasible(interval, ham, [("T", 0), ("T", 1)], [0, 1])
+    assert not cycle_feasible(interval, ham, [("T", 0), ("T", 1)], [0])
+    assert not cycle_feasible(inst, ham, [("T", 0), ("T", 1)], [0, 1])  # "once" has one stop
+    assert muc != ham
