@@ -7,25 +7,31 @@ report lists every violation found, each naming the cycle index, the leg or
 stop index, the trip id where there is one, and what was expected.
 
 Rules checked, for a cycle with start ``s``, legs ``l_0 .. l_{L-1}`` and
-maintenance stop ``m`` (``P = days * 1440``, ``M`` maintenance minutes,
-``H`` maintenance station, ``tau`` minimum turnaround):
+maintenance stops ``m_1 < .. < m_r`` (``P = days * 1440``, ``M`` maintenance
+minutes, ``H`` the set of maintenance stations, ``tau`` minimum
+turnaround):
 
 - ``s`` and every empty leg's stations are stations of the network, every
   trip id is a trip of the timetable; ``L >= 1`` and at least one leg is a
-  scheduled trip; ``0 <= m <= L``;
+  scheduled trip; every ``0 <= m_i <= L``, ascending; ``r = 1`` under the
+  rule ``"once"``, ``r >= 1`` under ``"interval"``;
 - chaining: ``l_0`` departs from ``s``, ``l_k`` from where ``l_{k-1}``
   arrived, the last leg arrives at ``s``;
 - times: a scheduled leg departs and arrives at its timetable times; an
   empty leg ``a -> b`` (``a != b``) departs at the release of its stop,
-  ``r_k`` = the previous arrival (``r_0 = 0``), plus ``M`` when ``m = k``,
+  ``r_k`` = the previous arrival (``r_0 = 0``), plus ``M`` when ``k`` is a maintenance stop,
   and takes ``minutes[a, b]``. It is allowed only right after a scheduled
-  leg (``k >= 1``) or at the maintenance stop (``m = k``; for ``k = 0``
-  that means ``s = H``);
+  leg (``k >= 1``) or at a maintenance stop (``k = m_i``; for ``k = 0``
+  that means ``s`` in ``H``), and never as the third empty leg in a row;
 - stop durations: ``dep(l_k) - r_k >= 0`` for every stop, ``P - arr(l_{L-1})
   >= 0`` (the last arrival is inside the period); a stop ``1 <= k <= L-1``
   followed by a scheduled leg lasts at least ``tau``;
-- maintenance: stop ``m`` is at ``H`` and lasts at least ``M``;
-- distance: ``full_km + empty_km <= l_max_km``;
+- maintenance: every stop ``m_i`` is at a station of ``H`` and lasts at
+  least ``M``;
+- distance: under ``"once"`` ``full_km + empty_km <= l_max_km``; under
+  ``"interval"`` the km of legs ``m_i .. m_{i+1} - 1`` and the km of legs
+  ``m_r .. L-1`` plus ``0 .. m_1 - 1`` (around the period's end; the plan
+  repeats) are each ``<= l_max_km``;
 - coverage over the plan: each trip in at most one cycle (``valid``) and,
   for ``complete``, every trip of the timetable in exactly one.
 
@@ -121,7 +127,30 @@ class ValidationReport:
         }
 
 
-def _check_cycle(ci, cyc, tt: Timetable, params: Params, h: str, stations: dict, trip_index: dict, seen: dict, unknown: list):
+def _depot_text(depots: tuple[str, ...]) -> str:
+    if len(depots) == 1:
+        return f"the maintenance station {depots[0]!r}"
+    return f"a maintenance station ({', '.join(depots)})"
+
+
+def _stops_errors(pre: str, stops, n_legs: int, rule: str) -> tuple[list[str], frozenset]:
+    """Errors of the maintenance stop list itself, and the set of valid stop indices."""
+    errs = []
+    good = [x for x in stops if isinstance(x, int) and not isinstance(x, bool) and 0 <= x <= n_legs]
+    if len(stops) == 1 and not good:
+        errs.append(f"{pre}: maintenance_stop {stops[0]!r} out of range; expected a stop index 0..{n_legs}")
+    elif len(good) < len(stops):
+        bad = next(x for x in stops if x not in good)
+        errs.append(f"{pre}: maintenance_stops {list(stops)}: {bad!r} out of range; expected stop indices 0..{n_legs}")
+    elif list(stops) != sorted(set(stops)):
+        errs.append(f"{pre}: maintenance_stops {list(stops)}: expected ascending stop indices without repeats")
+    if rule == "once" and len(stops) > 1:
+        errs.append(f"{pre}: {len(stops)} maintenance stops {list(stops)}; expected one under the rule 'once'")
+    return errs, frozenset(good)
+
+
+def _check_cycle(ci, cyc, tt: Timetable, params: Params, depots: tuple[str, ...], stations: dict, trip_index: dict,
+                 seen: dict, unknown: list):
     """Violations of cycle ``ci``; returns (errors, full_km, empty_km)."""
     errs: list[str] = []
     pre = f"cycle {ci}"
@@ -130,8 +159,8 @@ def _check_cycle(ci, cyc, tt: Timetable, params: Params, h: str, stations: dict,
     mm, tau = params.maintenance_minutes, params.min_turnaround
     legs = tuple(cyc.legs)
     n_legs = len(legs)
-    m = cyc.maintenance_stop
     full_km = empty_km = 0
+    leg_km: list[int] = []  # km of each leg (0 where a trip or station is unknown)
 
     if cyc.start not in stations:
         errs.append(f"{pre}: start: unknown station {cyc.start!r}; expected one of {', '.join(net.codes)}")
@@ -140,9 +169,10 @@ def _check_cycle(ci, cyc, tt: Timetable, params: Params, h: str, stations: dict,
         return errs, 0, 0
     if not any(isinstance(leg, str) for leg in legs):
         errs.append(f"{pre}: only empty legs; expected at least one scheduled trip")
-    if not isinstance(m, int) or isinstance(m, bool) or not 0 <= m <= n_legs:
-        errs.append(f"{pre}: maintenance_stop {m!r} out of range; expected a stop index 0..{n_legs}")
-        m = None
+    stops = tuple(cyc.maintenance_stops)
+    stop_errs, chosen = _stops_errors(pre, stops, n_legs, params.maintenance_rule)
+    errs.extend(stop_errs)
+    depot_text = _depot_text(depots)
 
     def stop_name(k):
         if k == 0:
@@ -154,10 +184,12 @@ def _check_cycle(ci, cyc, tt: Timetable, params: Params, h: str, stations: dict,
     cur = cyc.start if cyc.start in stations else None  # station of the current stop
     release = 0  # start of the current stop (previous arrival); None if unknown
     prev_kind = None  # "T", "E" or None before the first leg
+    empties_in_row = 0
     for k, leg in enumerate(legs):
-        is_m = m == k
-        if is_m and cur is not None and cur != h:
-            errs.append(f"{pre}: {stop_name(k)}: maintenance at {cur!r}, expected the maintenance station {h!r}")
+        is_m = k in chosen
+        if is_m and cur is not None and cur not in depots:
+            errs.append(f"{pre}: {stop_name(k)}: maintenance at {cur!r}, expected {depot_text}")
+        empties_in_row = empties_in_row + 1 if isinstance(leg, EmptyLeg) else 0
         if isinstance(leg, str):
             where = f"{pre}: leg {k} (trip {leg!r})"
             seen.setdefault(leg, []).append(ci)
@@ -166,6 +198,7 @@ def _check_cycle(ci, cyc, tt: Timetable, params: Params, h: str, stations: dict,
                 if leg not in unknown:
                     unknown.append(leg)
                 cur, release, prev_kind = None, None, "T"
+                leg_km.append(0)
                 continue
             i = trip_index[leg]
             org = net.codes[int(tt.origin[i])]
@@ -189,6 +222,7 @@ def _check_cycle(ci, cyc, tt: Timetable, params: Params, h: str, stations: dict,
                         f"{where}: maintenance at {stop_name(k)} lasts {stay} min; expected >= {mm}"
                     )
             full_km += int(tt.km[i])
+            leg_km.append(int(tt.km[i]))
             cur, release, prev_kind = net.codes[int(tt.destination[i])], arr, "T"
         elif isinstance(leg, EmptyLeg):
             a, b = leg.origin, leg.destination
@@ -203,6 +237,8 @@ def _check_cycle(ci, cyc, tt: Timetable, params: Params, h: str, stations: dict,
                 errs.append(f"{where}: departs from {a!r}, expected {cur!r} ({at})")
             if is_m:
                 dep = None if release is None else release + mm
+                if empties_in_row == 3:
+                    errs.append(f"{where}: not allowed here; at most two empty legs in a row, this is the third")
             elif k >= 1 and prev_kind == "T":
                 dep = release
             else:
@@ -214,14 +250,17 @@ def _check_cycle(ci, cyc, tt: Timetable, params: Params, h: str, stations: dict,
                 dep = release
             if bad or a == b:
                 cur, release, prev_kind = (b if b in stations else None), None, "E"
+                leg_km.append(0)
                 continue
             ia, ib = stations[a], stations[b]
             empty_km += int(net.km[ia, ib])
+            leg_km.append(int(net.km[ia, ib]))
             release = None if dep is None else dep + int(net.minutes[ia, ib])
             cur, prev_kind = b, "E"
         else:
             errs.append(f"{pre}: leg {k}: expected a trip id or an empty leg, got {leg!r}")
             cur, release, prev_kind = None, None, None
+            leg_km.append(0)
     # end of the cycle (stop L)
     if cur is not None and cyc.start in stations and cur != cyc.start:
         errs.append(f"{pre}: {stop_name(n_legs)}: the last leg arrives at {cur!r}, expected the start station {cyc.start!r}")
@@ -229,20 +268,35 @@ def _check_cycle(ci, cyc, tt: Timetable, params: Params, h: str, stations: dict,
         errs.append(
             f"{pre}: {stop_name(n_legs)}: the last leg arrives at {release}, after the end of the period; expected <= {period}"
         )
-    if m == n_legs:
-        if cur is not None and cur != h:
-            errs.append(
-                f"{pre}: {stop_name(n_legs)}: maintenance at {cur!r}, expected the maintenance station {h!r}"
-            )
+    if n_legs in chosen:
+        if cur is not None and cur not in depots:
+            errs.append(f"{pre}: {stop_name(n_legs)}: maintenance at {cur!r}, expected {depot_text}")
         if release is not None and period - release < mm:
             errs.append(
                 f"{pre}: maintenance at {stop_name(n_legs)} lasts {period - release} min (from {release} to {period}); "
                 f"expected >= {mm}"
             )
-    if full_km + empty_km > params.l_max_km:
-        errs.append(
-            f"{pre}: distance {full_km + empty_km} km (full {full_km} + empty {empty_km}); expected <= l_max_km {params.l_max_km}"
-        )
+    lmax = params.l_max_km
+    if params.maintenance_rule == "once" or len(chosen) < 2:
+        if full_km + empty_km > lmax:
+            one = "" if params.maintenance_rule == "once" else ", with one maintenance stop"
+            errs.append(
+                f"{pre}: distance {full_km + empty_km} km (full {full_km} + empty {empty_km}{one}); expected <= l_max_km {lmax}"
+            )
+    else:
+        order = sorted(chosen)
+        for x, y in zip(order, order[1:]):
+            km = sum(leg_km[x:y])
+            if km > lmax:
+                errs.append(
+                    f"{pre}: {km} km from the maintenance at stop {x} to the one at stop {y}; expected <= l_max_km {lmax}"
+                )
+        km = sum(leg_km[order[-1]:]) + sum(leg_km[: order[0]])
+        if km > lmax:
+            errs.append(
+                f"{pre}: {km} km from the maintenance at stop {order[-1]} to the end of the period and from its "
+                f"start to the maintenance at stop {order[0]} (the plan repeats); expected <= l_max_km {lmax}"
+            )
     return errs, full_km, empty_km
 
 
@@ -255,9 +309,9 @@ def validate(plan: Plan, timetable: Timetable, params: Params) -> ValidationRepo
         Cycles in terms of trip ids and station codes.
     timetable : Timetable
     params : Params
-        Its ``maintenance_station`` must be a station of the network (else
+        Its ``maintenance_stations`` must be stations of the network (else
         :class:`~rsbench.instances.errors.InstanceError`: bad input, not a bad
-        plan).
+        plan); ``maintenance_rule`` says how the stops and km are judged.
 
     Returns
     -------
@@ -266,11 +320,11 @@ def validate(plan: Plan, timetable: Timetable, params: Params) -> ValidationRepo
         plan's metrics.
     """
     net = timetable.network
-    h = params.maintenance_station
-    if h not in net:
-        raise InstanceError(
-            f"params.maintenance_station: unknown station {h!r}; expected one of {', '.join(net.codes)}"
-        )
+    depots = tuple(params.maintenance_stations)
+    for h in depots:
+        if h not in net:
+            name = "maintenance_stations" if len(depots) > 1 else "maintenance_station"
+            raise InstanceError(f"params.{name}: unknown station {h!r}; expected one of {', '.join(net.codes)}")
     stations = {c: i for i, c in enumerate(net.codes)}
     trip_index = {t: i for i, t in enumerate(timetable.ids)}
     seen: dict[str, list[int]] = {}
@@ -279,7 +333,7 @@ def validate(plan: Plan, timetable: Timetable, params: Params) -> ValidationRepo
     violations: list[str] = []
     full_total = empty_total = 0
     for ci, cyc in enumerate(plan.cycles):
-        errs, fk, ek = _check_cycle(ci, cyc, timetable, params, h, stations, trip_index, seen, unknown)
+        errs, fk, ek = _check_cycle(ci, cyc, timetable, params, depots, stations, trip_index, seen, unknown)
         full_total += fk
         empty_total += ek
         if errs:

@@ -246,3 +246,126 @@ def test_property_enumerated_cycles_validate_and_mutations_agree(seed, n, k, day
             for m in range(len(cut) + 1):
                 ok = cycle_feasible(inst, int(pool.start[i]), cut, m)
                 assert validate(Plan((Cycle(codes[int(pool.start[i])], plan_legs, m),)), tt, inst.params).valid == ok
+
+
+# --- the rule "interval" and several maintenance stations -------------------------------------
+
+INTERVAL = Params(maintenance_station="H", maintenance_rule="interval", l_max_km=300)
+TWO = Params(maintenance_stations=("H", "B"))
+
+VALID_RULES = {
+    # t1 A->B 100, t2 B->H 150, t3 H->A 200: 450 km; stops 1 (B) and 2 (H) split them 100 | 150 | 200
+    "interval, two stops": (Cycle("A", ("t1", "t2", "t3"), maintenance_stops=(1, 2)),
+                            INTERVAL.replace(maintenance_stations=("H", "B"), maintenance_minutes=30)),
+    "interval, one stop within l_max": (Cycle("A", ("t1", "t2", "t3"), 2), INTERVAL.replace(l_max_km=450)),
+    # 400 km from stop 0 to stop 2, none from the end of the period around to its start
+    "interval, stops at the start and the end": (Cycle("H", ("t3", E("A", "H")), maintenance_stops=(0, 2)), INTERVAL.replace(l_max_km=400)),
+    "once, maintenance at the second station": (Cycle("A", ("t1", "t5"), 1), TWO),
+    "interval, empty leg after the second station": (Cycle("A", ("t1", E("B", "A")), maintenance_stops=(1,)), TWO.replace(maintenance_rule="interval")),
+}
+
+
+@pytest.mark.parametrize("name", list(VALID_RULES))
+def test_valid_cycles_under_the_rules(name):
+    cycle, params = VALID_RULES[name]
+    r = check([cycle], params)
+    assert r.valid, r.violations
+
+
+INVALID_RULES = {
+    "interval, a stretch too long": (
+        [Cycle("A", ("t1", "t2", "t3"), maintenance_stops=(1, 2))],
+        INTERVAL.replace(maintenance_stations=("H", "B"), maintenance_minutes=30, l_max_km=190),
+        ["cycle 0: 300 km from the maintenance at stop 2 to the end of the period and from its start to the maintenance at stop 1 (the plan repeats); expected <= l_max_km 190"],
+    ),
+    "interval, between two stops": (
+        [Cycle("H", ("t3", "t4", "t5", E("A", "H")), maintenance_stops=(0, 4))], INTERVAL.replace(l_max_km=350),
+        ["cycle 0: 600 km from the maintenance at stop 0 to the one at stop 4; expected <= l_max_km 350"],
+    ),
+    "interval, one stop and too far": (
+        [Cycle("A", ("t1", "t2", "t3"), 2)], INTERVAL,
+        ["distance 450 km (full 450 + empty 0, with one maintenance stop); expected <= l_max_km 300"],
+    ),
+    "once, two stops": (
+        [Cycle("A", ("t1", "t2", "t3"), maintenance_stops=(1, 2))], TWO,
+        ["cycle 0: 2 maintenance stops [1, 2]; expected one under the rule 'once'"],
+    ),
+    "stops not ascending": (
+        [Cycle("A", ("t1", "t2", "t3"), maintenance_stops=(2, 1))], INTERVAL,
+        ["maintenance_stops [2, 1]: expected ascending stop indices without repeats"],
+    ),
+    "a stop out of range": (
+        [Cycle("A", ("t1", "t2", "t3"), maintenance_stops=(2, 7))], INTERVAL,
+        ["maintenance_stops [2, 7]: 7 out of range; expected stop indices 0..3"],
+    ),
+    "maintenance away from every station": (
+        [Cycle("A", ("t1", "t2", "t3"), 3)], TWO,
+        ["stop 3 (end): maintenance at 'A', expected a maintenance station (H, B)"],
+    ),
+    "interval, second stop too short": (
+        [Cycle("A", ("t1", "t2", "t8"), maintenance_stops=(1, 2))], INTERVAL.replace(maintenance_stations=("H", "B"), l_max_km=1000),
+        ["leg 2 (trip 't8'): maintenance at stop 2 lasts 60 min; expected >= 120"],
+    ),
+}
+
+
+@pytest.mark.parametrize("name", list(INVALID_RULES))
+def test_invalid_cycles_under_the_rules(name):
+    cycles, params, expected = INVALID_RULES[name]
+    r = check(cycles, params)
+    assert not r.valid
+    for text in expected:
+        assert any(text in v for v in r.violations), (text, r.violations)
+
+
+def test_unknown_second_maintenance_station_is_bad_input():
+    with pytest.raises(InstanceError, match="params.maintenance_stations: unknown station 'ZZ'"):
+        check([VALID["maintenance at start"]], Params(maintenance_stations=("H", "ZZ")))
+
+
+def _random_stops(rng, n_legs, interval):
+    if not interval or rng.random() < 0.3:
+        return int(rng.integers(0, n_legs + 2))
+    k = int(rng.integers(1, n_legs + 2))
+    return tuple(sorted(rng.choice(n_legs + 1, size=min(k, n_legs + 1), replace=False).tolist()))
+
+
+@pytest.mark.parametrize("rule", ["once", "interval"])
+def test_rules_agree_with_the_independent_checks(rule):
+    """validate(), checks.cycle_feasible, and the oracles' check_cycle and brute_cycles.feasible, four
+    readings of the same rules, on random cycles with random stops and one to three maintenance stations."""
+    from rsbench.formulations.pool import encode_empty
+    from rsbench.instances.generator import generate_sized
+    from rsbench.instances.model import Instance
+    from tests.oracles import brute_cycles
+    from tests.oracles.brute import check_cycle
+
+    rng = np.random.default_rng(1 if rule == "once" else 2)
+    n_valid = n_multi = 0
+    for seed in range(6):
+        inst = generate_sized(12, 3, seed=seed, days=2)
+        codes = inst.network.codes
+        stations = tuple(rng.choice(codes, size=1 + seed % 3, replace=False).tolist())
+        params = inst.params.replace(l_max_km=int(rng.integers(400, 2500)), min_turnaround=int(rng.integers(0, 30)),
+                                     maintenance_stations=stations, maintenance_rule=rule)
+        inst = Instance(inst.name, inst.timetable, params)
+        tt = inst.timetable
+        for _ in range(300):
+            start, legs, _m = _random_cycle(rng, inst)
+            if not legs:
+                continue
+            m = _random_stops(rng, len(legs), rule == "interval")
+            plan_legs = tuple(tt.ids[x[1]] if x[0] == "T" else E(codes[x[1]], codes[x[2]]) for x in legs)
+            codes_ = [x[1] if x[0] == "T" else encode_empty(x[1], x[2], 3) for x in legs]
+            stops = m if isinstance(m, tuple) else (m,)
+            r = validate(Plan((Cycle(codes[start], plan_legs, maintenance_stops=stops),)), tt, params)
+            dup = len({x for x in plan_legs if isinstance(x, str)}) < sum(isinstance(x, str) for x in plan_legs)
+            ok = cycle_feasible(inst, start, legs, stops)
+            assert r.valid == (ok and not dup), (start, legs, stops, r.violations)
+            if not dup:
+                assert (not check_cycle(tt, params, start, codes_, stops)) == ok, (start, legs, stops)
+                assert brute_cycles.feasible(inst, start, codes_, stops) == ok, (start, legs, stops)
+            n_valid += r.valid
+            n_multi += r.valid and len(stops) > 1
+    assert n_valid > 20
+    assert rule == "once" or n_multi > 5
