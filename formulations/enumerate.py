@@ -2,9 +2,12 @@ r"""Enumeration of every cycle of a timetable into a :class:`CyclePool`.
 
 The cycles are exactly those of README "Problem semantics": a start station
 ``s``, legs ``l_0 .. l_{L-1}`` with at least one scheduled trip, and a
-maintenance stop ``m``; *all* of them (not only maximal ones), each
-``(s, legs)`` once, with the smallest feasible ``m``. Mode 1 has no empty
-legs, mode 2 allows them.
+maintenance stop ``m`` (under the rule ``"interval"`` one or more);
+*all* of them (not only maximal ones), each ``(s, legs)`` once, with the
+smallest feasible ``m`` (``"interval"``: the canonical stops, the fewest,
+then the lexicographically smallest list). Mode 1 has no empty legs, mode 2
+allows them. ``H`` below is the set of maintenance stations; "at ``H``"
+means at any of them.
 
 Method
 ------
@@ -53,6 +56,32 @@ one (README: "with the smallest feasible ``m``"). At most three
 configurations survive per prefix: the unmaintained one, one maintained at
 an earlier stop (those all share their times after one more leg, so only
 the smallest ``m`` is kept) and one maintained at this stop.
+
+Rule ``"interval"``. A configuration carries, instead of ``m``, the km
+``h`` before its first maintenance stop and the km ``t`` since its last
+(``f = 0``: the km so far, which must stay ``<= l_max``). Every stop at
+``H`` may be a maintenance stop, maintained or not: a leg of ``w`` km gives
+``t + w`` (dropped above ``l_max``, an interval too long) and, at ``H``, also
+the child maintained there with ``t = 0``. ``A`` dominates ``B`` when its
+times are no later, ``f_A >= f_B`` (in both modes: ``B`` may maintain
+wherever ``A`` may, and ``t_A <= h_B``, ``h_A <= h_B`` follow from ``t, h <=``
+the km so far) and, if both are maintained, ``h_A <= h_B`` and ``t_A <=
+t_B``. The prefix back at ``s`` is a cycle when some configuration, before
+dominance, has ``f = 1`` and ``h + t <= l_max`` (the stretch around the end
+of the period), or the final stop can be a maintenance stop (``s`` at
+``H``, ``P - a >= M``); before dominance because a configuration maintained
+at the current stop for going on may dominate one that closes the cycle
+without that ``M`` minutes. Dominance keeps existence only; the stops of
+each found cycle are computed afterwards, exactly, by a small dynamic
+programme over its stops (``canonical_stops``: fewest stops from each
+first stop by a backward table, then the earliest stop that keeps the
+count). The front of non-dominated configurations is not bounded by a
+constant; the driver grows the array and redoes a start station if it
+overflows. An empty leg that is the second in a row gives no maintained
+child that may start a third. Cuts: a child survives while some
+configuration can still reach ``H`` or, with ``t + (km home) + h``, its
+first stop within ``l_max`` (``lbm``, the station bound to the nearest
+maintenance station, and ``R``); there is no bound on the total km.
 
 Each leg sequence is a distinct path of the search, so every cycle is found
 once, without a duplicate check. A child is cut when its km plus a lower
@@ -136,21 +165,29 @@ class EnumerationBudgetError(Exception):
         )
 
 
-def warm_up() -> float:
+def warm_up(rules=("once",)) -> float:
     """Compile (or load from numba's cache) the enumeration kernels; returns the seconds taken.
 
-    The first enumeration in a process pays this once (about a second from
-    the cache, several seconds to compile); call it first to time the
-    enumeration alone.
+    ``rules``: the maintenance rules whose kernels to prepare (``"once"``,
+    ``"interval"``). :func:`enumerate_cycles` does this itself for its rule
+    before its clock starts, so a time budget never counts compilation; the
+    first enumeration in a process pays it once (about a second from the
+    cache, several seconds to compile).
     """
     from ..instances.model import Network, Trip
 
     t0 = time.perf_counter()
     net = Network(("A", "B"), [[0, 1], [1, 0]], [[0, 1], [1, 0]])
     tt = Timetable.from_trips(net, [Trip("a", "A", "B", 0, 1, 1), Trip("b", "B", "A", 2, 3, 1)], days=1)
-    for mode in (1, 2):
-        enumerate_cycles(tt, Params(maintenance_station="A"), mode)
+    for rule in rules:
+        _READY.add(rule)
+        for mode in (1, 2):
+            enumerate_cycles(tt, Params(maintenance_station="A", maintenance_rule=rule), mode)
     return time.perf_counter() - t0
+
+
+#: the rules whose kernels are compiled or loaded in this process
+_READY: set[str] = set()
 
 
 def _check_budget(name: str, value, kind):
@@ -187,11 +224,24 @@ def _max_depth(timetable: Timetable, params: Params, mode: int) -> int:
     min_km = int(timetable.km.min())
     n = timetable.n_trips
     cap = n
+    interval = params.maintenance_rule == "interval"
     if mode == 2 and K > 1:
         min_km = min(min_km, int(net.km[~np.eye(K, dtype=bool)].min()))
-        # at most one empty leg per gap, plus one more around the maintenance
-        cap = 2 * n + 2
+        # "once": at most one empty leg per gap, plus one more around the maintenance;
+        # "interval": at most two per gap (never three in a row)
+        cap = 3 * n + 2 if interval else 2 * n + 2
+    if interval:
+        return max(1, cap)  # the km between maintenance stops bound nothing in total
     return max(1, min(params.l_max_km // min_km, cap))
+
+
+def _maintenance_bounds(lb: np.ndarray, is_h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``lbm[c]``: least km from ``c`` to a maintenance station; ``lbh[y, s]``: from ``y`` via one to ``s``."""
+    big = int(core.INF)
+    via = lb[:, is_h]  # (K, |H|)
+    lbm = np.minimum(via.min(axis=1), big)
+    lbh = np.minimum((via[:, :, None] + lb[is_h][None, :, :]).min(axis=1), big)
+    return np.ascontiguousarray(lbm, dtype=np.int64), np.ascontiguousarray(lbh, dtype=np.int64)
 
 
 def enumerate_cycles(
@@ -217,7 +267,8 @@ def enumerate_cycles(
         cycles are found.
     max_seconds : float, optional
         Raise :class:`EnumerationBudgetError` once the enumeration has run
-        this long (checked between slices of :data:`STEP_SLICE` steps).
+        this long (checked between slices of :data:`STEP_SLICE` steps; the
+        clock starts after the kernels are compiled or loaded).
     progress : bool
         Show a tqdm progress bar on stderr (steps are start stations and
         their first legs).
@@ -239,7 +290,6 @@ def enumerate_cycles(
     EnumerationBudgetError
         A budget was exceeded; ``.found`` says how many cycles were found.
     """
-    t0 = time.perf_counter()
     if not isinstance(timetable, Timetable):
         raise TypeError(f"timetable: expected a Timetable, got {type(timetable).__name__}")
     if not isinstance(params, Params):
@@ -249,13 +299,20 @@ def enumerate_cycles(
     max_cycles = _check_budget("max_cycles", max_cycles, int)
     max_seconds = _check_budget("max_seconds", max_seconds, (int, float))
     net = timetable.network
-    if params.maintenance_station not in net:
-        raise ValueError(
-            f"params.maintenance_station: unknown station {params.maintenance_station!r}; "
-            f"expected one of {', '.join(net.codes)}"
-        )
+    for code in params.maintenance_stations:
+        if code not in net:
+            name = "maintenance_stations" if len(params.maintenance_stations) > 1 else "maintenance_station"
+            raise ValueError(
+                f"params.{name}: unknown station {code!r}; expected one of {', '.join(net.codes)}"
+            )
     K = net.n_stations
-    H = net.index(params.maintenance_station)
+    is_h = np.zeros(K, dtype=np.bool_)
+    for code in params.maintenance_stations:
+        is_h[net.index(code)] = True
+    interval = params.maintenance_rule == "interval"
+    if params.maintenance_rule not in _READY:
+        warm_up((params.maintenance_rule,))  # compile or load the kernels before the clock starts
+    t0 = time.perf_counter()
     M = params.maintenance_minutes
     turn = params.min_turnaround
     lmax = params.l_max_km
@@ -275,6 +332,7 @@ def enumerate_cycles(
     e_km = np.ascontiguousarray(net.km, dtype=i64)
     e_min = np.ascontiguousarray(net.minutes, dtype=i64)
     lb = _lower_bounds(timetable, mode)
+    lbm, lbh = _maintenance_bounds(lb, is_h)
     R = np.zeros(timetable.n_trips, dtype=i64)
     RH = np.zeros(timetable.n_trips, dtype=i64)
     SM = np.zeros(timetable.n_trips, dtype=i64)
@@ -285,10 +343,14 @@ def enumerate_cycles(
     st = np.zeros(4, dtype=i64)
     station, fkm, ekm, nfull, pos, emp = (np.zeros(D + 1, dtype=i64) for _ in range(6))
     path = np.zeros(D, dtype=i64)
-    cfg = np.zeros((D + 1, core.N_CFG, 5), dtype=i64)
+    n_fields = core.N_FIELDS if interval else 5
+    cfg = np.zeros((D + 1, core.N_CFG, n_fields), dtype=i64)
     cfg_n = np.zeros(D + 1, dtype=i64)
 
     out = _buffers(1 << 15, 1 << 18)
+    # "interval": every maintenance stop of each row (canonical, filled after each slice)
+    stops = (np.zeros(1 << 15, dtype=i64), np.zeros(1 << 16, dtype=np.int16), 0) if interval else None
+    stop_args = (K, is_h, M, turn, P, lmax, t_dest, t_dep, t_arr, t_km, e_km, e_min)
 
     bar = None
     if progress:
@@ -297,21 +359,43 @@ def enumerate_cycles(
         first_legs = int(succ_ptr[-1]) + (K if mode == 2 else 0) * K
         bar = tqdm(total=first_legs, desc=f"cycles (mode {mode})", unit="first leg", file=sys.stderr)
     no_limit = np.iinfo(i64).max
+    init_search, run = core.KERNELS[interval]
     try:
         for s in range(K):
             core.return_bounds(
-                s, mode, K, H, turn, succ_ptr, succ_trip, succ_dep, origin, t_dest, t_arr, t_km, e_km, lb, R, RH, SM, SMH, KR
+                s, mode, K, is_h, interval, turn, succ_ptr, succ_trip, succ_dep, origin, t_dest, t_arr, t_km, e_km,
+                lb, lbh, lbm, R, RH, SM, SMH, KR,
             )
-            core.init_search(s, mode, K, H, M, succ_ptr, succ_dep, st, station, fkm, ekm, nfull, pos, emp, cfg, cfg_n)
+            # after maintenance at a station b another empty leg may follow: its bound back to s
+            h_empty_back = np.full(K, int(core.INF), dtype=i64)
+            for b in np.flatnonzero(is_h):
+                others = np.arange(K) != b
+                h_empty_back[b] = min(int(core.INF), int((e_km[b, others] + lb[others, s]).min(initial=core.INF)))
+            rows0, legs0 = int(st[1]), int(st[2])
+            init_search(s, mode, K, is_h, M, succ_ptr, succ_dep, st, station, fkm, ekm, nfull, pos, emp, cfg, cfg_n)
             shown = 0
             while True:
-                status = core.run(
-                    s, mode, K, H, M, turn, lmax, P,
+                status = run(
+                    s, mode, K, is_h, M, turn, lmax, P,
                     succ_ptr, succ_trip, succ_dep,
-                    t_dest, t_dep, t_arr, t_km, e_km, e_min, lb, R, RH, SM, SMH, KR,
+                    t_dest, t_dep, t_arr, t_km, e_km, e_min, lb, lbm, h_empty_back, R, RH, SM, SMH, KR,
                     st, station, fkm, ekm, nfull, pos, emp, path, cfg, cfg_n,
                     *out, no_limit if max_cycles is None else max_cycles, STEP_SLICE,
                 )
+                if status == core.CFG_OVERFLOW and interval:
+                    # more non-dominated configurations than the array holds: grow it, redo this start
+                    cfg = np.zeros((D + 1, 2 * cfg.shape[1], core.N_FIELDS), dtype=i64)
+                    st[1], st[2] = rows0, legs0
+                    if interval:
+                        stops = (stops[0], stops[1], min(stops[2], rows0))
+                    init_search(s, mode, K, is_h, M, succ_ptr, succ_dep, st, station, fkm, ekm, nfull, pos, emp, cfg,
+                                cfg_n)
+                    if bar is not None:
+                        bar.update(-shown)
+                        shown = 0
+                    continue
+                if interval:
+                    stops = _fill_stops(stops, out, int(st[1]), stop_args)
                 if bar is not None:
                     done = _first_legs_done(st, pos, emp, succ_ptr, s, K, mode)
                     bar.update(done - shown)
@@ -332,7 +416,35 @@ def enumerate_cycles(
     finally:
         if bar is not None:
             bar.close()
-    return _assemble(timetable, mode, out, int(st[1]), int(st[2]))
+    return _assemble(timetable, mode, out, int(st[1]), int(st[2]), stops)
+
+
+def _fill_stops(stops, out, n_rows: int, args) -> tuple:
+    """Canonical maintenance stops of the rows written since the last call (rule "interval").
+
+    ``stops`` is ``(stop_end, stop_buf, rows_done)``; ``args`` the network
+    and timetable arguments of :func:`core.canonical_stops`.
+    """
+    stop_end, stop_buf, done = stops
+    if n_rows <= done:
+        return stop_end, stop_buf, n_rows
+    n_legs = int(out[0][n_rows - 1])
+    if stop_end.shape[0] < n_rows:
+        stop_end = _grown(stop_end, max(2 * stop_end.shape[0], n_rows), done)
+    need = n_legs + n_rows  # at most L + 1 stops per cycle
+    if stop_buf.shape[0] < need:
+        used = int(stop_end[done - 1]) if done else 0
+        stop_buf = _grown(stop_buf, max(2 * stop_buf.shape[0], need), used)
+    bad = core.canonical_stops(done, n_rows, *args, out[0], out[1], out[2], out[6], stop_end, stop_buf)
+    if bad >= 0:  # pragma: no cover - would be a bug
+        raise RuntimeError(f"enumerate_cycles: no feasible maintenance stops found for cycle {bad}")
+    return stop_end, stop_buf, n_rows
+
+
+def _grown(a: np.ndarray, size: int, used: int) -> np.ndarray:
+    b = np.zeros(size, dtype=a.dtype)
+    b[:used] = a[:used]
+    return b
 
 
 def _buffers(rows: int, legs: int) -> tuple[np.ndarray, ...]:
@@ -379,7 +491,7 @@ def _first_legs_done(st, pos, emp, succ_ptr, s, K, mode) -> int:
     return done
 
 
-def _assemble(timetable: Timetable, mode: int, out, n_rows: int, n_legs: int) -> CyclePool:
+def _assemble(timetable: Timetable, mode: int, out, n_rows: int, n_legs: int, stops=None) -> CyclePool:
     """The pool from the filled output buffers (copies, so spare capacity is freed)."""
     end, start, m, fkm, ekm, nfull, legs = out
     leg_ptr = np.zeros(n_rows + 1, dtype=np.int64)
@@ -407,4 +519,15 @@ def _assemble(timetable: Timetable, mode: int, out, n_rows: int, n_legs: int) ->
         empty_km,
         n_full,
         2 * full_km - empty_km,
+        *_stop_csr(stops, n_rows),
     )
+
+
+def _stop_csr(stops, n_rows: int):
+    """``(stop_ptr, stop_idx)`` of the rule "interval", ``(None, None)`` under "once"."""
+    if stops is None:
+        return None, None
+    stop_end, stop_buf, _ = stops
+    ptr = np.zeros(n_rows + 1, dtype=np.int64)
+    ptr[1:] = stop_end[:n_rows]
+    return ptr, stop_buf[: int(ptr[-1])].copy()

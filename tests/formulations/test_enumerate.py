@@ -412,3 +412,202 @@ def test_cli_cycles_bad_input_exits_2(tmp_path, instance_file, capsys, content, 
     assert main(["cycles", str(path), *args]) == 2
     captured = capsys.readouterr()
     assert message in captured.err and captured.out == ""
+
+
+# --- the rule "interval" and several maintenance stations -------------------------------------
+
+from tests.oracles.brute import random_case  # noqa: E402
+
+
+def stops_dict(pool):
+    """``{(start, legs): stops}`` of a pool (every maintenance stop), asserting that no key repeats."""
+    out = {pool.key(i): pool.stops_of(i) for i in range(len(pool))}
+    assert len(out) == len(pool), "a cycle was emitted twice"
+    return out
+
+
+def oracle_value(pool, params):
+    """The pool in the oracles' form: the stop under "once", the tuple of stops under "interval"."""
+    return as_dict(pool) if params.maintenance_rule == "once" else stops_dict(pool)
+
+
+RULES = [("once", 2), ("once", 3), ("interval", 1), ("interval", 2), ("interval", 3)]
+
+
+@lru_cache(maxsize=None)
+def rule_case(seed: int, mode: int, rule: str, n_maint: int):
+    if mode == 1:
+        n, k = (6, 3) if seed % 2 else (5, 3)
+    else:
+        n, k = (3, 3) if seed % 3 == 0 else (2, 3)
+    tt, params = random_case(200 + seed, n, k, rule=rule, n_maint=n_maint)
+    return tt, params, brute_enumerate(tt, params, mode)
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("mode", [1, 2])
+@pytest.mark.parametrize("rule, n_maint", RULES)
+def test_rules_equal_brute_force_and_dfs(rule, n_maint, mode, seed):
+    tt, params, brute = rule_case(seed, mode, rule, n_maint)
+    pool = enumerate_cycles(tt, params, mode)
+    assert oracle_value(pool, params) == brute
+    assert dfs_enumerate(tt, params, mode) == brute
+
+
+def test_rule_cases_are_not_trivial():
+    """The cases above have cycles in both modes, and under "interval" many with several stops."""
+    for mode in (1, 2):
+        for rule, nm in RULES:
+            found = [rule_case(s, mode, rule, nm)[2] for s in range(6)]
+            assert sum(len(f) for f in found) >= 5, (mode, rule, nm)
+    multi = sum(len(v) > 1 for s in range(6) for v in rule_case(s, 2, "interval", 2)[2].values())
+    assert multi >= 10
+    multi1 = sum(len(v) > 1 for s in range(6) for v in rule_case(s, 1, "interval", 3)[2].values())
+    assert multi1 >= 3
+    # stops at several stations, and at the start or the end of the period
+    used = {tt.network.codes[([s] + [int(tt.destination[c]) if c >= 0 else (-1 - c) % 3 for c in legs])[x]]
+            for seed in range(6) for tt, _, found in [rule_case(seed, 2, "interval", 3)]
+            for (s, legs), stops in found.items() for x in stops}
+    assert len(used) >= 2
+    ends = [(x == 0 or x == len(legs)) for seed in range(6) for (_, legs), v in rule_case(seed, 2, "interval", 2)[2].items()
+            for x in v]
+    assert any(ends) and not all(ends)
+
+
+@pytest.mark.parametrize("seed", range(8))
+@pytest.mark.parametrize("mode", [1, 2])
+def test_interval_equals_dfs_on_larger_random_timetables(seed, mode):
+    n = 14 if mode == 1 else 8
+    tt, params = random_case(1000 + seed, n, 3 + seed % 2, rule="interval", n_maint=1 + seed % 3, days=2)
+    got = stops_dict(enumerate_cycles(tt, params, mode))
+    assert got == dfs_enumerate(tt, params, mode)
+
+
+def test_several_stations_once_equals_dfs_on_generated_instances():
+    from rsbench.instances.generator import generate_sized
+
+    inst = generate_sized(40, 4, seed=3)
+    params = inst.params.replace(maintenance_stations=("KOE", "BER"))
+    for mode in (1, 2):
+        got = as_dict(enumerate_cycles(inst.timetable, params, mode))
+        assert len(got) > len(enumerate_cycles(inst.timetable, inst.params.replace(maintenance_station="KOE"), mode))
+        assert got == dfs_enumerate(inst.timetable, params, mode)
+
+
+def test_interval_equals_dfs_on_a_generated_week():
+    from rsbench.instances.generator import generate_sized
+
+    inst = generate_sized(16, 4, seed=1, days=3)
+    params = inst.params.replace(maintenance_rule="interval", maintenance_stations=("KOE", "BER"), l_max_km=1500)
+    for mode in (1, 2):
+        got = stops_dict(enumerate_cycles(inst.timetable, params, mode))
+        assert sum(len(v) > 1 for v in got.values()) > 0
+        assert got == dfs_enumerate(inst.timetable, params, mode)
+
+
+# hand-made: A, B, H as in NET above; maintenance at H (and B where said)
+
+def test_interval_needs_two_stops_and_takes_the_earliest():
+    # H -> A -> H -> A -> H, 200 km each leg, long stops at H
+    trips = [("H", "A", 200, 320, 200), ("A", "H", 400, 520, 200), ("H", "A", 700, 820, 200), ("A", "H", 900, 1020, 200)]
+    tt = tt_of(*trips)
+    once = Params(maintenance_station="H", l_max_km=400)
+    full = Cycle("H", ("t0", "t1", "t2", "t3"), 0)
+    assert full not in cycles_of(tt, once)
+    got = cycles_of(tt, once.replace(maintenance_rule="interval"))
+    # 800 km need two stops 400 km apart: (0, 2) and (2, 4) work, (0, 2) comes first
+    assert Cycle("H", ("t0", "t1", "t2", "t3"), maintenance_stops=(0, 2)) in got
+    assert Cycle("H", ("t0", "t1"), 0) in got  # one stop suffices: the smallest, as under "once"
+    assert cycles_of(tt, once.replace(maintenance_rule="interval", l_max_km=399)) == set()
+
+
+def test_interval_counts_around_the_end_of_the_period():
+    # A -> H -> A -> H -> A: stops at H are 1 and 3; legs 3 and 0 form the stretch around the end
+    trips = [("A", "H", 100, 220, 200), ("H", "A", 400, 520, 200), ("A", "H", 600, 720, 200), ("H", "A", 900, 1020, 200)]
+    tt = tt_of(*trips)
+    params = Params(maintenance_station="H", maintenance_rule="interval", l_max_km=400)
+    assert Cycle("A", ("t0", "t1", "t2", "t3"), maintenance_stops=(1, 3)) in cycles_of(tt, params)
+    # with t0 at 200 km more the stretch around the end (legs 3 and 0) is too long
+    heavy = tt_of(("A", "H", 100, 220, 201), *trips[1:])
+    assert not any(len(c.legs) == 4 for c in cycles_of(heavy, params))
+
+
+def test_maintenance_at_either_station():
+    # A -> B -> A: maintenance only at B (stop 1), allowed once B is a maintenance station
+    tt = tt_of(("A", "B", 100, 160, 100), ("B", "A", 400, 460, 100))
+    assert cycles_of(tt, Params(maintenance_station="H")) == set()
+    assert cycles_of(tt, Params(maintenance_stations=("H", "B"))) == {Cycle("A", ("t0", "t1"), 1)}
+    # mode 2: empty to the nearer maintenance station B, maintenance, home empty
+    tt2 = tt_of(("A", "B", 100, 160, 100), ("B", "A", 170, 230, 100))
+    got = cycles_of(tt2, Params(maintenance_stations=("H", "B")), 2)
+    assert Cycle("A", ("t0", "t1", EmptyLeg("A", "B"), EmptyLeg("B", "A")), 3) in got
+
+
+def test_never_three_empty_legs_in_a_row():
+    # t0 A -> B; home by B -> H (maintenance) -> A is two empty legs; B -> H -> B -> A would be three
+    # (each after a maintenance stop), which is not a cycle
+    tt = tt_of(("A", "B", 100, 160, 100))
+    params = Params(maintenance_stations=("H", "B"), maintenance_rule="interval", maintenance_minutes=30)
+    E = EmptyLeg
+    assert cycles_of(tt, params, 2) == {
+        Cycle("A", ("t0", E("B", "A")), 1),
+        Cycle("A", ("t0", E("B", "H"), E("H", "A")), 2),  # the stop between two empty legs is forced
+        Cycle("B", (E("B", "A"), "t0"), 0),
+        # two forced stops: an empty leg at stop 0, and the one between two empty legs
+        Cycle("B", (E("B", "A"), "t0", E("B", "H"), E("H", "B")), maintenance_stops=(0, 3)),
+    }
+    three = Cycle("A", ("t0", E("B", "H"), E("H", "B"), E("B", "A")), maintenance_stops=(1, 2, 3))
+    r = validate(Plan((three,)), tt, params)
+    assert not r.valid and any("at most two empty legs in a row" in v for v in r.violations)
+
+
+@_settings
+@given(seed=st.integers(0, 10_000), mode=st.sampled_from([1, 2]), n_maint=st.integers(1, 3))
+def test_interval_extends_once(seed, mode, n_maint):
+    """A "once" cycle is an "interval" cycle with the same one stop, and the one-stop "interval" cycles are
+    exactly the "once" cycles; every "interval" cycle validates with its stops, fewer stops never do."""
+    tt, params = random_case(seed, 10 if mode == 1 else 6, 3, rule="once", n_maint=n_maint, days=2)
+    once = as_dict(enumerate_cycles(tt, params, mode))
+    interval_params = params.replace(maintenance_rule="interval")
+    pool = enumerate_cycles(tt, interval_params, mode)
+    got = stops_dict(pool)
+    assert {k: v[0] for k, v in got.items() if len(v) == 1} == once
+    report = validate(pool.to_plan(range(len(pool))), tt, interval_params)
+    assert report.cycle_errors == {}
+    for i in range(min(len(pool), 200)):
+        c = pool.cycle(i)
+        if len(c.maintenance_stops) > 1:  # no feasible list with fewer stops
+            n_stops = len(c.legs) + 1
+            for m in range(n_stops):
+                assert not validate(Plan((Cycle(c.start, c.legs, m),)), tt, interval_params).valid
+
+
+def test_interval_enumerated_pool_fields():
+    tt, params = random_case(11, 8, 3, rule="interval", n_maint=2, days=2)
+    pool = enumerate_cycles(tt, params, 2)
+    assert len(pool) > 0 and pool.stop_ptr is not None
+    for i in range(len(pool)):
+        stops = pool.stops_of(i)
+        assert stops[0] == pool.maint_stop[i] and list(stops) == sorted(set(stops))
+        assert not check_cycle(tt, params, int(pool.start[i]), [int(c) for c in pool.legs_of(i)], stops)
+    sub = pool.select([len(pool) - 1, 0])
+    assert sub.stops_of(0) == pool.stops_of(len(pool) - 1) and sub.stops_of(1) == pool.stops_of(0)
+
+
+def test_interval_budget_and_bad_station():
+    tt, params = random_case(11, 8, 3, rule="interval", n_maint=2, days=2)
+    n = len(enumerate_cycles(tt, params, 2))
+    with pytest.raises(EnumerationBudgetError, match=rf"budget of {n - 1} cycles exceeded after {n} cycles found"):
+        enumerate_cycles(tt, params, 2, max_cycles=n - 1)
+    with pytest.raises(ValueError, match="params.maintenance_stations: unknown station 'XX'"):
+        enumerate_cycles(tt, params.replace(maintenance_stations=(params.maintenance_station, "XX")))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(30))
+@pytest.mark.parametrize("rule, n_maint", RULES)
+def test_slow_rules_brute_force_sweep(rule, n_maint, seed):
+    for mode, n in ((1, 6 + (seed % 4 == 0)), (2, 3)):
+        tt, params = random_case(7000 + seed, n, 3, rule=rule, n_maint=n_maint)
+        pool = enumerate_cycles(tt, params, mode)
+        assert oracle_value(pool, params) == brute_enumerate(tt, params, mode)
