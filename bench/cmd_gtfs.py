@@ -4,6 +4,9 @@ Example::
 
     rsbench import-gtfs ../shared/data/gtfs/db-fv-2019 --hubs KOE,MUC,BER,FRA,HAM \\
         --dates 2019-05-14,2019-05-15 --out db-2019.json
+    rsbench import-gtfs ../shared/data/gtfs/db-fv-2019 --hubs KOE,MUC,BER,FRA,HAM \\
+        --dates 2019-05-14..2019-05-20 --maintenance-rule interval \\
+        --maintenance-stations HAM,MUC --out db-2019-7d.json
 
 The import report (stops mapped, legs per service date, drops by reason) is
 printed to stderr, or written as JSON with ``--report FILE``. On bad input the
@@ -35,8 +38,9 @@ def run(args: argparse.Namespace) -> int:
     from .instances.gtfs import import_gtfs
     from .instances.io import atomic_write_text, save_instance
     from .instances.model import Params
+    from .params_flags import params_from_flags
 
-    params = Params(maintenance_station=args.maintenance_station) if args.maintenance_station else None
+    params = params_from_flags(args, Params())
     inst, report = import_gtfs(
         args.feed,
         args.hubs,
@@ -58,6 +62,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
+    from .params_flags import add_params_flags
+
     p = subparsers.add_parser(
         "import-gtfs",
         help="build an instance from the legs between hub calls of a GTFS feed",
@@ -65,7 +71,11 @@ def register(subparsers) -> None:
     )
     p.add_argument("feed", metavar="FEED_DIR", help="folder with the GTFS .txt files")
     p.add_argument("--hubs", default="KOE,MUC,BER,FRA,HAM", help="hub codes of the built-in matrix (default: %(default)s)")
-    p.add_argument("--dates", required=True, help="consecutive service dates, YYYY-MM-DD or YYYYMMDD, comma-separated")
+    p.add_argument(
+        "--dates",
+        required=True,
+        help="consecutive service dates, YYYY-MM-DD or YYYYMMDD, comma-separated, or a range FIRST..LAST",
+    )
     p.add_argument("--out", required=True, metavar="FILE", help="instance JSON to write")
     p.add_argument("--name", help="instance name (default gtfs-<feed>-<first date>-<N>d)")
     p.add_argument("--report", metavar="FILE", help="also write the import report as JSON")
@@ -82,6 +92,6 @@ def register(subparsers) -> None:
         action="store_true",
         help="ignore the after-midnight legs of trips of the day before the first date",
     )
-    p.add_argument("--maintenance-station", metavar="HUB", help="maintenance station (default HAM)")
     p.add_argument("-q", "--quiet", action="store_true", help="do not print the report")
+    add_params_flags(p, "HAM")
     p.set_defaults(func=run)

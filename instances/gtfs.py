@@ -39,6 +39,11 @@ follows.
    counted; legs of the previous day lying wholly before minute 0 are not part
    of the period and are not counted.
 6. **km** of a leg ``a -> b`` is ``km[a, b]`` of the built-in matrix.
+7. **Overnight stabling** (report only, to choose maintenance stations from
+   the data): per service date and hub, the running trips whose last call
+   (highest ``stop_sequence``) is at the hub at or after 21:00
+   (``late_ends``) and those whose first call is there at or before 07:00
+   (``early_starts``); where both are large, trains stand overnight.
 
 Every malformed input raises :class:`~rsbench.instances.errors.InstanceError`
 naming the file, the line (header = line 1; blank lines count; a quoted field
@@ -66,6 +71,8 @@ from .networks import HUB_NAMES, HUBS_13, hub_network
 __all__ = [
     "HUB_EVA",
     "DROP_REASONS",
+    "STABLING_LATE",
+    "STABLING_EARLY",
     "ImportReport",
     "import_gtfs",
     "import_gtfs_entry",
@@ -104,6 +111,11 @@ DROP_REASONS = {
     "after_end": "departs at or after the end of the period",
     "starts_before": "previous-day trip, departs before minute 0 and arrives after it",
 }
+
+#: overnight stabling: a train that ends its day at a hub at or after LATE and one that
+#: starts its day there at or before EARLY (seconds of the service day)
+STABLING_LATE = 21 * 3600
+STABLING_EARLY = 7 * 3600
 
 _TRANSLIT = str.maketrans({"ä": "ae", "ö": "oe", "ü": "ue", "ß": "ss", "Ä": "ae", "Ö": "oe", "Ü": "ue"})
 # platform or level suffixes of a station name: "(tief)", "(S)", "Gl.5-10", "Gleis 1-4"
@@ -221,10 +233,15 @@ def map_stops(
 def parse_dates(dates: Iterable[str | dt.date] | str) -> tuple[dt.date, ...]:
     """Parse service dates (``YYYY-MM-DD`` or ``YYYYMMDD``); they must be consecutive.
 
+    Any number of dates; an item ``FIRST..LAST`` stands for every date from
+    ``FIRST`` to ``LAST``.
+
     Examples
     --------
     >>> parse_dates("2019-05-14,20190515")
     (datetime.date(2019, 5, 14), datetime.date(2019, 5, 15))
+    >>> len(parse_dates("2019-05-14..2019-05-20"))
+    7
     >>> parse_dates("2019-05-14,2019-05-16")
     Traceback (most recent call last):
     ...
@@ -232,22 +249,33 @@ def parse_dates(dates: Iterable[str | dt.date] | str) -> tuple[dt.date, ...]:
     """
     if isinstance(dates, str):
         dates = [d for d in dates.split(",") if d.strip()]
+
+    def one(s: str) -> dt.date:
+        try:
+            if re.fullmatch(r"\d{4}-\d{2}-\d{2}", s):
+                return dt.date.fromisoformat(s)
+            if _GTFS_DATE.fullmatch(s):
+                return dt.datetime.strptime(s, "%Y%m%d").date()
+        except ValueError:
+            pass
+        raise InstanceError(f"dates: expected YYYY-MM-DD or YYYYMMDD, got {s!r}")
+
     out: list[dt.date] = []
     for d in dates:
         if isinstance(d, dt.datetime):
             d = d.date()
-        if not isinstance(d, dt.date):
-            s = str(d).strip()
-            try:
-                if re.fullmatch(r"\d{4}-\d{2}-\d{2}", s):
-                    d = dt.date.fromisoformat(s)
-                elif _GTFS_DATE.fullmatch(s):
-                    d = dt.datetime.strptime(s, "%Y%m%d").date()
-                else:
-                    raise ValueError
-            except ValueError:
-                raise InstanceError(f"dates: expected YYYY-MM-DD or YYYYMMDD, got {s!r}") from None
-        out.append(d)
+        if isinstance(d, dt.date):
+            out.append(d)
+            continue
+        s = str(d).strip()
+        if ".." in s:
+            first, _, last = s.partition("..")
+            a, b = one(first.strip()), one(last.strip())
+            if b < a:
+                raise InstanceError(f"dates: range {s!r} ends before it starts")
+            out.extend(a + dt.timedelta(days=k) for k in range((b - a).days + 1))
+        else:
+            out.append(one(s))
     if not out:
         raise InstanceError("dates: expected at least one date")
     for a, b in zip(out, out[1:]):
@@ -413,6 +441,9 @@ class ImportReport:
         The previous service date read for after-midnight legs, if any.
     previous_day_legs : int
         Legs of the previous service date kept because they run inside the period.
+    stabling : dict
+        ``date -> {hub: {"late_ends", "early_starts"}}`` (module docstring,
+        rule 7), hubs by decreasing ``min(late_ends, early_starts)``.
     """
 
     feed: str
@@ -429,6 +460,7 @@ class ImportReport:
     pairs: dict = field(default_factory=dict)
     previous_day: str | None = None
     previous_day_legs: int = 0
+    stabling: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """A JSON-ready copy."""
@@ -447,6 +479,7 @@ class ImportReport:
             "pairs": dict(self.pairs),
             "previous_day": self.previous_day,
             "previous_day_legs": self.previous_day_legs,
+            "stabling": {d: {h: dict(c) for h, c in v.items()} for d, v in self.stabling.items()},
         }
 
     def summary(self) -> str:
@@ -466,7 +499,33 @@ class ImportReport:
         lines.append(
             f"imported {self.n_legs} legs: " + ", ".join(f"{p} {n}" for p, n in self.pairs.items())
         )
+        for d, by_hub in self.stabling.items():
+            lines.append(
+                f"overnight stabling {d} (trains ending at a hub at or after 21:00 / starting there at or before "
+                "07:00): " + ", ".join(f"{h} {c['late_ends']}/{c['early_starts']}" for h, c in by_hub.items())
+            )
         return "\n".join(lines)
+
+
+def _day_ends(calls: pd.DataFrame) -> pd.DataFrame:
+    """Per trip its first and last call (by ``stop_sequence``): hub (or None) and time in seconds."""
+    by_seq = calls.sort_values(["trip_id", "seq"], kind="stable")
+    first = by_seq.groupby("trip_id", sort=False).head(1).set_index("trip_id")
+    last = by_seq.groupby("trip_id", sort=False).tail(1).set_index("trip_id")
+    return pd.DataFrame(
+        {"first_hub": first["hub"], "first_dep": first["dep"], "last_hub": last["hub"], "last_arr": last["arr"]}
+    )
+
+
+def _stabling(ends: pd.DataFrame, running: set, hubs: Sequence[str]) -> dict:
+    """``{hub: {"late_ends", "early_starts"}}`` of the trips ``running`` (module docstring, rule 7)."""
+    here = ends[ends.index.isin(running)]
+    late = Counter(here["last_hub"][(here["last_arr"] >= STABLING_LATE) & here["last_hub"].notna()])
+    early = Counter(
+        here["first_hub"][(here["first_dep"] >= 0) & (here["first_dep"] <= STABLING_EARLY) & here["first_hub"].notna()]
+    )
+    counts = {h: {"late_ends": int(late.get(h, 0)), "early_starts": int(early.get(h, 0))} for h in hubs}
+    return dict(sorted(counts.items(), key=lambda kv: (-min(kv[1].values()), -sum(kv[1].values()), kv[0])))
 
 
 # the import -------------------------------------------------------------------
@@ -612,6 +671,7 @@ def import_gtfs(
         }
     )
     all_running = set().union(*running.values())
+    ends = _day_ends(calls[calls["trip_id"].isin(all_running)])
     calls = calls[calls["hub"].notna() & calls["trip_id"].isin(all_running)]
     calls = calls.sort_values(["trip_id", "seq"], kind="stable").reset_index(drop=True)
     no_time = calls["arr"] < 0
@@ -662,6 +722,7 @@ def import_gtfs(
                 report.dropped["missing_time"] += n_missing_time.get(tid, 0)
                 report.dropped["same_hub"] += same_hub_by_trip.get(tid, 0)
         if not is_prev:
+            report.stabling[d.isoformat()] = _stabling(ends, running[d], hub_codes)
             report.legs_by_date[d.isoformat()] = len(here)
             pc = Counter(_pair_key(o, dd, order) for o, dd in zip(here["o"], here["d"]))
             report.pairs_by_date[d.isoformat()] = dict(sorted(pc.items(), key=lambda kv: (-kv[1], kv[0])))
@@ -739,7 +800,10 @@ def import_gtfs(
 
 
 #: keys of a ``{gtfs = {...}}`` instance entry (see :func:`import_gtfs_entry`)
-ENTRY_KEYS = ("feed", "hubs", "dates", "name", "include_previous_day", "stop_map", "maintenance_station")
+ENTRY_KEYS = (
+    "feed", "hubs", "dates", "name", "include_previous_day", "stop_map",
+    "maintenance_station", "maintenance_stations", "maintenance_rule", "l_max_km",
+)
 
 
 def import_gtfs_entry(entry: Mapping, base=".") -> tuple[Instance, ImportReport]:
@@ -750,8 +814,10 @@ def import_gtfs_entry(entry: Mapping, base=".") -> tuple[Instance, ImportReport]
     entry : mapping
         ``feed`` (a path, relative to ``base``) and ``dates`` are required;
         ``hubs`` (default the paper's 5), ``name``, ``include_previous_day``,
-        ``stop_map`` and ``maintenance_station`` are optional. ``hubs`` and
-        ``dates`` may be lists or comma-separated strings.
+        ``stop_map`` and the parameters ``maintenance_station``,
+        ``maintenance_stations``, ``maintenance_rule`` and ``l_max_km`` are
+        optional. ``hubs``, ``dates`` and ``maintenance_stations`` may be
+        lists or comma-separated strings.
     base : path
         Folder that a relative ``feed`` is resolved against (a config's folder).
 
@@ -766,7 +832,7 @@ def import_gtfs_entry(entry: Mapping, base=".") -> tuple[Instance, ImportReport]
     >>> import_gtfs_entry({"feed": "x", "date": "2019-05-14"})
     Traceback (most recent call last):
     ...
-    rsbench.instances.errors.InstanceError: gtfs.date: unknown key; valid: feed, hubs, dates, name, include_previous_day, stop_map, maintenance_station
+    rsbench.instances.errors.InstanceError: gtfs.date: unknown key; valid: feed, hubs, dates, name, include_previous_day, stop_map, maintenance_station, maintenance_stations, maintenance_rule, l_max_km
     """
     if not isinstance(entry, Mapping):
         raise InstanceError(f"gtfs: expected a table of {', '.join(ENTRY_KEYS)}, got {entry!r}")
@@ -783,8 +849,14 @@ def import_gtfs_entry(entry: Mapping, base=".") -> tuple[Instance, ImportReport]
     stop_map = entry.get("stop_map", {})
     if not isinstance(stop_map, Mapping):
         raise InstanceError(f"gtfs.stop_map: expected a table stop_id = hub code, got {stop_map!r}")
-    ms = entry.get("maintenance_station")
-    params = Params(maintenance_station=ms) if ms is not None else None
+    changes = {k: entry[k] for k in ("maintenance_station", "maintenance_stations", "maintenance_rule", "l_max_km")
+               if k in entry}
+    if isinstance(changes.get("maintenance_stations"), str):
+        changes["maintenance_stations"] = [c.strip() for c in changes["maintenance_stations"].split(",") if c.strip()]
+    try:
+        params = Params(**changes) if changes else None
+    except InstanceError as exc:
+        raise InstanceError(f"gtfs.{str(exc).removeprefix('params.')}") from None
     return import_gtfs(
         feed,
         entry.get("hubs", ",".join(HUBS_13[:5])),

@@ -336,3 +336,117 @@ def test_real_instance_is_valid(real, tmp_path):
     tt = loaded.timetable
     assert tt.departure.min() >= 0 and tt.arrival.max() <= tt.period
     assert unserviceable_trips(loaded) == []
+
+
+# any number of days, the parameters, overnight stabling ---------------------------------
+
+
+def test_date_ranges():
+    assert parse_dates("2019-05-14..2019-05-16") == parse_dates("2019-05-14,2019-05-15,2019-05-16")
+    assert parse_dates(["20190513", "2019-05-14..20190515"])[-1] == dt.date(2019, 5, 15)
+    assert len(parse_dates("2019-05-14..2019-06-12")) == 30
+    with pytest.raises(InstanceError, match="range '2019-05-16..2019-05-14' ends before it starts"):
+        parse_dates("2019-05-16..2019-05-14")
+    with pytest.raises(InstanceError, match="expected YYYY-MM-DD or YYYYMMDD, got 'x'"):
+        parse_dates("x..2019-05-14")
+    one, _ = import_gtfs(MINI, HUBS, "2019-05-14..2019-05-15")
+    two, _ = import_gtfs(MINI, HUBS, DATES)
+    assert one.timetable == two.timetable
+
+
+#: mini feed, worked out by hand (README of the fixture): last call at a hub at or after 21:00, first
+#: call at a hub at or before 07:00, per service date
+MINI_STABLING = {
+    "2019-05-14": {"HAM": (1, 0), "FRA": (1, 0), "BER": (0, 1), "KOE": (0, 1)},  # T2, T6 end late; T4, T7 start early
+    "2019-05-15": {"KOE": (1, 1), "FRA": (1, 0), "BER": (0, 1)},  # T3 ends late at KOE; T2 does not run
+}
+
+
+def test_stabling_counts_by_hand_and_reference():
+    from tests.oracles.gtfs_ref import reference_stabling
+
+    _, rep = import_gtfs(MINI, HUBS, DATES)
+    got = {d: {h: (c["late_ends"], c["early_starts"]) for h, c in v.items() if c["late_ends"] or c["early_starts"]}
+           for d, v in rep.stabling.items()}
+    assert got == MINI_STABLING
+    stop_hub = {s: v["hub"] for s, v in rep.stops.items()}
+    assert reference_stabling(MINI, stop_hub, list(parse_dates(DATES))) == MINI_STABLING
+    assert list(rep.stabling["2019-05-15"])[0] == "KOE"  # ordered by min(late, early)
+    assert "overnight stabling 2019-05-14" in rep.summary() and rep.to_dict()["stabling"] == rep.stabling
+
+
+def test_parameters_from_the_command_line_and_the_entry(tmp_path, capsys):
+    out = tmp_path / "m.json"
+    args = ["import-gtfs", str(MINI), "--hubs", HUBS, "--dates", "2019-05-14..2019-05-15", "--out", str(out), "-q",
+            "--maintenance-rule", "interval", "--maintenance-stations", "HAM,KOE", "--l-max-km", "3000"]
+    assert main(args) == 0
+    want = Params(maintenance_rule="interval", maintenance_stations=("HAM", "KOE"), l_max_km=3000)
+    assert load_instance(out).params == want
+    assert main(["import-gtfs", str(MINI), "--dates", DATES, "--out", str(out), "--maintenance-station", "FRA", "-q"]) == 0
+    assert load_instance(out).params == Params(maintenance_station="FRA")
+    assert main(["import-gtfs", str(MINI), "--dates", DATES, "--out", str(tmp_path / "x.json"),
+                 "--maintenance-stations", "HAM,XYZ"]) == 2
+    assert "params.maintenance_stations: unknown station 'XYZ'" in capsys.readouterr().err
+    assert not (tmp_path / "x.json").exists()
+    inst, _ = import_gtfs_entry({"feed": "mini", "dates": "2019-05-14..2019-05-15", "maintenance_rule": "interval",
+                                 "maintenance_stations": "HAM,KOE", "l_max_km": 3000}, base=FIX)
+    assert inst.params == want
+    with pytest.raises(InstanceError, match="gtfs.maintenance_rule: expected one of"):
+        import_gtfs_entry({"feed": "mini", "dates": DATES, "maintenance_rule": "weekly"}, base=FIX)
+
+
+#: the multi-day DB 2019 instances of the scale ladder (README "GTFS import"): days -> legs imported
+LADDER = {3: 943, 4: 1273, 7: 2237}
+
+
+@pytest.fixture(scope="module")
+def real_week():
+    if not (REAL / "stop_times.txt").is_file():
+        pytest.skip(f"real DB 2019 GTFS feed not found at {REAL} (../shared/data is optional)")
+    params = Params(maintenance_rule="interval", maintenance_stations=("HAM", "MUC"))
+    return {n: import_gtfs(REAL, HUBS, f"2019-05-14..2019-05-{13 + n}", params=params) for n in (3,)}
+
+
+@pytest.mark.realdata
+def test_real_second_maintenance_station_and_three_days(real_week):
+    inst, rep = real_week[3]
+    # the hub where the most trains stand overnight on 2019-05-14: MUC (12 end there after 21:00, 18 start
+    # before 07:00); HAM, the paper's station, has one and none
+    first = next(iter(rep.stabling["2019-05-14"]))
+    assert first == "MUC" and rep.stabling["2019-05-14"]["MUC"] == {"late_ends": 12, "early_starts": 18}
+    assert rep.stabling["2019-05-14"]["HAM"] == {"late_ends": 1, "early_starts": 0}
+    stop_hub = {s: v["hub"] for s, v in rep.stops.items()}
+    from tests.oracles.gtfs_ref import reference_stabling
+
+    ref = reference_stabling(REAL, stop_hub, list(parse_dates("2019-05-14..2019-05-16")))
+    assert {d: {h: (c["late_ends"], c["early_starts"]) for h, c in v.items() if c["late_ends"] or c["early_starts"]}
+            for d, v in rep.stabling.items()} == ref
+    assert inst.timetable.n_trips == LADDER[3] and unserviceable_trips(inst) == []
+
+
+@pytest.mark.realdata
+@pytest.mark.slow
+@pytest.mark.parametrize("days", sorted(LADDER))
+def test_slow_real_ladder_instances(days):
+    """Each multi-day instance imports, every trip is serviceable, and sampled cycles of both modes validate."""
+    import numpy as np
+
+    from rsbench.formulations.enumerate import enumerate_cycles
+    from rsbench.formulations.validate import validate
+
+    if not (REAL / "stop_times.txt").is_file():
+        pytest.skip(f"real DB 2019 GTFS feed not found at {REAL}")
+    params = Params(maintenance_rule="interval", maintenance_stations=("HAM", "MUC"))
+    inst, rep = import_gtfs(REAL, HUBS, f"2019-05-14..2019-05-{13 + days}", params=params)
+    assert inst.timetable.n_trips == LADDER[days] and unserviceable_trips(inst) == []
+    tt = inst.timetable
+    rng = np.random.default_rng(days)
+    several = 0
+    for mode, size in ((1, 60), (2, 12)):
+        sub = tt.subset(np.sort(rng.choice(tt.n_trips, size=size, replace=False)))
+        pool = enumerate_cycles(sub, params, mode, max_cycles=2_000_000)
+        assert len(pool) > 0
+        take = rng.choice(len(pool), size=min(len(pool), 3000), replace=False)
+        assert validate(pool.to_plan(take), tt, params).cycle_errors == {}
+        several += sum(len(pool.stops_of(int(i))) > 1 for i in take)
+    assert several > 0

@@ -14,7 +14,7 @@ import datetime as dt
 from collections import Counter
 from pathlib import Path
 
-__all__ = ["reference_legs"]
+__all__ = ["reference_legs", "reference_stabling"]
 
 _DAYS = ("monday", "tuesday", "wednesday", "thursday", "friday", "saturday", "sunday")
 
@@ -37,13 +37,8 @@ def _date(s: str) -> dt.date:
     return dt.date(int(s[:4]), int(s[4:6]), int(s[6:]))
 
 
-def reference_legs(feed, stop_hub: dict[str, str], dates: list[dt.date], include_previous_day=True):
-    """Legs ``(departure, arrival, origin, destination)`` kept, and drop counts.
-
-    Returns ``(sorted list of kept legs, Counter of drop reasons, {date: legs of that
-    service date before the period filter})``.
-    """
-    feed = Path(feed)
+def _feed(feed: Path):
+    """``(trips rows, {trip_id: its stop_times rows}, runs(service_id, date) -> bool)``."""
     cal = _rows(feed / "calendar.txt")
     cdt = _rows(feed / "calendar_dates.txt")
     trips = _rows(feed / "trips.txt")
@@ -68,6 +63,45 @@ def reference_legs(feed, stop_hub: dict[str, str], dates: list[dt.date], include
             if _date(c["date"]) == d:
                 on = c["exception_type"] == "1"
         return on
+
+    return trips, by_trip, runs
+
+
+def reference_stabling(feed, stop_hub: dict[str, str], dates: list[dt.date], late=21 * 3600, early=7 * 3600):
+    """``{date: {hub: (late_ends, early_starts)}}``: running trips whose last call is at the hub at or
+    after ``late`` seconds, and whose first call is there at or before ``early`` (hubs without any absent)."""
+    trips, by_trip, runs = _feed(Path(feed))
+    out = {}
+    for d in dates:
+        counts: dict[str, list[int]] = {}
+        for t in trips:
+            calls = by_trip.get(t["trip_id"], [])
+            if not runs(t["service_id"], d) or not calls:
+                continue
+            calls = sorted(calls, key=lambda r: int(r["stop_sequence"]))
+            first, last = calls[0], calls[-1]
+            t_last = _secs(last["arrival_time"])
+            if t_last is None:
+                t_last = _secs(last["departure_time"])
+            t_first = _secs(first["departure_time"])
+            if t_first is None:
+                t_first = _secs(first["arrival_time"])
+            if last["stop_id"] in stop_hub and t_last is not None and t_last >= late:
+                counts.setdefault(stop_hub[last["stop_id"]], [0, 0])[0] += 1
+            if first["stop_id"] in stop_hub and t_first is not None and t_first <= early:
+                counts.setdefault(stop_hub[first["stop_id"]], [0, 0])[1] += 1
+        out[d.isoformat()] = {h: tuple(v) for h, v in counts.items()}
+    return out
+
+
+def reference_legs(feed, stop_hub: dict[str, str], dates: list[dt.date], include_previous_day=True):
+    """Legs ``(departure, arrival, origin, destination)`` kept, and drop counts.
+
+    Returns ``(sorted list of kept legs, Counter of drop reasons, {date: legs of that
+    service date before the period filter})``.
+    """
+    feed = Path(feed)
+    trips, by_trip, runs = _feed(feed)
 
     period = 1440 * len(dates)
     read = ([dates[0] - dt.timedelta(days=1)] if include_previous_day else []) + list(dates)
