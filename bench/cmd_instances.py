@@ -4,6 +4,8 @@ Examples::
 
     rsbench generate --preset paper-190 --seed 0 --out paper-190.json
     rsbench generate --trips 400 --stations 8 --seed 1 --days 2 --out sized.json
+    rsbench generate --trips 800 --stations 5 --days 7 --maintenance-rule interval \\
+        --maintenance-stations HAM,MUC --out week.json
     rsbench validate paper-190.json plan.json          # exit 0 valid, 1 invalid
     rsbench validate paper-190.json plan.json --json   # one JSON object
     rsbench convert paper-190.json --out trips.csv     # trips as CSV
@@ -96,8 +98,14 @@ def run_generate(args: argparse.Namespace) -> int:
         days = 2 if args.days is None else args.days
         if days < 1:
             raise BadInput(f"--days: expected a whole number >= 1, got {days}")
-        inst = generate_sized(args.trips, args.stations, seed=args.seed, days=days)
+        from .instances.generator import sized_params
+        from .params_flags import params_from_flags
+
+        params = params_from_flags(args, sized_params(args.stations))
+        inst = generate_sized(args.trips, args.stations, seed=args.seed, days=days, params=params)
     else:
+        if any(getattr(args, f) is not None for f in PARAM_FLAGS):
+            raise BadInput("--maintenance-*/--l-max-km: only with --trips/--stations (a preset fixes its parameters)")
         preset = args.preset or "paper-190"
         if preset not in PRESETS:
             raise BadInput(f"--preset: unknown preset {preset!r}; expected one of {', '.join(PRESETS)}")
@@ -162,7 +170,13 @@ def _add_csv_options(p) -> None:
     p.add_argument("--days", type=int, metavar="D", help="for a trips CSV: planning period in days")
 
 
+#: the parameter flags of ``generate`` (argparse destinations)
+PARAM_FLAGS = ("maintenance_station", "maintenance_stations", "maintenance_rule", "l_max_km", "maintenance_minutes")
+
+
 def register(subparsers) -> None:
+    from .params_flags import add_params_flags
+
     p = subparsers.add_parser(
         "generate",
         help="generate a seeded instance (a preset or a size)",
@@ -175,6 +189,7 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
     p.add_argument("--out", required=True, metavar="FILE", help="instance JSON to write (atomically)")
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
+    add_params_flags(p, "HAM, or KOE below 5 stations")
     p.set_defaults(func=run_generate)
 
     v = subparsers.add_parser(

@@ -82,6 +82,7 @@ __all__ = [
     "PAPER_190_MODE1_COUNTS",
     "generate",
     "generate_sized",
+    "sized_params",
     "apportion",
 ]
 
@@ -186,7 +187,20 @@ def _maintenance_station(codes: tuple[str, ...]) -> str:
     return "HAM" if "HAM" in codes else codes[0]
 
 
-def generate_sized(n_trips: int, n_stations: int, seed: int = 0, days: int = 2, *, name: str | None = None) -> Instance:
+def sized_params(n_stations: int) -> Params:
+    """The default parameters of :func:`generate_sized` on ``n_stations`` hubs (paper's, HAM or KOE).
+
+    Examples
+    --------
+    >>> sized_params(3).maintenance_station, sized_params(5).maintenance_station
+    ('KOE', 'HAM')
+    """
+    return Params(maintenance_station=_maintenance_station(HUBS_13[:n_stations]))
+
+
+def generate_sized(
+    n_trips: int, n_stations: int, seed: int = 0, days: int = 2, *, name: str | None = None, params: Params | None = None
+) -> Instance:
     """A timetable of ``n_trips`` trips on the first ``n_stations`` hubs.
 
     Parameters
@@ -201,13 +215,23 @@ def generate_sized(n_trips: int, n_stations: int, seed: int = 0, days: int = 2, 
     seed : int
         Seed of every random choice; same arguments, same instance.
     days : int
-        Planning period in days (``>= 1``).
+        Planning period in days (``>= 1``); the round trips of each pair are
+        spread evenly over them (construction step 3).
+    name : str, optional
+        Instance name (default ``sized-<N>x<K>-s<seed>``).
+    params : Params, optional
+        Planning parameters, for example the maintenance rule
+        ``"interval"`` and several maintenance stations for a multi-day
+        period; their stations must be among the hubs. Trips that no cycle
+        can contain under them are redrawn (step 6). Default: the paper's,
+        with the maintenance station above.
 
     Returns
     -------
     Instance
-        With paper-default :class:`~rsbench.instances.model.Params` (except
-        the maintenance station) and provenance in ``meta["generator"]``.
+        With ``params`` (default paper-default
+        :class:`~rsbench.instances.model.Params` except the maintenance
+        station) and provenance in ``meta["generator"]``.
 
     Examples
     --------
@@ -220,8 +244,10 @@ def generate_sized(n_trips: int, n_stations: int, seed: int = 0, days: int = 2, 
     rsbench.instances.errors.InstanceError: trips: an odd number of trips (11) cannot be direction-balanced on 2 stations; expected an even number
     """
     for nm, v, lo in (("trips", n_trips, 2), ("stations", n_stations, 2), ("days", days, 1), ("seed", seed, 0)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)) or v < lo:
             raise InstanceError(f"{nm}: expected a whole number >= {lo}, got {v!r}")
+    # plain ints from here on (numpy integers would reach the instance and its JSON)
+    n_trips, n_stations, days, seed = int(n_trips), int(n_stations), int(days), int(seed)
     if n_stations > len(HUBS_13):
         raise InstanceError(f"stations: expected 2..{len(HUBS_13)}, got {n_stations}")
     if n_trips % 2 and n_stations < 3:
@@ -265,7 +291,13 @@ def generate_sized(n_trips: int, n_stations: int, seed: int = 0, days: int = 2, 
         mins[i] = max(1, int(round(base * rng.uniform(1 - JITTER, 1 + JITTER))))
         dep[i] = _draw_departure(rng, day_of[i], int(mins[i]), period)
     km = net.km[orig, dest].astype(np.int64)
-    params = Params(maintenance_station=_maintenance_station(codes))
+    if params is None:
+        params = sized_params(n_stations)
+    elif not isinstance(params, Params):
+        raise InstanceError(f"params: expected a Params, got {type(params).__name__}")
+    for code in params.maintenance_stations:
+        if code not in codes:
+            raise InstanceError(f"params.maintenance_stations: {code!r} is not among the hubs {', '.join(codes)}")
 
     from .checks import unserviceable_trips  # late import: checks imports nothing from here
 

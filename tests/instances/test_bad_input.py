@@ -33,6 +33,9 @@ CASES = {
     "unserviceable.json": ["unserviceable.json", "no feasible cycle can service: late"],
     "empty_timetable.json": ["empty_timetable.json", "trips", "empty timetable"],
     "empty_timetable.csv": ["empty_timetable.csv", "no trips"],
+    "unknown_maintenance_station.json": ["params.maintenance_stations", "unknown station 'XYZ'", "expected one of KOE, FRA, HAM"],
+    "maintenance_station_mismatch.json": ["params.maintenance_station", "'KOE' differs from the first of maintenance_stations"],
+    "bad_maintenance_rule.json": ["params.maintenance_rule", "expected one of 'once', 'interval', got 'weekly'"],
 }
 
 
@@ -83,6 +86,19 @@ def test_cli_exits_2_and_writes_nothing(name, tmp_path, capsys):
     assert main(["convert", str(path), "--out", str(out_old), *opts]) == 2
     assert out_old.read_text() == "keep me\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["old.csv", "plan.json"]
+
+
+def test_the_interval_file_loads_and_needs_its_rule(tmp_path):
+    """good.interval.json: 904 km round trips, l_max 700: two stops (HAM and KOE) serve them, one does not."""
+    from rsbench.cmd_instances import load_checked_instance
+    from rsbench.instances.checks import unserviceable_trips
+
+    inst = load_checked_instance(str(DATA / "good.interval.json"))
+    assert inst.params.maintenance_rule == "interval" and inst.params.maintenance_stations == ("HAM", "KOE")
+    once = inst.replace(params=inst.params.replace(maintenance_rule="once"))
+    assert unserviceable_trips(once) == ["a", "b"]
+    assert main(["convert", str(DATA / "good.interval.json"), "--out", str(tmp_path / "i.json")]) == 0
+    assert load_instance(tmp_path / "i.json") == inst
 
 
 def test_good_files_convert(tmp_path):

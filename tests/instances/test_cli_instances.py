@@ -107,3 +107,22 @@ def test_validate_bad_plan_file(small, tmp_path, capsys):
 def test_mode2_plan_validates(small, tmp_path):
     plan = _plan(tmp_path, [Cycle("KOE", ("a", EmptyLeg("HAM", "KOE"), "c", "d"), 1)])
     assert main(["validate", str(small), str(plan)]) == 0
+
+
+def test_generate_with_parameter_flags(tmp_path, capsys):
+    out = tmp_path / "w.json"
+    args = ["generate", "--trips", "60", "--stations", "5", "--days", "7", "--maintenance-rule", "interval",
+            "--maintenance-stations", "ham,MUC", "--l-max-km", "2500", "--out", str(out), "--quiet"]
+    assert main(args) == 0
+    inst = load_instance(out)
+    assert inst.params == Params(maintenance_rule="interval", maintenance_stations=("HAM", "MUC"), l_max_km=2500)
+    assert inst.timetable == generate_sized(60, 5, seed=0, days=7, params=inst.params).timetable
+    for bad, message in (
+        (["--maintenance-station", "KOE", "--maintenance-stations", "HAM,KOE"], "differs from the first"),
+        (["--l-max-km", "0"], "--l-max-km: expected a whole number >= 1"),
+        (["--maintenance-stations", "HAM,XYZ"], "'XYZ' is not among the hubs"),
+    ):
+        assert main(["generate", "--trips", "20", "--stations", "5", *bad, "--out", str(tmp_path / "x.json")]) == 2
+        assert message in capsys.readouterr().err
+    assert main(["generate", "--preset", "paper-190", "--maintenance-rule", "interval", "--out", str(tmp_path / "x.json")]) == 2
+    assert not (tmp_path / "x.json").exists()

@@ -129,3 +129,32 @@ def test_calibrated_mode1_counts():
         n = enum.enumerate_cycles(inst.timetable, inst.params, mode=1).n_cycles
         assert n == expected
         assert 30_000 <= n <= 300_000
+
+
+def test_sized_days_and_numpy_integers():
+    """Any number of days; numpy integers become plain ints (so the instance writes as JSON)."""
+    import json
+
+    from rsbench.instances.io import instance_to_json
+
+    inst = generate_sized(np.int64(60), np.int64(5), seed=np.int64(2), days=np.int64(7))
+    assert type(inst.timetable.days) is int and inst.timetable.days == 7
+    json.dumps(instance_to_json(inst))
+    # round trips spread over the days: every day has departures
+    assert set(np.asarray(inst.timetable.departure) // 1440) == set(range(7))
+    with pytest.raises(InstanceError, match="days: expected a whole number >= 1, got True"):
+        generate_sized(10, 5, days=True)
+
+
+def test_sized_with_params():
+    """A week under the rule "interval" at two stations: serviceable under those parameters."""
+    from rsbench.instances.checks import unserviceable_trips
+    from rsbench.instances.generator import sized_params
+    from rsbench.instances.model import Params
+
+    week = Params(maintenance_rule="interval", maintenance_stations=("HAM", "MUC"), l_max_km=2500)
+    inst = generate_sized(80, 5, seed=4, days=7, params=week)
+    assert inst.params == week and unserviceable_trips(inst) == []
+    assert generate_sized(80, 5, seed=4, days=7, params=sized_params(5)) == generate_sized(80, 5, seed=4, days=7)
+    with pytest.raises(InstanceError, match="'HAM' is not among the hubs KOE, MUC, BER"):
+        generate_sized(20, 3, params=week)

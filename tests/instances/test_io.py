@@ -147,3 +147,57 @@ def test_atomic_write_gives_the_usual_file_mode(tmp_path):
         assert (p.stat().st_mode & 0o777) == 0o644
     finally:
         os.umask(mask)
+
+
+# --- the maintenance rule and several maintenance stations ------------------------------------
+
+
+def test_maintenance_station_and_stations_are_one_thing():
+    assert Params().maintenance_stations == ("HAM",) and Params().maintenance_rule == "once"
+    assert Params(maintenance_station="KOE").maintenance_stations == ("KOE",)
+    p = Params(maintenance_stations=["FRA", "HAM"])
+    assert p.maintenance_station == "FRA" and p.maintenance_stations == ("FRA", "HAM")
+    assert Params(maintenance_station="FRA", maintenance_stations=("FRA", "HAM")) == p
+    assert p.replace(maintenance_station="KOE").maintenance_stations == ("KOE",)
+    assert p.replace(maintenance_stations=("BER",)).maintenance_station == "BER"
+    assert p.replace(l_max_km=9).maintenance_stations == ("FRA", "HAM")
+    for kwargs, match in (
+        ({"maintenance_station": "HAM", "maintenance_stations": ("FRA", "HAM")}, "differs from the first"),
+        ({"maintenance_stations": ()}, "expected at least one station code"),
+        ({"maintenance_stations": "HAM"}, "expected a list of station codes"),
+        ({"maintenance_stations": ("HAM", "HAM")}, "duplicate station 'HAM'"),
+        ({"maintenance_stations": ("HAM", 3)}, "expected station codes"),
+        ({"maintenance_rule": "daily"}, "params.maintenance_rule"),
+        ({"maintenance_station": ""}, "params.maintenance_station"),
+    ):
+        with pytest.raises(InstanceError, match=match):
+            Params(**kwargs)
+
+
+def test_every_maintenance_station_must_be_in_the_network():
+    tt = generate_sized(10, 3).timetable  # KOE, MUC, BER
+    assert Instance("x", tt, Params(maintenance_stations=("KOE", "BER"))).maintenance_indices == (0, 2)
+    with pytest.raises(InstanceError, match="params.maintenance_stations: unknown station 'HAM'"):
+        Instance("x", tt, Params(maintenance_stations=("KOE", "HAM")))
+
+
+def test_rule_and_stations_round_trip_and_old_files_stay_as_they_were(tmp_path):
+    inst = generate("paper-190", seed=0)
+    obj = instance_to_json(inst)
+    assert list(obj["params"]) == ["maintenance_station", "maintenance_minutes", "l_max_km", "min_turnaround", "threshold"]
+    week = inst.replace(params=inst.params.replace(maintenance_rule="interval", maintenance_stations=("HAM", "MUC")))
+    path = tmp_path / "w.json"
+    save_instance(week, path)
+    params = json.loads(path.read_text())["params"]
+    assert params["maintenance_rule"] == "interval" and params["maintenance_stations"] == ["HAM", "MUC"]
+    assert params["maintenance_station"] == "HAM"
+    back = load_instance(path)
+    assert back == week and back.params == week.params
+    # a file without the new fields: the rule "once" at its one station
+    assert instance_from_json(json.loads(json.dumps(obj))).params == inst.params
+    # either field alone
+    obj["params"] = {"maintenance_stations": ["MUC", "HAM"], "maintenance_rule": "interval"}
+    assert instance_from_json(obj).params.maintenance_station == "MUC"
+    obj["params"] = {"maintenance_station": None}
+    with pytest.raises(InstanceError, match="params.maintenance_station: expected a value, got null"):
+        instance_from_json(obj, "x.json")
