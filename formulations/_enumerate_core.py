@@ -47,9 +47,13 @@ DONE, PAUSED, FULL, LIMIT, CFG_OVERFLOW = 0, 1, 2, 3, 4
 _A, _TS, _TE, _FLAG, _M, _HEAD, _TAIL = 0, 1, 2, 3, 4, 5, 6
 
 
+#: outcomes of the rule "interval" child step (besides 0, done)
+_GONE, _OVER, _CLOSES = 1, 2, 3
+
+
 @njit(cache=True, inline="always")
 def _closes(f, head, tail, a, at_h, M, P, lmax):
-    """Whether a prefix back at its start, in this state, is a cycle (rule "interval").
+    """Whether a prefix back at its start at ``a``, in this state, is a cycle (rule "interval").
 
     Either the km since the last stop plus those before the first fit
     (``f = 1``), or this final stop is a maintenance stop: at a maintenance
@@ -239,6 +243,46 @@ def _kernels(interval: bool):
         return True
 
 
+    @njit(cache=True, inline="always")
+    def _children_once(cfg, cfg_n, d, i, nd, a, te, te_maint, at_h, mt, turn, cross):
+        """Rule "once": the children of configuration ``i`` of level ``d`` at a stop reached at ``a``.
+
+        Not maintained here (next empty leg at ``te``), and, while unmaintained
+        at a maintenance station, maintained here (``te_maint``). ``False`` on
+        overflow.
+        """
+        f = cfg[d, i, _FLAG]
+        if not _insert(cfg, cfg_n, nd, a, a + turn, te, f, cfg[d, i, _M], 0, 0, cross):
+            return False
+        if f == 0 and at_h:
+            if not _insert(cfg, cfg_n, nd, a, a + mt, te_maint, 1, nd, 0, 0, cross):
+                return False
+        return True
+
+    @njit(cache=True, inline="always")
+    def _children(cfg, cfg_n, d, i, nd, a, te, te_maint, at_h, w, run_km, home, s_h, M, P, lmax, mt, turn, cross):
+        """Rule "interval": the children of configuration ``i`` of level ``d`` after a leg of ``w`` km.
+
+        Not maintained here, and at a maintenance station also maintained
+        here (tail 0). Returns ``_GONE`` when the km since the last stop (or
+        before the first) pass ``l_max``, ``_OVER`` on overflow, ``_CLOSES``
+        when the leg arrives ``home`` at the start and :func:`_closes` says
+        the prefix is a cycle, else 0.
+        """
+        f = cfg[d, i, _FLAG]
+        tail = (cfg[d, i, _TAIL] if f == 1 else run_km) + w
+        if tail > lmax:
+            return _GONE
+        head = cfg[d, i, _HEAD] if f == 1 else tail
+        if not _insert(cfg, cfg_n, nd, a, a + turn, te, f, -1, head, tail, cross):
+            return _OVER
+        if at_h:
+            if not _insert(cfg, cfg_n, nd, a, a + mt, te_maint, 1, nd, head, 0, cross):
+                return _OVER
+        if home and _closes(f, head, tail, a, s_h, M, P, lmax):
+            return _CLOSES
+        return 0
+
     @njit(cache=True)
     def init_search(s, mode, K, is_h, M, succ_ptr, succ_dep, st, station, fkm, ekm, nfull, pos, emp, cfg, cfg_n):
         """Reset the search state to stop 0 at start station ``s`` (output counters kept)."""
@@ -323,25 +367,14 @@ def _kernels(interval: bool):
                 closes = False
                 for i in range(cfg_n[d]):
                     if cfg[d, i, _TS] <= dep:
-                        f = cfg[d, i, _FLAG]
                         if interval:
-                            tail = (cfg[d, i, _TAIL] if f == 1 else run_km) + w
-                            if tail > lmax:
-                                continue  # an interval (or the km before the first stop) is already too long
-                            head = cfg[d, i, _HEAD] if f == 1 else tail
-                            if b == s:
-                                closes = closes or _closes(f, head, tail, arr, is_h[s], M, P, lmax)
-                            if not _insert(cfg, cfg_n, nd, arr, arr + turn, arr, f, -1, head, tail, cross):
+                            status = _children(cfg, cfg_n, d, i, nd, arr, arr, arr + M, is_h[b], w, run_km, b == s,
+                                               is_h[s], M, P, lmax, mt, turn, cross)
+                            if status == _OVER:
                                 return CFG_OVERFLOW
-                            if is_h[b]:
-                                if not _insert(cfg, cfg_n, nd, arr, arr + mt, arr + M, 1, nd, head, 0, cross):
-                                    return CFG_OVERFLOW
-                        else:
-                            if not _insert(cfg, cfg_n, nd, arr, arr + turn, arr, f, cfg[d, i, _M], 0, 0, cross):
-                                return CFG_OVERFLOW
-                            if f == 0 and is_h[b]:
-                                if not _insert(cfg, cfg_n, nd, arr, arr + mt, arr + M, 1, nd, 0, 0, cross):
-                                    return CFG_OVERFLOW
+                            closes = closes or status == _CLOSES
+                        elif not _children_once(cfg, cfg_n, d, i, nd, arr, arr, arr + M, is_h[b], mt, turn, cross):
+                            return CFG_OVERFLOW
                 if interval:
                     if cfg_n[nd] == 0:
                         continue
@@ -375,26 +408,15 @@ def _kernels(interval: bool):
                     a2 = te + e_min[c, b]
                     if a2 > P:
                         continue
-                    f = cfg[d, i, _FLAG]
                     if interval:
-                        tail = (cfg[d, i, _TAIL] if f == 1 else run_km) + w
-                        if tail > lmax:
-                            continue
-                        head = cfg[d, i, _HEAD] if f == 1 else tail
-                        if b == s:
-                            closes = closes or _closes(f, head, tail, a2, is_h[s], M, P, lmax)
-                        if not _insert(cfg, cfg_n, nd, a2, a2 + turn, INF, f, -1, head, tail, cross):
+                        te2 = INF if second else a2 + M
+                        status = _children(cfg, cfg_n, d, i, nd, a2, INF, te2, is_h[b], w, run_km, b == s, is_h[s], M,
+                                           P, lmax, mt, turn, cross)
+                        if status == _OVER:
                             return CFG_OVERFLOW
-                        if is_h[b]:
-                            te2 = INF if second else a2 + M
-                            if not _insert(cfg, cfg_n, nd, a2, a2 + mt, te2, 1, nd, head, 0, cross):
-                                return CFG_OVERFLOW
-                    else:
-                        if not _insert(cfg, cfg_n, nd, a2, a2 + turn, INF, f, cfg[d, i, _M], 0, 0, cross):
-                            return CFG_OVERFLOW
-                        if f == 0 and is_h[b]:
-                            if not _insert(cfg, cfg_n, nd, a2, a2 + mt, a2 + M, 1, nd, 0, 0, cross):
-                                return CFG_OVERFLOW
+                        closes = closes or status == _CLOSES
+                    elif not _children_once(cfg, cfg_n, d, i, nd, a2, INF, a2 + M, is_h[b], mt, turn, cross):
+                        return CFG_OVERFLOW
                 if cfg_n[nd] == 0:
                     continue
                 leg = -1 - (c * K + b)
@@ -532,21 +554,35 @@ def _next_release(k, r, x, sched, arrk, emink, M):
     return r + M * x + emink[k]
 
 
+@njit(cache=True, inline="always")
+def _table(V, k, ci, nz, p, cum, lmax):
+    """``V[k, ci, nz]``, or ``_BIG`` when the km since the last stop ``p`` already exceed ``l_max``."""
+    if cum[k] - cum[p] > lmax:
+        return _BIG
+    return V[k, ci, nz]
+
+
 @njit(cache=True)
-def _stops_table(f, L, C, cpos, cidx, cand, sched, depk, base, cum, P, M, turn, lmax, V):
+def _stops_table(f, L, C, cpos, cidx, cand, sched, run, depk, base, cum, P, M, turn, lmax, V):
     """Fill ``V[k, ci, nz]``: fewest further stops from stop ``k`` given the first stop ``f``.
 
-    The state is the last stop ``p = cpos[ci]`` (``f <= p < k``) and ``nz``,
-    the maintenance stops in the run of empty legs before ``k`` (the release
-    of stop ``k`` is ``base[k] + M nz``). ``_BIG`` when infeasible.
+    The state is the last stop ``p = cpos[ci]`` (``f <= p < k``) and ``nz <=
+    run[k]``, the maintenance stops in the run of empty legs before ``k``
+    (the release of stop ``k`` is ``base[k] + M nz``). Only states with
+    ``cum[k] - cum[p] <= l_max`` are filled; :func:`_table` reads the others
+    as ``_BIG`` (infeasible).
     """
     head = cum[f]
+    ci_f = cidx[f]
+    hi = C
     for k in range(L, f, -1):
-        for ci in range(C):
+        while hi > 0 and cpos[hi - 1] >= k:
+            hi -= 1
+        for ci in range(hi - 1, ci_f - 1, -1):
             p = cpos[ci]
-            if p < f or p >= k:
-                continue
-            for nz in range(3):
+            if cum[k] - cum[p] > lmax:
+                break
+            for nz in range(run[k] + 1):
                 r = base[k] + M * nz
                 best = _BIG
                 if _stop_ok(k, L, r, 0, cand, sched, depk, P, M, turn):
@@ -554,14 +590,14 @@ def _stops_table(f, L, C, cpos, cidx, cand, sched, depk, base, cum, P, M, turn, 
                         if cum[L] - cum[p] + head <= lmax:
                             best = 0
                     else:
-                        v = V[k + 1, ci, 0 if sched[k] else nz]
+                        v = _table(V, k + 1, ci, 0 if sched[k] else nz, p, cum, lmax)
                         if v < best:
                             best = v
-                if cand[k] and cum[k] - cum[p] <= lmax and _stop_ok(k, L, r, 1, cand, sched, depk, P, M, turn):
+                if cand[k] and _stop_ok(k, L, r, 1, cand, sched, depk, P, M, turn):
                     if k == L:
                         v = 1
                     else:
-                        v = 1 + V[k + 1, cidx[k], 0 if sched[k] else min(nz + 1, 2)]
+                        v = 1 + _table(V, k + 1, cidx[k], 0 if sched[k] else min(nz + 1, 2), k, cum, lmax)
                     if v < best:
                         best = v
                 V[k, ci, nz] = best
@@ -569,7 +605,7 @@ def _stops_table(f, L, C, cpos, cidx, cand, sched, depk, base, cum, P, M, turn, 
 
 @njit(cache=True)
 def _cycle_stops(s, legs, K, is_h, M, turn, P, lmax, t_dest, t_dep, t_arr, t_km, e_km, e_min,
-                 station, sched, depk, arrk, emink, base, cum, cand, cpos, cidx, V, out, o):
+                 station, sched, run, depk, arrk, emink, base, cum, cand, cpos, cidx, V, out, o):
     """The canonical maintenance stops of one cycle into ``out[o:]``; returns how many (0: none feasible).
 
     Canonical: the fewest stops, then the lexicographically smallest list
@@ -578,7 +614,9 @@ def _cycle_stops(s, legs, K, is_h, M, turn, P, lmax, t_dest, t_dep, t_arr, t_km,
     maintenance stop; a backward table over (stop, last stop, maintenance
     stops in the current run of empty legs) gives the fewest stops for each
     first stop, and a forward pass picks the earliest stop that keeps the
-    count. ``O(C^2 L)`` for ``C`` stops at maintenance stations.
+    count. ``O(C^2 L)`` for ``C`` stops at maintenance stations (fewer:
+    only last stops within ``l_max`` km are states, and the first stop that
+    reaches ``ceil(total / l_max)`` stops ends the search).
     """
     L = legs.shape[0]
     station[0] = s
@@ -600,8 +638,10 @@ def _cycle_stops(s, legs, K, is_h, M, turn, P, lmax, t_dest, t_dep, t_arr, t_km,
             station[k + 1] = b
             cum[k + 1] = cum[k] + e_km[a, b]
     base[0] = 0
+    run[0] = 0
     for k in range(L):
         base[k + 1] = _next_release(k, base[k], 0, sched, arrk, emink, M)
+        run[k + 1] = 0 if sched[k] else min(run[k] + 1, 2)
     C = 0
     for k in range(L + 1):
         cand[k] = is_h[station[k]]
@@ -626,10 +666,14 @@ def _cycle_stops(s, legs, K, is_h, M, turn, P, lmax, t_dest, t_dep, t_arr, t_km,
             if ok:
                 out[o] = f
                 return 1
-    # fewest stops over every first stop f (no maintenance before f)
+    # fewest stops over every first stop f (no maintenance before f); each of the n
+    # stretches has at most l_max km, so n >= ceil(total / l_max): stop there
+    least = max(1, (cum[L] + lmax - 1) // lmax)
     best_n = _BIG
     best_f = -1
     for ci in range(C):
+        if best_n == least:
+            break
         f = cpos[ci]
         if cum[f] > lmax:
             break
@@ -643,8 +687,8 @@ def _cycle_stops(s, legs, K, is_h, M, turn, P, lmax, t_dest, t_dep, t_arr, t_km,
         if f == L:
             n = 1
         else:
-            _stops_table(f, L, C, cpos, cidx, cand, sched, depk, base, cum, P, M, turn, lmax, V)
-            n = 1 + V[f + 1, ci, 0 if sched[f] else 1]
+            _stops_table(f, L, C, cpos, cidx, cand, sched, run, depk, base, cum, P, M, turn, lmax, V)
+            n = 1 + _table(V, f + 1, ci, 0 if sched[f] else 1, f, cum, lmax)
         if n < best_n:
             best_n = n
             best_f = f
@@ -654,7 +698,7 @@ def _cycle_stops(s, legs, K, is_h, M, turn, P, lmax, t_dest, t_dep, t_arr, t_km,
     out[o] = f
     n_out = 1
     if f < L:
-        _stops_table(f, L, C, cpos, cidx, cand, sched, depk, base, cum, P, M, turn, lmax, V)
+        _stops_table(f, L, C, cpos, cidx, cand, sched, run, depk, base, cum, P, M, turn, lmax, V)
         p = f
         nz = 0 if sched[f] else 1
         need = best_n - 1
@@ -665,7 +709,7 @@ def _cycle_stops(s, legs, K, is_h, M, turn, P, lmax, t_dest, t_dep, t_arr, t_km,
                 if k == L:
                     take = need == 1
                 else:
-                    take = 1 + V[k + 1, cidx[k], 0 if sched[k] else min(nz + 1, 2)] == need
+                    take = 1 + _table(V, k + 1, cidx[k], 0 if sched[k] else min(nz + 1, 2), k, cum, lmax) == need
             if take:
                 out[o + n_out] = k
                 n_out += 1
@@ -697,6 +741,7 @@ def canonical_stops(r0, r1, K, is_h, M, turn, P, lmax, t_dest, t_dep, t_arr, t_k
     n = max_l + 1
     station = np.empty(n, dtype=np.int64)
     sched = np.empty(n, dtype=np.bool_)
+    run = np.empty(n, dtype=np.int64)
     depk = np.empty(n, dtype=np.int64)
     arrk = np.empty(n, dtype=np.int64)
     emink = np.empty(n, dtype=np.int64)
@@ -711,7 +756,7 @@ def canonical_stops(r0, r1, K, is_h, M, turn, P, lmax, t_dest, t_dep, t_arr, t_k
         lo = out_end[r - 1] if r > 0 else 0
         cnt = _cycle_stops(np.int64(out_start[r]), out_legs[lo:out_end[r]], K, is_h, M, turn, P, lmax,
                            t_dest, t_dep, t_arr, t_km, e_km, e_min,
-                           station, sched, depk, arrk, emink, base, cum, cand, cpos, cidx, V, stop_buf, o)
+                           station, sched, run, depk, arrk, emink, base, cum, cand, cpos, cidx, V, stop_buf, o)
         if cnt == 0:
             return r
         out_m[r] = stop_buf[o]

@@ -430,6 +430,70 @@ def _front_add(fh, ft, fn, s, j, h, t):
     return True
 
 
+@numba.njit(cache=True, inline="always")
+def _gap_option(table, x, y, q, gap):
+    """Option ``q`` of ``table`` from ``x`` to ``y`` as ``(kind, a, b)``; ``kind = -1`` if unused or too slow for ``gap``."""
+    need = table[x, y, q, 0]
+    if need < 0 or gap < need:
+        return -1, 0, 0
+    return table[x, y, q, 1], table[x, y, q, 2], table[x, y, q, 3]
+
+
+@numba.njit(cache=True)
+def _extend_prefixes(P0, ph, pt, pn, j, j2, kind, a, b, w, lmax):
+    """Prefixes through trip ``j``, then a gap option ``(kind, a, b)`` and trip ``j2`` of ``w`` km.
+
+    Without maintenance in the gap the km add up; through one the first
+    stop is in the gap (from ``P0``) or earlier (the least head whose tail
+    reaches the gap within ``l_max``), and the tail restarts at ``b + w``.
+    ``False`` when a front is full.
+    """
+    for s in range(P0.shape[0]):
+        if kind == 0:
+            if P0[s, j] + a + w <= lmax:
+                P0[s, j2] = min(P0[s, j2], P0[s, j] + a + w)
+            for i in range(pn[s, j]):
+                t2 = pt[s, j, i] + a + w
+                if t2 <= lmax and not _front_add(ph, pt, pn, s, j2, ph[s, j, i], t2):
+                    return False
+        elif b + w <= lmax:
+            h = INF
+            if P0[s, j] + a <= lmax:
+                h = P0[s, j] + a  # the first maintenance stop is in this gap
+            for i in range(pn[s, j]):
+                if pt[s, j, i] + a <= lmax and ph[s, j, i] < h:
+                    h = ph[s, j, i]
+            if h < INF and not _front_add(ph, pt, pn, s, j2, h, b + w):
+                return False
+    return True
+
+
+@numba.njit(cache=True)
+def _extend_suffixes(Q0, qf, ql, qn, j, j2, kind, a, b, w, lmax):
+    """Suffixes after trip ``j`` through a gap option ``(kind, a, b)`` and the suffixes after trip ``j2``.
+
+    ``False`` when a front is full.
+    """
+    for s in range(Q0.shape[0]):
+        if kind == 0:
+            if a + w + Q0[s, j2] <= lmax:
+                Q0[s, j] = min(Q0[s, j], a + w + Q0[s, j2])
+            for i in range(qn[s, j2]):
+                f2 = a + w + qf[s, j2, i]
+                if f2 <= lmax and not _front_add(qf, ql, qn, s, j, f2, ql[s, j2, i]):
+                    return False
+        else:
+            last = INF
+            if b + w + Q0[s, j2] <= lmax:
+                last = b + w + Q0[s, j2]  # the last maintenance stop is in this gap
+            for i in range(qn[s, j2]):
+                if b + w + qf[s, j2, i] <= lmax and ql[s, j2, i] < last:
+                    last = ql[s, j2, i]
+            if last < INF and not _front_add(qf, ql, qn, s, j, a, last):
+                return False
+    return True
+
+
 @numba.njit(cache=True)
 def _interval_core(o, d, dep, arr, tkm, conn, start, end, period, lmax, cap):
     """Whether each trip (sorted by departure) lies on an "interval" cycle; see ``_exact_serviceable_interval``.
@@ -455,8 +519,8 @@ def _interval_core(o, d, dep, arr, tkm, conn, start, end, period, lmax, cap):
         y = o[j]
         for s in range(K):
             for q in range(Q):
-                need, kind, a, b = start[s, y, q, 0], start[s, y, q, 1], start[s, y, q, 2], start[s, y, q, 3]
-                if need < 0 or dep[j] < need:
+                kind, a, b = _gap_option(start, s, y, q, dep[j])
+                if kind < 0:
                     continue
                 if kind == 0:
                     if a + tkm[j] <= lmax:
@@ -467,75 +531,29 @@ def _interval_core(o, d, dep, arr, tkm, conn, start, end, period, lmax, cap):
         x = d[j]
         for s in range(K):
             for q in range(Q):
-                need, kind, a, b = end[x, s, q, 0], end[x, s, q, 1], end[x, s, q, 2], end[x, s, q, 3]
-                if need < 0 or period - arr[j] < need:
+                kind, a, b = _gap_option(end, x, s, q, period - arr[j])
+                if kind < 0:
                     continue
                 if kind == 0:
                     Q0[s, j] = min(Q0[s, j], a)
                 elif not _front_add(qf, ql, qn, s, j, a, b):
                     return ok, _OVERFLOW
-    # forward (a trip's successors depart after it, so they come later in this order)
-    for j in range(n):
-        x = d[j]
-        for j2 in range(j + 1, n):
-            gap = dep[j2] - arr[j]
-            if gap < 0:
-                continue
-            y = o[j2]
-            w = tkm[j2]
-            for q in range(Q):
-                need, kind, a, b = conn[x, y, q, 0], conn[x, y, q, 1], conn[x, y, q, 2], conn[x, y, q, 3]
-                if need < 0 or gap < need:
-                    continue
-                for s in range(K):
-                    if kind == 0:
-                        if P0[s, j] + a + w <= lmax:
-                            P0[s, j2] = min(P0[s, j2], P0[s, j] + a + w)
-                        for i in range(pn[s, j]):
-                            t2 = pt[s, j, i] + a + w
-                            if t2 <= lmax and not _front_add(ph, pt, pn, s, j2, ph[s, j, i], t2):
-                                return ok, _OVERFLOW
+    # forward (a trip's successors depart after it, so they come later in this order), then backward
+    for forward in (True, False):
+        for step in range(n):
+            j = step if forward else n - 1 - step
+            x = d[j]
+            for j2 in range(j + 1, n):
+                for q in range(Q):
+                    kind, a, b = _gap_option(conn, x, o[j2], q, dep[j2] - arr[j])
+                    if kind < 0:
+                        continue
+                    if forward:
+                        fine = _extend_prefixes(P0, ph, pt, pn, j, j2, kind, a, b, tkm[j2], lmax)
                     else:
-                        if b + w > lmax:
-                            continue
-                        h = INF
-                        if P0[s, j] + a <= lmax:
-                            h = P0[s, j] + a  # the first maintenance stop is in this gap
-                        for i in range(pn[s, j]):
-                            if pt[s, j, i] + a <= lmax and ph[s, j, i] < h:
-                                h = ph[s, j, i]
-                        if h < INF and not _front_add(ph, pt, pn, s, j2, h, b + w):
-                            return ok, _OVERFLOW
-    # backward
-    for j in range(n - 1, -1, -1):
-        x = d[j]
-        for j2 in range(j + 1, n):
-            gap = dep[j2] - arr[j]
-            if gap < 0:
-                continue
-            y = o[j2]
-            w = tkm[j2]
-            for q in range(Q):
-                need, kind, a, b = conn[x, y, q, 0], conn[x, y, q, 1], conn[x, y, q, 2], conn[x, y, q, 3]
-                if need < 0 or gap < need:
-                    continue
-                for s in range(K):
-                    if kind == 0:
-                        if a + w + Q0[s, j2] <= lmax:
-                            Q0[s, j] = min(Q0[s, j], a + w + Q0[s, j2])
-                        for i in range(qn[s, j2]):
-                            f2 = a + w + qf[s, j2, i]
-                            if f2 <= lmax and not _front_add(qf, ql, qn, s, j, f2, ql[s, j2, i]):
-                                return ok, _OVERFLOW
-                    else:
-                        last = INF
-                        if b + w + Q0[s, j2] <= lmax:
-                            last = b + w + Q0[s, j2]  # the last maintenance stop is in this gap
-                        for i in range(qn[s, j2]):
-                            if b + w + qf[s, j2, i] <= lmax and ql[s, j2, i] < last:
-                                last = ql[s, j2, i]
-                        if last < INF and not _front_add(qf, ql, qn, s, j, a, last):
-                            return ok, _OVERFLOW
+                        fine = _extend_suffixes(Q0, qf, ql, qn, j, j2, kind, a, b, tkm[j2], lmax)
+                    if not fine:
+                        return ok, _OVERFLOW
     # trip j on a cycle from s: a prefix through j and a suffix after it, with a maintenance stop
     for j in range(n):
         for s in range(K):
