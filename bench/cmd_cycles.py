@@ -53,7 +53,7 @@ def run_cycles(args: argparse.Namespace) -> int:
     if args.max_seconds is not None and not args.max_seconds > 0:
         raise BadInput(f"--max-seconds: expected a positive number, got {args.max_seconds}")
     inst = load_instance(args.file)
-    jit_seconds = warm_up()
+    jit_seconds = warm_up((inst.params.maintenance_rule,))
     t0 = time.perf_counter()
     try:
         pool = enumerate_cycles(

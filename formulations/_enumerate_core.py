@@ -164,124 +164,128 @@ def return_bounds(
             KR[q] = t_km[j] + min(best, lbm[x])
 
 
+@njit(cache=True, inline="always")
+def _dom(fa, sa, ea, ma, ha, ta, fb, sb, eb, mb, hb, tb, cross, interval):
+    """Whether configuration A = (fa, sa, ea, ma, ha, ta) dominates B (see enumerate.py).
+
+    ``cross``: a maintained configuration may dominate an unmaintained one
+    (under "once" in mode 1 only: in mode 2 a later maintenance allows an
+    extra empty leg). Under "interval" it always may (B can maintain
+    wherever A can), and maintained ones compare head and tail km instead
+    of the stop.
+    """
+    if interval:
+        if fa < fb or sa > sb or ea > eb:
+            return False
+        if fa == 1 and fb == 1 and (ha > hb or ta > tb):
+            return False
+        return True
+    else:
+        if fa < fb or (fa > fb and not cross):
+            return False
+        if sa > sb or ea > eb:
+            return False
+        if fb == 1 and ma > mb:
+            return False
+        return True
+
+
+@njit(cache=True)
+def _insert(cfg, cfg_n, d, a, ts, te, flag, m, head, tail, cross, interval):
+    """Add a configuration to level ``d`` unless dominated; drop those it dominates.
+
+    Returns ``False`` only if the level would exceed its capacity. Under
+    "once" ``cfg`` may hold the first 5 fields only (head and tail unused).
+    """
+    n = cfg_n[d]
+    for i in range(n):
+        if interval:
+            hb, tb = cfg[d, i, _HEAD], cfg[d, i, _TAIL]
+        else:
+            hb, tb = 0, 0
+        if _dom(cfg[d, i, _FLAG], cfg[d, i, _TS], cfg[d, i, _TE], cfg[d, i, _M], hb, tb,
+                flag, ts, te, m, head, tail, cross, interval):
+            return True
+    # remove entries dominated by the new one
+    k = 0
+    for i in range(n):
+        if interval:
+            hb, tb = cfg[d, i, _HEAD], cfg[d, i, _TAIL]
+        else:
+            hb, tb = 0, 0
+        if not _dom(flag, ts, te, m, head, tail, cfg[d, i, _FLAG], cfg[d, i, _TS], cfg[d, i, _TE], cfg[d, i, _M],
+                    hb, tb, cross, interval):
+            if k != i:
+                for f in range(cfg.shape[2]):
+                    cfg[d, k, f] = cfg[d, i, f]
+            k += 1
+    if k >= cfg.shape[1]:
+        cfg_n[d] = k
+        return False
+    cfg[d, k, _A] = a
+    cfg[d, k, _TS] = ts
+    cfg[d, k, _TE] = te
+    cfg[d, k, _FLAG] = flag
+    cfg[d, k, _M] = m
+    if interval:
+        cfg[d, k, _HEAD] = head
+        cfg[d, k, _TAIL] = tail
+    cfg_n[d] = k + 1
+    return True
+
+
+@njit(cache=True, inline="always")
+def _children_once(cfg, cfg_n, d, i, nd, a, te, te_maint, at_h, mt, turn, cross):
+    """Rule "once": the children of configuration ``i`` of level ``d`` at a stop reached at ``a``.
+
+    Not maintained here (next empty leg at ``te``), and, while unmaintained
+    at a maintenance station, maintained here (``te_maint``). ``False`` on
+    overflow.
+    """
+    f = cfg[d, i, _FLAG]
+    if not _insert(cfg, cfg_n, nd, a, a + turn, te, f, cfg[d, i, _M], 0, 0, cross, False):
+        return False
+    if f == 0 and at_h:
+        if not _insert(cfg, cfg_n, nd, a, a + mt, te_maint, 1, nd, 0, 0, cross, False):
+            return False
+    return True
+
+
+@njit(cache=True, inline="always")
+def _children(cfg, cfg_n, d, i, nd, a, te, te_maint, at_h, w, run_km, home, s_h, M, P, lmax, mt, turn, cross):
+    """Rule "interval": the children of configuration ``i`` of level ``d`` after a leg of ``w`` km.
+
+    Not maintained here, and at a maintenance station also maintained
+    here (tail 0). Returns ``_GONE`` when the km since the last stop (or
+    before the first) pass ``l_max``, ``_OVER`` on overflow, ``_CLOSES``
+    when the leg arrives ``home`` at the start and :func:`_closes` says
+    the prefix is a cycle, else 0.
+    """
+    f = cfg[d, i, _FLAG]
+    tail = (cfg[d, i, _TAIL] if f == 1 else run_km) + w
+    if tail > lmax:
+        return _GONE
+    head = cfg[d, i, _HEAD] if f == 1 else tail
+    if not _insert(cfg, cfg_n, nd, a, a + turn, te, f, -1, head, tail, cross, True):
+        return _OVER
+    if at_h:
+        if not _insert(cfg, cfg_n, nd, a, a + mt, te_maint, 1, nd, head, 0, cross, True):
+            return _OVER
+    if home and _closes(f, head, tail, a, s_h, M, P, lmax):
+        return _CLOSES
+    return 0
+
+
 def _kernels(interval: bool):
     """The search kernels of one maintenance rule: ``(init_search, run)``.
 
     ``interval`` is a constant of the compiled code (a closure variable), so
     numba prunes the other rule's branches before typing: the rule "once"
     compiles as if the rule "interval" did not exist, and the "interval"
-    kernels compile only when first used. numba caches each variant apart.
+    kernels compile only when first used. numba caches each variant apart
+    (the closure holds nothing but the bool: a captured dispatcher would
+    change the cache key in every process).
     """
-
-    @njit(cache=True, inline="always")
-    def _dom(fa, sa, ea, ma, ha, ta, fb, sb, eb, mb, hb, tb, cross):
-        """Whether configuration A = (fa, sa, ea, ma, ha, ta) dominates B (see enumerate.py).
-
-        ``cross``: a maintained configuration may dominate an unmaintained one
-        (under "once" in mode 1 only: in mode 2 a later maintenance allows an
-        extra empty leg). Under "interval" it always may (B can maintain
-        wherever A can), and maintained ones compare head and tail km instead
-        of the stop.
-        """
-        if interval:
-            if fa < fb or sa > sb or ea > eb:
-                return False
-            if fa == 1 and fb == 1 and (ha > hb or ta > tb):
-                return False
-            return True
-        else:
-            if fa < fb or (fa > fb and not cross):
-                return False
-            if sa > sb or ea > eb:
-                return False
-            if fb == 1 and ma > mb:
-                return False
-            return True
-
-
-    @njit(cache=True)
-    def _insert(cfg, cfg_n, d, a, ts, te, flag, m, head, tail, cross):
-        """Add a configuration to level ``d`` unless dominated; drop those it dominates.
-
-        Returns ``False`` only if the level would exceed its capacity. Under
-        "once" ``cfg`` may hold the first 5 fields only (head and tail unused).
-        """
-        n = cfg_n[d]
-        for i in range(n):
-            if interval:
-                hb, tb = cfg[d, i, _HEAD], cfg[d, i, _TAIL]
-            else:
-                hb, tb = 0, 0
-            if _dom(cfg[d, i, _FLAG], cfg[d, i, _TS], cfg[d, i, _TE], cfg[d, i, _M], hb, tb,
-                    flag, ts, te, m, head, tail, cross):
-                return True
-        # remove entries dominated by the new one
-        k = 0
-        for i in range(n):
-            if interval:
-                hb, tb = cfg[d, i, _HEAD], cfg[d, i, _TAIL]
-            else:
-                hb, tb = 0, 0
-            if not _dom(flag, ts, te, m, head, tail, cfg[d, i, _FLAG], cfg[d, i, _TS], cfg[d, i, _TE], cfg[d, i, _M],
-                        hb, tb, cross):
-                if k != i:
-                    for f in range(cfg.shape[2]):
-                        cfg[d, k, f] = cfg[d, i, f]
-                k += 1
-        if k >= cfg.shape[1]:
-            cfg_n[d] = k
-            return False
-        cfg[d, k, _A] = a
-        cfg[d, k, _TS] = ts
-        cfg[d, k, _TE] = te
-        cfg[d, k, _FLAG] = flag
-        cfg[d, k, _M] = m
-        if interval:
-            cfg[d, k, _HEAD] = head
-            cfg[d, k, _TAIL] = tail
-        cfg_n[d] = k + 1
-        return True
-
-
-    @njit(cache=True, inline="always")
-    def _children_once(cfg, cfg_n, d, i, nd, a, te, te_maint, at_h, mt, turn, cross):
-        """Rule "once": the children of configuration ``i`` of level ``d`` at a stop reached at ``a``.
-
-        Not maintained here (next empty leg at ``te``), and, while unmaintained
-        at a maintenance station, maintained here (``te_maint``). ``False`` on
-        overflow.
-        """
-        f = cfg[d, i, _FLAG]
-        if not _insert(cfg, cfg_n, nd, a, a + turn, te, f, cfg[d, i, _M], 0, 0, cross):
-            return False
-        if f == 0 and at_h:
-            if not _insert(cfg, cfg_n, nd, a, a + mt, te_maint, 1, nd, 0, 0, cross):
-                return False
-        return True
-
-    @njit(cache=True, inline="always")
-    def _children(cfg, cfg_n, d, i, nd, a, te, te_maint, at_h, w, run_km, home, s_h, M, P, lmax, mt, turn, cross):
-        """Rule "interval": the children of configuration ``i`` of level ``d`` after a leg of ``w`` km.
-
-        Not maintained here, and at a maintenance station also maintained
-        here (tail 0). Returns ``_GONE`` when the km since the last stop (or
-        before the first) pass ``l_max``, ``_OVER`` on overflow, ``_CLOSES``
-        when the leg arrives ``home`` at the start and :func:`_closes` says
-        the prefix is a cycle, else 0.
-        """
-        f = cfg[d, i, _FLAG]
-        tail = (cfg[d, i, _TAIL] if f == 1 else run_km) + w
-        if tail > lmax:
-            return _GONE
-        head = cfg[d, i, _HEAD] if f == 1 else tail
-        if not _insert(cfg, cfg_n, nd, a, a + turn, te, f, -1, head, tail, cross):
-            return _OVER
-        if at_h:
-            if not _insert(cfg, cfg_n, nd, a, a + mt, te_maint, 1, nd, head, 0, cross):
-                return _OVER
-        if home and _closes(f, head, tail, a, s_h, M, P, lmax):
-            return _CLOSES
-        return 0
 
     @njit(cache=True)
     def init_search(s, mode, K, is_h, M, succ_ptr, succ_dep, st, station, fkm, ekm, nfull, pos, emp, cfg, cfg_n):
@@ -293,9 +297,9 @@ def _kernels(interval: bool):
         nfull[0] = 0
         cfg_n[0] = 0
         cross = mode == 1
-        _insert(cfg, cfg_n, 0, 0, 0, INF, 0, -1, 0, 0, cross)
+        _insert(cfg, cfg_n, 0, 0, 0, INF, 0, -1, 0, 0, cross, interval)
         if is_h[s]:
-            _insert(cfg, cfg_n, 0, 0, M, M, 1, 0, 0, 0, cross)
+            _insert(cfg, cfg_n, 0, 0, M, M, 1, 0, 0, 0, cross, interval)
         _open_level(0, mode, K, succ_ptr, succ_dep, station, pos, emp, cfg, cfg_n)
 
 
