@@ -164,74 +164,94 @@ def return_bounds(
             KR[q] = t_km[j] + min(best, lbm[x])
 
 
-@njit(cache=True, inline="always")
-def _dom(fa, sa, ea, ma, ha, ta, fb, sb, eb, mb, hb, tb, cross, interval):
-    """Whether configuration A = (fa, sa, ea, ma, ha, ta) dominates B (see enumerate.py).
+def _rule_dom(interval: bool):
+    """``dom(fa, sa, ea, ma, ha, ta, fb, sb, eb, mb, hb, tb, cross)`` of one rule (see enumerate.py).
 
+    Whether configuration A = (fa, sa, ea, ma, ha, ta) dominates B.
     ``cross``: a maintained configuration may dominate an unmaintained one
     (under "once" in mode 1 only: in mode 2 a later maintenance allows an
     extra empty leg). Under "interval" it always may (B can maintain
     wherever A can), and maintained ones compare head and tail km instead
-    of the stop.
+    of the stop. The rule is a closure constant, so its branch is pruned
+    (see :func:`_kernels`).
     """
-    if interval:
-        if fa < fb or sa > sb or ea > eb:
-            return False
-        if fa == 1 and fb == 1 and (ha > hb or ta > tb):
-            return False
-        return True
-    else:
-        if fa < fb or (fa > fb and not cross):
-            return False
-        if sa > sb or ea > eb:
-            return False
-        if fb == 1 and ma > mb:
-            return False
-        return True
 
-
-@njit(cache=True)
-def _insert(cfg, cfg_n, d, a, ts, te, flag, m, head, tail, cross, interval):
-    """Add a configuration to level ``d`` unless dominated; drop those it dominates.
-
-    Returns ``False`` only if the level would exceed its capacity. Under
-    "once" ``cfg`` may hold the first 5 fields only (head and tail unused).
-    """
-    n = cfg_n[d]
-    for i in range(n):
+    @njit(cache=True, inline="always")
+    def dom(fa, sa, ea, ma, ha, ta, fb, sb, eb, mb, hb, tb, cross):
         if interval:
-            hb, tb = cfg[d, i, _HEAD], cfg[d, i, _TAIL]
-        else:
-            hb, tb = 0, 0
-        if _dom(cfg[d, i, _FLAG], cfg[d, i, _TS], cfg[d, i, _TE], cfg[d, i, _M], hb, tb,
-                flag, ts, te, m, head, tail, cross, interval):
+            if fa < fb or sa > sb or ea > eb:
+                return False
+            if fa == 1 and fb == 1 and (ha > hb or ta > tb):
+                return False
             return True
-    # remove entries dominated by the new one
-    k = 0
-    for i in range(n):
-        if interval:
-            hb, tb = cfg[d, i, _HEAD], cfg[d, i, _TAIL]
         else:
-            hb, tb = 0, 0
-        if not _dom(flag, ts, te, m, head, tail, cfg[d, i, _FLAG], cfg[d, i, _TS], cfg[d, i, _TE], cfg[d, i, _M],
-                    hb, tb, cross, interval):
-            if k != i:
-                for f in range(cfg.shape[2]):
-                    cfg[d, k, f] = cfg[d, i, f]
-            k += 1
-    if k >= cfg.shape[1]:
-        cfg_n[d] = k
-        return False
-    cfg[d, k, _A] = a
-    cfg[d, k, _TS] = ts
-    cfg[d, k, _TE] = te
-    cfg[d, k, _FLAG] = flag
-    cfg[d, k, _M] = m
-    if interval:
-        cfg[d, k, _HEAD] = head
-        cfg[d, k, _TAIL] = tail
-    cfg_n[d] = k + 1
-    return True
+            if fa < fb or (fa > fb and not cross):
+                return False
+            if sa > sb or ea > eb:
+                return False
+            if fb == 1 and ma > mb:
+                return False
+            return True
+
+    return dom
+
+
+_dom_once, _dom_interval = _rule_dom(False), _rule_dom(True)
+
+
+def _rule_insert(interval: bool):
+    """``insert(cfg, cfg_n, d, a, ts, te, flag, m, head, tail, cross)`` of one rule.
+
+    Adds a configuration to level ``d`` unless dominated and drops those it
+    dominates; returns ``False`` only if the level would exceed its
+    capacity. Under "once" ``cfg`` holds the first 5 fields only (head and
+    tail unused).
+    """
+
+    @njit(cache=True)
+    def insert(cfg, cfg_n, d, a, ts, te, flag, m, head, tail, cross):
+        n = cfg_n[d]
+        for i in range(n):
+            if interval:
+                gone = _dom_interval(cfg[d, i, _FLAG], cfg[d, i, _TS], cfg[d, i, _TE], cfg[d, i, _M], cfg[d, i, _HEAD],
+                                     cfg[d, i, _TAIL], flag, ts, te, m, head, tail, cross)
+            else:
+                gone = _dom_once(cfg[d, i, _FLAG], cfg[d, i, _TS], cfg[d, i, _TE], cfg[d, i, _M], 0, 0,
+                                 flag, ts, te, m, 0, 0, cross)
+            if gone:
+                return True
+        # remove entries dominated by the new one
+        k = 0
+        for i in range(n):
+            if interval:
+                keep = not _dom_interval(flag, ts, te, m, head, tail, cfg[d, i, _FLAG], cfg[d, i, _TS],
+                                         cfg[d, i, _TE], cfg[d, i, _M], cfg[d, i, _HEAD], cfg[d, i, _TAIL], cross)
+            else:
+                keep = not _dom_once(flag, ts, te, m, 0, 0, cfg[d, i, _FLAG], cfg[d, i, _TS], cfg[d, i, _TE],
+                                     cfg[d, i, _M], 0, 0, cross)
+            if keep:
+                if k != i:
+                    for f in range(cfg.shape[2]):
+                        cfg[d, k, f] = cfg[d, i, f]
+                k += 1
+        if k >= cfg.shape[1]:
+            cfg_n[d] = k
+            return False
+        cfg[d, k, _A] = a
+        cfg[d, k, _TS] = ts
+        cfg[d, k, _TE] = te
+        cfg[d, k, _FLAG] = flag
+        cfg[d, k, _M] = m
+        if interval:
+            cfg[d, k, _HEAD] = head
+            cfg[d, k, _TAIL] = tail
+        cfg_n[d] = k + 1
+        return True
+
+    return insert
+
+
+_insert_once, _insert_interval = _rule_insert(False), _rule_insert(True)
 
 
 @njit(cache=True, inline="always")
@@ -243,10 +263,10 @@ def _children_once(cfg, cfg_n, d, i, nd, a, te, te_maint, at_h, mt, turn, cross)
     overflow.
     """
     f = cfg[d, i, _FLAG]
-    if not _insert(cfg, cfg_n, nd, a, a + turn, te, f, cfg[d, i, _M], 0, 0, cross, False):
+    if not _insert_once(cfg, cfg_n, nd, a, a + turn, te, f, cfg[d, i, _M], 0, 0, cross):
         return False
     if f == 0 and at_h:
-        if not _insert(cfg, cfg_n, nd, a, a + mt, te_maint, 1, nd, 0, 0, cross, False):
+        if not _insert_once(cfg, cfg_n, nd, a, a + mt, te_maint, 1, nd, 0, 0, cross):
             return False
     return True
 
@@ -266,10 +286,10 @@ def _children(cfg, cfg_n, d, i, nd, a, te, te_maint, at_h, w, run_km, home, s_h,
     if tail > lmax:
         return _GONE
     head = cfg[d, i, _HEAD] if f == 1 else tail
-    if not _insert(cfg, cfg_n, nd, a, a + turn, te, f, -1, head, tail, cross, True):
+    if not _insert_interval(cfg, cfg_n, nd, a, a + turn, te, f, -1, head, tail, cross):
         return _OVER
     if at_h:
-        if not _insert(cfg, cfg_n, nd, a, a + mt, te_maint, 1, nd, head, 0, cross, True):
+        if not _insert_interval(cfg, cfg_n, nd, a, a + mt, te_maint, 1, nd, head, 0, cross):
             return _OVER
     if home and _closes(f, head, tail, a, s_h, M, P, lmax):
         return _CLOSES
@@ -283,8 +303,9 @@ def _kernels(interval: bool):
     numba prunes the other rule's branches before typing: the rule "once"
     compiles as if the rule "interval" did not exist, and the "interval"
     kernels compile only when first used. numba caches each variant apart
-    (the closure holds nothing but the bool: a captured dispatcher would
-    change the cache key in every process).
+    (the closures hold nothing but the bool and call the helpers of their
+    rule by global name: a captured dispatcher would change the cache key in
+    every process).
     """
 
     @njit(cache=True)
@@ -297,9 +318,14 @@ def _kernels(interval: bool):
         nfull[0] = 0
         cfg_n[0] = 0
         cross = mode == 1
-        _insert(cfg, cfg_n, 0, 0, 0, INF, 0, -1, 0, 0, cross, interval)
-        if is_h[s]:
-            _insert(cfg, cfg_n, 0, 0, M, M, 1, 0, 0, 0, cross, interval)
+        if interval:
+            _insert_interval(cfg, cfg_n, 0, 0, 0, INF, 0, -1, 0, 0, cross)
+            if is_h[s]:
+                _insert_interval(cfg, cfg_n, 0, 0, M, M, 1, 0, 0, 0, cross)
+        else:
+            _insert_once(cfg, cfg_n, 0, 0, 0, INF, 0, -1, 0, 0, cross)
+            if is_h[s]:
+                _insert_once(cfg, cfg_n, 0, 0, M, M, 1, 0, 0, 0, cross)
         _open_level(0, mode, K, succ_ptr, succ_dep, station, pos, emp, cfg, cfg_n)
 
 
