@@ -6,18 +6,18 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 PYTEST  := $(BIN)/python -m pytest
 
-.PHONY: venv demo test test-slow bench report-reference report-db2019 clean
+.PHONY: venv demo test test-slow ci-fresh bench report-reference report-db2019 report-qaoa clean
 
 venv: $(STAMP)
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet -e '.[all,test]'
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/python -m rsbench.demo
+	$(BIN)/python -m rsbench.demo --out reports/demo
 
 test: $(STAMP)
 	$(PYTEST) -q -m "not slow" --benchmark-skip
@@ -25,8 +25,20 @@ test: $(STAMP)
 test-slow: $(STAMP)
 	$(PYTEST) -q -m slow --benchmark-skip
 
+# `make test` as CI and a new user meet it: a fresh clone of the committed HEAD
+# in a temporary folder, ../shared linked beside it, an empty numba cache.
+ci-fresh:
+	@set -e; tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; \
+	git clone -q "$(CURDIR)" "$$tmp/rsbench"; \
+	if [ -d ../shared ]; then ln -s "$$(cd ../shared && pwd)" "$$tmp/shared"; fi; \
+	mkdir "$$tmp/numba-cache"; start=$$(date +%s); \
+	cd "$$tmp/rsbench" && NUMBA_CACHE_DIR="$$tmp/numba-cache" $(MAKE) --no-print-directory test PY=$(PY); \
+	echo "ci-fresh: passed in $$(( $$(date +%s) - start )) s (fresh clone of $$(git -C "$(CURDIR)" rev-parse --short HEAD), empty numba cache)"
+
+# Passive OpenMP waiting for every runtime in the process (ours and the simulator
+# peers alike): on a shared 2-core host, spinning waits cost the simulator 2.7x.
 bench: $(STAMP)
-	$(PYTEST) --benchmark-only bench/
+	OMP_WAIT_POLICY=passive $(PYTEST) --benchmark-only bench/
 
 # The committed reference report (resumable: rerun to finish an interrupted sweep).
 report-reference: $(STAMP)
@@ -41,6 +53,14 @@ report-db2019: $(STAMP)
 		--out reports/db-2019/db-2019.json --report reports/db-2019/import-report.json
 	$(BIN)/rsbench sweep reports/db-2019/sweep.toml --out reports/db-2019/results.jsonl --workers 2
 	$(BIN)/rsbench report reports/db-2019/results.jsonl --out reports/db-2019/ --title "rsbench report: the real DB 2019 timetable (5 hubs, 2 days)"
+
+# Fig. 3 with every subgraph solver, and the QAOA levers (reports/qaoa-frontier/; hours of CPU,
+# niced; resumable: rerun to finish an interrupted sweep or table).
+report-qaoa: $(STAMP)
+	nice -n 10 $(BIN)/rsbench sweep reports/qaoa-frontier/sweep.toml --out reports/qaoa-frontier/results.jsonl --workers 2
+	nice -n 10 $(BIN)/python -m rsbench.qaoa_table --k 12,20,26 --subgraphs 50 --out reports/qaoa-frontier
+	nice -n 10 $(BIN)/python -m rsbench.qaoa_table --lambda-ablation --k 12,20 --subgraphs 20 --out reports/qaoa-frontier
+	$(BIN)/python -m rsbench.qaoa_frontier reports/qaoa-frontier/results.jsonl --out reports/qaoa-frontier
 
 clean:
 	rm -rf $(VENV) .pytest_cache .benchmarks build *.egg-info

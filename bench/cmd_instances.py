@@ -16,9 +16,19 @@ suffix, a trips CSV on the built-in hubs given by ``--stations`` over
 ``--days`` days with paper-default parameters.
 
 Exit status 2 on bad input (bad arguments, unreadable or malformed files, an
-instance with a trip that no cycle can service); the message names the file,
-line or field, and nothing is written (``generate`` writes through a
-temporary file and a rename, so an existing output file stays untouched).
+instance with a trip that no cycle can service, an output that is the input,
+a folder that cannot be written); the message names the file, line or
+field, and nothing is written (every output goes through a temporary file
+and a rename, so an existing output file stays untouched).
+
+Ranges of the flags: ``--trips`` 2..10,000,000, ``--stations`` 2..13,
+``--days`` 1..3660 (ten years; :mod:`rsbench.sources`), ``--seed`` 0..2**63-1.
+
+``validate`` compares the plan's ``instance`` field with the instance's
+name and *warns* on stderr when they differ (``"instance_mismatch"`` in the
+``--json`` output); the exit status stays that of the validator, since a
+name is a label (a CSV instance is named after its file) and the validator
+judges the plan against the trips themselves.
 """
 
 from __future__ import annotations
@@ -27,77 +37,43 @@ import argparse
 import json
 import sys
 
-__all__ = ["register", "run_generate", "run_validate", "run_convert", "load_checked_instance"]
+from .sources import MAX_DAYS, MAX_SEED, MAX_TRIPS
+
+__all__ = ["register", "add_csv_options", "run_generate", "run_validate", "run_convert", "load_checked_instance"]
 
 
-def _load(path: str, stations: str | None, days: int | None):
-    from pathlib import Path
+def _load(path: str, stations: str | None, days: int | None, *, check: bool):
+    from .cli import BadInput, flag_whole
+    from .instances.io import load_instance_file
 
-    from .cli import BadInput
-    from .instances.io import load_instance, read_trips_csv
-    from .instances.model import Instance, Params
-    from .instances.networks import hub_network
-
-    if Path(path).suffix.lower() == ".csv":
-        if not stations or days is None:
-            raise BadInput(f"{path}: a trips CSV needs --stations CODES and --days D")
-        if days < 1:
-            raise BadInput(f"--days: expected a whole number >= 1, got {days}")
-        codes = tuple(c.strip().upper() for c in stations.split(",") if c.strip())
-        try:
-            net = hub_network(codes)
-        except (ValueError, KeyError) as exc:
-            raise BadInput(f"--stations: {exc}") from None
-        tt = read_trips_csv(path, net, days)
-        params = Params(maintenance_station="HAM" if "HAM" in codes else codes[0])
-        return Instance(Path(path).stem, tt, params, {"source": str(path)})
-    if stations or days is not None:
+    flag_whole(days, "--days", 1, MAX_DAYS)
+    if str(path).lower().endswith(".csv") and (not stations or days is None):
+        raise BadInput(f"{path}: a trips CSV needs --stations CODES and --days D")
+    if not str(path).lower().endswith(".csv") and (stations or days is not None):
         raise BadInput("--stations/--days: only for a trips CSV (a JSON instance carries its network and days)")
-    return load_instance(path)
+    return load_instance_file(path, stations, days, check=check)
 
 
 def load_checked_instance(path: str, stations: str | None = None, days: int | None = None):
-    """Load an instance file and refuse it if a trip cannot be serviced.
-
-    Raises
-    ------
-    InstanceError
-        Malformed file (naming file, line or field), or the ids of the trips
-        that no feasible mode-2 cycle can contain.
-    """
-    from .instances.checks import unserviceable_trips
-    from .instances.errors import InstanceError
-
-    inst = _load(path, stations, days)
-    bad = unserviceable_trips(inst)
-    if bad:
-        raise InstanceError(
-            f"{path}: trips: {len(bad)} trip(s) that no feasible cycle can service: {', '.join(bad)}; "
-            f"expected every trip to fit in some cycle (period, maintenance and l_max_km)"
-        )
-    return inst
+    """:func:`rsbench.instances.io.load_instance_file` with the command line's messages for bad flags."""
+    return _load(path, stations, days, check=True)
 
 
 def run_generate(args: argparse.Namespace) -> int:
-    from .cli import BadInput
+    from .cli import BadInput, flag_whole
     from .instances.generator import PRESETS, generate, generate_sized
     from .instances.io import save_instance
 
     sized = args.trips is not None or args.stations is not None
     if args.preset and sized:
         raise BadInput("generate: give either --preset or --trips with --stations, not both")
-    if args.seed < 0:
-        raise BadInput(f"--seed: expected a whole number >= 0, got {args.seed}")
+    flag_whole(args.seed, "--seed", 0, MAX_SEED)
     if sized:
         if args.trips is None or args.stations is None:
             raise BadInput("generate: --trips and --stations go together; expected both")
-        if args.trips < 2:
-            raise BadInput(f"--trips: expected a whole number >= 2, got {args.trips}")
-        if not 2 <= args.stations <= 13:
-            raise BadInput(f"--stations: expected 2..13, got {args.stations}")
-        days = 2 if args.days is None else args.days
-        if days < 1:
-            raise BadInput(f"--days: expected a whole number >= 1, got {days}")
+        flag_whole(args.trips, "--trips", 2, MAX_TRIPS)
+        flag_whole(args.stations, "--stations", 2, 13)
+        days = 2 if args.days is None else flag_whole(args.days, "--days", 1, MAX_DAYS)
         from .instances.generator import sized_params
         from .params_flags import params_from_flags
 
@@ -131,8 +107,14 @@ def run_validate(args: argparse.Namespace) -> int:
     inst = load_checked_instance(args.instance, args.stations, args.days)
     plan = Plan.load(args.plan)
     rep = validate(plan, inst.timetable, inst.params)
+    made_for = plan.meta.get("instance")
+    mismatch = bool(made_for) and made_for != inst.name
+    if mismatch:
+        print(f"rsbench validate: warning: {args.plan} was made for instance {made_for!r}, "
+              f"{args.instance} is {inst.name!r}", file=sys.stderr)
     if args.json:
-        obj = {"instance": args.instance, "plan": args.plan, "n_trips": inst.timetable.n_trips}
+        obj = {"instance": args.instance, "plan": args.plan, "n_trips": inst.timetable.n_trips,
+               "instance_mismatch": {"plan": made_for, "instance": inst.name} if mismatch else None}
         obj.update(rep.to_json())
         print(json.dumps(obj))
     else:
@@ -155,8 +137,10 @@ def run_validate(args: argparse.Namespace) -> int:
 def run_convert(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from .cli import check_outputs
     from .instances.io import save_instance, write_trips_csv
 
+    check_outputs({"--out": args.out}, {"input": args.input})
     inst = load_checked_instance(args.input, args.stations, args.days)
     if Path(args.out).suffix.lower() == ".csv":
         write_trips_csv(inst.timetable, args.out)
@@ -165,7 +149,7 @@ def run_convert(args: argparse.Namespace) -> int:
     return 0
 
 
-def _add_csv_options(p) -> None:
+def add_csv_options(p) -> None:
     p.add_argument("--stations", metavar="CODES", help="for a trips CSV: comma-separated built-in hub codes")
     p.add_argument("--days", type=int, metavar="D", help="for a trips CSV: planning period in days")
 
@@ -200,7 +184,7 @@ def register(subparsers) -> None:
     v.add_argument("instance", metavar="FILE", help="instance JSON")
     v.add_argument("plan", metavar="PLAN", help="plan JSON (rsbench-plan)")
     v.add_argument("--json", action="store_true", help="print one JSON object")
-    _add_csv_options(v)
+    add_csv_options(v)
     v.set_defaults(func=run_validate)
 
     c = subparsers.add_parser(
@@ -210,5 +194,5 @@ def register(subparsers) -> None:
     )
     c.add_argument("input", metavar="FILE", help="instance JSON or trips CSV")
     c.add_argument("--out", required=True, metavar="FILE", help="output, .json or .csv (written atomically)")
-    _add_csv_options(c)
+    add_csv_options(c)
     c.set_defaults(func=run_convert)

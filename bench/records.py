@@ -12,6 +12,12 @@ The run key is ``sha256`` of the canonical JSON (sorted keys, no spaces) of
 the spec's parameters, cut to 16 hex digits; two specs with the same
 parameters have the same key, so a resumed sweep skips what is done.
 
+Schema 2 (this version) keeps every method option in ``options``. Records
+of schema 1 had the divide-and-conquer options ``subgraph_solver``,
+``select`` and ``k`` as fields of their own: they are read as schema 2 with
+those values moved into ``options`` (and the key recomputed from them), so
+old results files stay readable and resumable.
+
 Examples
 --------
 >>> spec = RunSpec(instance={"preset": "paper-190", "seed": 0}, method="greedy", seed=3)
@@ -27,6 +33,7 @@ import dataclasses
 import functools
 import hashlib
 import json
+import math
 import os
 import platform
 import socket
@@ -42,6 +49,8 @@ __all__ = [
     "RecordError",
     "RunSpec",
     "Record",
+    "LineProblem",
+    "read_records",
     "run_key",
     "canonical_json",
     "file_sha256",
@@ -52,7 +61,9 @@ __all__ = [
 ]
 
 #: version of the record schema; bumped when a field changes meaning
-SCHEMA = 1
+SCHEMA = 2
+#: fields of schema-1 records that are options in schema 2
+_LEGACY_OPTION_FIELDS = ("subgraph_solver", "select", "k")
 
 #: distributions whose versions every record carries
 PACKAGES = (
@@ -178,13 +189,58 @@ def git_commit() -> str:
         return "unknown"
 
 
+#: magnitude limit of every whole number in a record (int64, like every figure it reports)
+_INT_LIMIT = 2**63
+_SCALARS = (str, int, float, bool, type(None))
+
+
+def _bad_number(v) -> bool:
+    """True for a bool, an int beyond int64, or a float that is not finite."""
+    if isinstance(v, bool):
+        return True
+    if isinstance(v, int):
+        return not -_INT_LIMIT < v < _INT_LIMIT
+    if isinstance(v, float):
+        return not math.isfinite(v)
+    return False
+
+
 def _check_type(obj: dict, name: str, types, where: str, optional: bool = True) -> None:
     v = obj.get(name)
     if v is None and optional:
         return
     allowed = types if isinstance(types, tuple) else (types,)
-    if not isinstance(v, allowed) or (isinstance(v, bool) and bool not in allowed):
-        raise RecordError(f"{where}.{name}: expected {types}, got {v!r}")
+    numeric = any(t in (int, float) for t in allowed)
+    ok = isinstance(v, allowed) and not (isinstance(v, bool) and bool not in allowed)
+    if ok and numeric and isinstance(v, (int, float)) and not isinstance(v, bool) and _bad_number(v):
+        ok = False
+    if not ok:
+        names = " or ".join(t.__name__ for t in allowed)
+        shown = repr(v) if len(repr(v)) <= 60 else repr(v)[:57] + "..."
+        what = " (finite, within int64)" if numeric else ""
+        raise RecordError(f"{where}.{name}: expected {names}{what}, got {shown}")
+
+
+def _check_table(obj, where: str, *, scalars: bool, known: dict | None = None) -> None:
+    """A JSON object with string keys; with ``scalars``, flat (JSON scalar values, numbers finite)."""
+    if not isinstance(obj, dict):
+        raise RecordError(f"{where}: expected a table, got {type(obj).__name__}")
+    for key, v in obj.items():
+        if not isinstance(key, str):
+            raise RecordError(f"{where}: expected string keys, got {key!r}")
+        if scalars and (not isinstance(v, _SCALARS) or (isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                        and _bad_number(v))):
+            raise RecordError(f"{where}.{key}: expected a plain value (text, finite number, true/false or "
+                              f"null), got {type(v).__name__}")
+    for key, types in (known or {}).items():
+        _check_type(obj, key, types, where)
+
+
+#: option names every report reads, and their types (others are the method's business)
+_KNOWN_OPTIONS = {"k": int, "subgraph_solver": str, "select": str, "mode": int}
+#: ``instance_info`` and ``extra`` keys the reports read, and their types
+_KNOWN_INFO = {"name": str, "trips": int, "stations": int, "days": int, "sha256": str}
+_KNOWN_EXTRA = {"enumerate_seconds": (int, float), "solver_seconds": (int, float)}
 
 
 @dataclass(frozen=True)
@@ -194,26 +250,21 @@ class RunSpec:
     Attributes
     ----------
     instance : dict
-        ``{"preset": NAME, "seed": S}``, ``{"trips": N, "stations": M, "seed": S,
-        "days": D}`` (``generate_sized``) or ``{"file": PATH, "sha256": HEX}``.
+        An instance source's table (see :mod:`rsbench.sources`):
+        ``{"preset": NAME, "seed": S}``, ``{"trips": N, "stations": M,
+        "seed": S, "days": D}`` (``generate_sized``) or ``{"file": PATH,
+        "sha256": HEX}``.
     method : str
-        A registered method (``greedy``, ``dnc``, ...) or ``enumerate``
-        (count the cycle pool of ``mode``; see :mod:`rsbench.sweep`).
-    subgraph_solver, select : str or None
-        Divide-and-conquer only.
-    k : int or None
-        Subgraph size, divide-and-conquer only.
+        A registered method (``greedy``, ``dnc``, ``enumerate``, ...).
     seed : int
     options : dict
-        Further keyword options for the method (``threshold``, ``mode``,
-        ``max_seconds``, ...); part of the key.
+        The method's options (``k``, ``subgraph_solver``, ``threshold``,
+        ``mode``, ...) and the harness's own (``timeout``,
+        ``max_memory_gb``); part of the key.
     """
 
     instance: dict
     method: str
-    subgraph_solver: str | None = None
-    select: str | None = None
-    k: int | None = None
     seed: int = 0
     options: dict = field(default_factory=dict)
 
@@ -221,27 +272,24 @@ class RunSpec:
         where = "run"
         if not isinstance(self.instance, dict) or not self.instance:
             raise RecordError(f"{where}.instance: expected a non-empty table, got {self.instance!r}")
+        _check_table(self.instance, f"{where}.instance", scalars=True)
+        fields = {"method": self.method, "seed": self.seed, "options": self.options}
+        _check_type(fields, "method", str, where, optional=False)
+        _check_type(fields, "seed", int, where, optional=False)
+        if self.seed < 0 or not self.method:
+            raise RecordError(f"{where}: expected a method name and a seed >= 0, got {self.method!r}, {self.seed}")
+        _check_type(fields, "options", dict, where, optional=False)
+        _check_table(self.options, f"{where}.options", scalars=False, known=_KNOWN_OPTIONS)
         d = self.to_dict()
-        _check_type(d, "method", str, where, optional=False)
-        _check_type(d, "subgraph_solver", str, where)
-        _check_type(d, "select", str, where)
-        _check_type(d, "k", int, where)
-        _check_type(d, "seed", int, where, optional=False)
-        _check_type(d, "options", dict, where, optional=False)
-        if self.k is not None and self.k < 1:
-            raise RecordError(f"{where}.k: expected a whole number >= 1, got {self.k!r}")
         try:
             canonical_json(d)
-        except (TypeError, ValueError) as exc:
-            raise RecordError(f"{where}: parameters must be plain JSON values ({exc})") from None
+        except (TypeError, ValueError, RecursionError) as exc:
+            raise RecordError(f"{where}: parameters must be plain JSON values ({type(exc).__name__})") from None
 
     def to_dict(self) -> dict:
         return {
             "instance": dict(self.instance),
             "method": self.method,
-            "subgraph_solver": self.subgraph_solver,
-            "select": self.select,
-            "k": self.k,
             "seed": self.seed,
             "options": dict(self.options),
         }
@@ -253,6 +301,10 @@ class RunSpec:
         if unknown:
             raise RecordError(f"run: unknown field(s) {sorted(unknown)}; valid: {sorted(names)}")
         return cls(**{k: obj[k] for k in obj})
+
+    def option(self, name: str, default=None):
+        """The value of option ``name``, or ``default``."""
+        return self.options.get(name, default)
 
     @property
     def key(self) -> str:
@@ -269,8 +321,20 @@ class RunSpec:
 
     @property
     def label(self) -> str:
-        """``method`` or ``method/subgraph_solver``: the name a report shows."""
-        return f"{self.method}/{self.subgraph_solver}" if self.subgraph_solver else self.method
+        """The name a report shows: ``method``, or ``method/VALUE`` of the method's label option.
+
+        The label option is the registry's ``label_option`` of the method
+        (``dnc``: ``subgraph_solver``), so ``dnc/qaoa-p1``.
+        """
+        from .solvers.registry import METHODS
+
+        spec = METHODS.get(self.method)
+        name = getattr(spec, "label_option", None)
+        value = self.options.get(name) if name else None
+        if name and value is None and spec is not None:
+            cls = spec.options_class()
+            value = getattr(cls, name, None) if cls is not None else None
+        return f"{self.method}/{value}" if value is not None else self.method
 
 
 #: (name, type, required) of the outcome fields of a record
@@ -363,8 +427,11 @@ class Record:
         """
         if not isinstance(obj, dict):
             raise RecordError(f"record: expected a JSON object, got {type(obj).__name__}")
-        if obj.get("schema") != SCHEMA:
-            raise RecordError(f"record.schema: expected {SCHEMA}, got {obj.get('schema')!r}")
+        schema = obj.get("schema")
+        if type(schema) is not int or schema not in (1, SCHEMA):  # not true, not 2.0
+            raise RecordError(f"record.schema: expected {SCHEMA} (or 1, read as {SCHEMA}), got {schema!r}")
+        if schema == 1:
+            obj = _from_schema_1(obj)
         spec_names = [f.name for f in dataclasses.fields(RunSpec)]
         missing = [n for n in ("instance", "method", "seed") if n not in obj]
         if missing:
@@ -376,8 +443,15 @@ class Record:
             raise RecordError(f"record: unknown field(s) {sorted(unknown)}")
         for name, types, required in _OUTCOME_FIELDS:
             _check_type(obj, name, types, "record", optional=not required)
-        for name in ("instance_info", "extra", "versions", "machine"):
-            _check_type(obj, name, dict, "record")
+        for name, known in (("instance_info", _KNOWN_INFO), ("extra", _KNOWN_EXTRA), ("versions", None),
+                            ("machine", None)):
+            if obj.get(name) is not None:
+                _check_table(obj[name], f"record.{name}", scalars=True, known=known)
+        for pkg, version in (obj.get("versions") or {}).items():
+            if not isinstance(version, str):
+                raise RecordError(f"record.versions.{pkg}: expected a version string, got {version!r}")
+        for name in ("commit", "started_at", "worker"):
+            _check_type(obj, name, str, "record")
         rec = cls(spec=spec, **{n: obj[n] for n in rec_names if n in obj})
         if "key" in obj and obj["key"] != rec.key:
             raise RecordError(f"record.key: {obj['key']!r} does not match its parameters (expected {rec.key!r})")
@@ -389,7 +463,19 @@ class Record:
             obj = json.loads(line)
         except json.JSONDecodeError as exc:
             raise RecordError(f"not JSON ({exc.msg} at column {exc.colno})") from None
-        return cls.from_dict(obj)
+        except RecursionError:
+            raise RecordError("not JSON this parser can read (nested too deeply)") from None
+        except ValueError as exc:  # an integer of more than 4300 digits
+            raise RecordError(f"not JSON this parser can read ({exc})") from None
+        from .instances.files import lone_surrogate
+
+        found = lone_surrogate(obj, line)
+        if found is not None:
+            raise RecordError(found)
+        try:
+            return cls.from_dict(obj)
+        except RecursionError:
+            raise RecordError("a value nested too deeply") from None
 
     def provenance(self) -> "Record":
         """Fill ``versions``, ``machine`` and ``commit`` from this process (in place)."""
@@ -398,3 +484,65 @@ class Record:
         self.commit = self.commit or git_commit()
         self.worker = self.worker or f"{self.machine.get('hostname_sha256', '?')}:{os.getpid()}"
         return self
+
+
+def _from_schema_1(obj: dict) -> dict:
+    """A schema-1 record as schema 2: the dnc fields moved into ``options``, the key recomputed."""
+    obj = dict(obj)
+    options = obj.get("options", {})
+    if not isinstance(options, dict):
+        raise RecordError(f"record.options: expected a table, got {options!r}")
+    options = dict(options)
+    for name in _LEGACY_OPTION_FIELDS:
+        value = obj.pop(name, None)
+        if value is not None:
+            options[name] = value
+    obj["options"] = options
+    obj["schema"] = SCHEMA
+    obj.pop("key", None)  # computed from the old fields; the new one follows from the spec
+    return obj
+
+
+@dataclass(frozen=True)
+class LineProblem:
+    """An unreadable line of a results file (1-based line number)."""
+
+    path: str
+    line: int
+    message: str
+
+    def __str__(self) -> str:
+        return f"{self.path}:{self.line}: skipped corrupt record: {self.message}"
+
+
+def read_records(path: str | os.PathLike) -> tuple[list[Record], list[LineProblem]]:
+    """All readable records of a JSONL file, and every unreadable line with its number.
+
+    Blank lines are ignored; a line that is not a valid record (for example
+    a last line cut short) is reported with its number and skipped.
+    """
+    import stat
+
+    path = Path(path)
+    records: list[Record] = []
+    problems: list[LineProblem] = []
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return records, problems
+    if not stat.S_ISREG(st.st_mode):  # /dev/zero would be read for ever
+        from .instances.files import file_kind
+
+        raise RecordError(f"{path}: it is {file_kind(st.st_mode)}; expected a results file")
+    data = path.read_bytes()
+    lines = data.split(b"\n")
+    for no, raw in enumerate(lines, start=1):
+        if not raw.strip():
+            continue
+        try:
+            records.append(Record.from_json(raw.decode("utf-8")))
+        except UnicodeDecodeError:
+            problems.append(LineProblem(str(path), no, "not UTF-8"))
+        except RecordError as exc:
+            problems.append(LineProblem(str(path), no, str(exc)))
+    return records, problems

@@ -17,7 +17,14 @@
   machine and package versions that made it.
 
 When a run key appears more than once (a run redone with
-``--retry-errors``), the last record counts.
+``--retry-errors``), the last record counts. A line that is not a record of
+the schema (not JSON, a wrong type, a number out of range) is listed with
+its number and left out.
+
+The files are written together or not at all
+(:func:`rsbench.instances.files.atomic_write_files`); ``out`` must be a
+folder (or not exist yet), and none of the files written may be the results
+file.
 """
 
 from __future__ import annotations
@@ -34,7 +41,7 @@ from pathlib import Path
 
 from .plots import mean_sem
 from .records import Record, canonical_json, git_commit, machine_info, package_versions, utc_now
-from .sweep import LineProblem, read_records
+from .records import LineProblem, read_records
 
 __all__ = ["ReportData", "load_report_data", "build_report", "FIG2_K", "PAPER_FIG3", "instance_label"]
 
@@ -62,10 +69,11 @@ def instance_label(inst: dict) -> str:
 
 def _label(r: Record, fig2_k: int | None = None) -> str:
     lab = r.label
-    if r.spec.k is not None and r.spec.k != fig2_k:
-        lab += f" (k={r.spec.k})"
-    if r.spec.select:
-        lab += f" [{r.spec.select}]"
+    k, select = r.spec.option("k"), r.spec.option("select")
+    if k is not None and k != fig2_k:
+        lab += f" (k={k})"
+    if select:
+        lab += f" [{select}]"
     return lab
 
 
@@ -153,6 +161,13 @@ def _table(header: list[str], rows: list[list[str]]) -> list[str]:
     return out + [""]
 
 
+def _qpu(values: list) -> str:
+    """QPU seconds of a group: "none" when a quantum backend did not report them, "-" when classical."""
+    if any(v is None for v in values):
+        return "none"
+    return _ms(values, 2) if any(values) else "-"
+
+
 def _method_table(data: ReportData) -> list[str]:
     bounds = data.best_bounds()
     groups: dict[tuple[str, str], list[Record]] = defaultdict(list)
@@ -160,7 +175,8 @@ def _method_table(data: ReportData) -> list[str]:
     for r in data.solves:
         g = (instance_label(r.spec.instance), _label(r, FIG2_K))
         groups[g].append(r)
-        order[g] = (g[0], r.spec.method, r.spec.subgraph_solver or "", r.spec.k or 0, r.spec.select or "")
+        order[g] = (g[0], r.spec.method, r.spec.option("subgraph_solver") or "", r.spec.option("k") or 0,
+                    r.spec.option("select") or "")
     rows = []
     for (inst, lab), rs in sorted(groups.items(), key=lambda kv: order[kv[0]]):
         ok = [r for r in rs if _has_plan(r)]
@@ -172,7 +188,7 @@ def _method_table(data: ReportData) -> list[str]:
             _ms([r.empty_km for r in ok]), _fmt(best, 0), _ms([r.trains for r in ok], 2),
             _ms([r.wall_seconds for r in ok], 2),
             _ms([100 * g for g in gaps], 2) if gaps else "-",
-            _ms([r.qpu_seconds for r in ok], 2) if any(r.qpu_seconds for r in ok) else "-",
+            _qpu([r.qpu_seconds for r in ok]),
         ])
     return _table(["instance", "method", "ok/runs", "empty km (mean +- SEM)", "best empty km",
                    "trains (mean +- SEM)", "seconds (mean +- SEM)", "gap to best bound, %", "QPU s"], rows)
@@ -222,7 +238,16 @@ def _new_axes():
     return fig, fig.add_subplot(1, 1, 1)
 
 
-def _fig2(data: ReportData, inst: str, out: Path) -> tuple[str | None, list[str]]:
+def _save(fig, files: dict, name: str) -> None:
+    """Render ``fig`` as PNG into ``files[name]`` (written with the README, all or none)."""
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", bbox_inches="tight")
+    files[name] = buf.getvalue()
+
+
+def _fig2(data: ReportData, inst: str, out: dict) -> tuple[str | None, list[str]]:
     from .plots import plot_empty_km_vs_trains
 
     runs: dict[str, tuple[list, list]] = {}
@@ -230,15 +255,15 @@ def _fig2(data: ReportData, inst: str, out: Path) -> tuple[str | None, list[str]
     rs = [r for r in data.solves if instance_label(r.spec.instance) == inst and _has_plan(r)]
     ks_by_solver: dict[str, set] = defaultdict(set)
     for r in rs:
-        if r.spec.k is not None:
-            ks_by_solver[r.label].add(r.spec.k)
+        if r.spec.option("k") is not None:
+            ks_by_solver[r.label].add(r.spec.option("k"))
     for r in rs:
-        if r.spec.k is None:
+        if r.spec.option("k") is None:
             chosen[_label(r, FIG2_K)].append(r)
         else:
             ks = ks_by_solver[r.label]
             k_use = FIG2_K if FIG2_K in ks else max(ks)  # a method out of reach at k=20 shows its largest k
-            if r.spec.k == k_use:
+            if r.spec.option("k") == k_use:
                 chosen[_label(r, FIG2_K)].append(r)
     for lab, group in chosen.items():
         runs[lab] = ([r.trains for r in group], [r.empty_km for r in group])
@@ -249,29 +274,29 @@ def _fig2(data: ReportData, inst: str, out: Path) -> tuple[str | None, list[str]
     plot_empty_km_vs_trains(runs, bound=bound[0] if bound else None,
                             title=f"Empty km against trains, k = {FIG2_K} ({inst})", ax=ax)
     name = "fig2_empty_km_vs_trains.png"
-    fig.savefig(out / name, bbox_inches="tight")
+    _save(fig, out, name)
     rows = []
     for lab, group in sorted(chosen.items()):
         rows.append([lab, str(len(group)), _ms([r.empty_km for r in group]), _ms([r.trains for r in group], 2)])
     return name, _table(["method", "runs", "empty km (mean +- SEM)", "trains (mean +- SEM)"], rows)
 
 
-def _fig3(data: ReportData, inst: str, out: Path) -> tuple[str | None, list[str]]:
+def _fig3(data: ReportData, inst: str, out: dict) -> tuple[str | None, list[str]]:
     from .plots import plot_empty_km_vs_k
 
     for solver in EXACT_SOLVERS:
-        rs = [r for r in data.solves if instance_label(r.spec.instance) == inst and r.spec.subgraph_solver == solver
-              and r.spec.k is not None and _has_plan(r)]
-        if len({r.spec.k for r in rs}) >= 2:
+        rs = [r for r in data.solves if instance_label(r.spec.instance) == inst and r.spec.option("subgraph_solver") == solver
+              and r.spec.option("k") is not None and _has_plan(r)]
+        if len({r.spec.option("k") for r in rs}) >= 2:
             break
     else:
         return None, ["Fewer than two subgraph sizes with an exact subgraph solver: no Fig. 3 analogue.", ""]
     fig, ax = _new_axes()
-    ax, fit = plot_empty_km_vs_k([r.spec.k for r in rs], [r.empty_km for r in rs],
+    ax, fit = plot_empty_km_vs_k([r.spec.option("k") for r in rs], [r.empty_km for r in rs],
                                  title=f"Empty km against subgraph size, {solver} ({inst})", ax=ax)
     name = "fig3_empty_km_vs_k.png"
-    fig.savefig(out / name, bbox_inches="tight")
-    ks = sorted({r.spec.k for r in rs})
+    _save(fig, out, name)
+    ks = sorted({r.spec.option("k") for r in rs})
     lines = [
         f"Subgraph solver `{solver}`, {len(rs)} runs at k = {', '.join(map(str, ks))}.",
         "",
@@ -280,12 +305,12 @@ def _fig3(data: ReportData, inst: str, out: Path) -> tuple[str | None, list[str]
         f"The paper: a {PAPER_FIG3['slope']} slope, p = {PAPER_FIG3['p_value']:.1e}, R^2 = {PAPER_FIG3['r2']}.",
         "",
     ]
-    rows = [[str(k), _ms([r.empty_km for r in rs if r.spec.k == k]), _ms([r.trains for r in rs if r.spec.k == k], 2),
-             _ms([r.wall_seconds for r in rs if r.spec.k == k], 2)] for k in ks]
+    rows = [[str(k), _ms([r.empty_km for r in rs if r.spec.option("k") == k]), _ms([r.trains for r in rs if r.spec.option("k") == k], 2),
+             _ms([r.wall_seconds for r in rs if r.spec.option("k") == k], 2)] for k in ks]
     return name, lines + _table(["k", "empty km (mean +- SEM)", "trains", "seconds"], rows)
 
 
-def _scaling(data: ReportData, out: Path) -> tuple[str | None, list[str]]:
+def _scaling(data: ReportData, out: dict) -> tuple[str | None, list[str]]:
     from .appendix import estimate, fit_growth, upper_bound
     from .plots import plot_cycle_scaling
 
@@ -317,7 +342,7 @@ def _scaling(data: ReportData, out: Path) -> tuple[str | None, list[str]]:
                        estimate=(est_n, est_c), exponent=fit.exponent if fit else None,
                        title=f"Cycle count against trips (m = {m0} stations, mode {mode0})", ax=ax)
     name = "cycle_scaling.png"
-    fig.savefig(out / name, bbox_inches="tight")
+    _save(fig, out, name)
     lines = []
     if fit:
         lines += [f"Log-log fit over {fit.n_points} complete counts: cycles ~ n^**{fit.exponent:.2f}** "
@@ -387,12 +412,16 @@ def build_report(
     import matplotlib
 
     matplotlib.use("Agg", force=False)
+    from .instances.files import atomic_write_files, same_file
+
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out}: is a file; expected a folder for README.md and the figures")
     data = load_report_data(results)
     if not data.records:
         raise ValueError(f"{results}: no readable records" + (f" ({len(data.problems)} corrupt lines)"
                                                               if data.problems else ""))
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    files: dict[str, bytes] = {}
     command = command or "rsbench " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     inst = data.main_instance()
     status = Counter(r.status for r in data.records)
@@ -406,7 +435,7 @@ def build_report(
 
     lines += ["## Fig. 2 analogue: empty km against trains", ""]
     if inst:
-        name, tab = _fig2(data, inst, out)
+        name, tab = _fig2(data, inst, files)
         if name:
             lines += [f"![Fig. 2 analogue]({name})", "",
                       f"Instance `{inst}`; divide-and-conquer at k = {FIG2_K} (a method that could not run at "
@@ -417,11 +446,11 @@ def build_report(
 
     lines += ["## Fig. 3 analogue: empty km against subgraph size", ""]
     if inst:
-        name, tab = _fig3(data, inst, out)
+        name, tab = _fig3(data, inst, files)
         lines += ([f"![Fig. 3 analogue]({name})", ""] if name else []) + tab
 
     lines += ["## Cycle-count scaling against the appendix", ""]
-    name, tab = _scaling(data, out)
+    name, tab = _scaling(data, files)
     lines += ([f"![cycle scaling]({name})", ""] if name else []) + tab
 
     lines += ["## Every method: mean and standard error", "",
@@ -434,8 +463,9 @@ def build_report(
               "Unavailable (a missing backend or credentials), error (the message), infeasible, or stopped by a "
               "limit without a plan of its own:", ""] + _failures_table(data)
     lines += ["## Provenance", ""] + _provenance(data, command)
-    from .instances.io import atomic_write_text
-
-    readme = out / "README.md"
-    atomic_write_text(readme, "\n".join(lines))
-    return readme
+    files["README.md"] = "\n".join(lines).encode("utf-8")
+    for name in files:
+        if same_file(out / name, results):
+            raise ValueError(f"--out {out}: would write {name} over the results file {results}; expected another folder")
+    atomic_write_files({out / name: content for name, content in files.items()})
+    return out / "README.md"

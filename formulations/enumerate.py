@@ -165,29 +165,34 @@ class EnumerationBudgetError(Exception):
         )
 
 
-def warm_up(rules=("once",)) -> float:
+#: the rules whose kernels are compiled or loaded in this process
+_READY: set[str] = set()
+
+
+def warm_up(rules=None) -> float:
     """Compile (or load from numba's cache) the enumeration kernels; returns the seconds taken.
 
     ``rules``: the maintenance rules whose kernels to prepare (``"once"``,
-    ``"interval"``). :func:`enumerate_cycles` does this itself for its rule
-    before its clock starts, so a time budget never counts compilation; the
-    first enumeration in a process pays it once (about a second from the
-    cache, several seconds to compile).
+    ``"interval"``; default both). Each rule is prepared once per process;
+    later calls return 0. The first enumeration in a process pays this once
+    (about a second from the cache, several seconds to a minute to compile
+    on a cold cache). :func:`enumerate_cycles` calls it for its rule before
+    its budget clock starts, so a ``max_seconds`` budget never counts
+    compilation; call it yourself to time the enumeration alone.
     """
-    from ..instances.model import Network, Trip
+    from ..instances.model import MAINTENANCE_RULES, Network, Trip
 
+    todo = [r for r in (MAINTENANCE_RULES if rules is None else rules) if r not in _READY]
+    if not todo:
+        return 0.0
+    _READY.update(todo)  # set first: the calls below enumerate too
     t0 = time.perf_counter()
     net = Network(("A", "B"), [[0, 1], [1, 0]], [[0, 1], [1, 0]])
     tt = Timetable.from_trips(net, [Trip("a", "A", "B", 0, 1, 1), Trip("b", "B", "A", 2, 3, 1)], days=1)
-    for rule in rules:
-        _READY.add(rule)
+    for rule in todo:
         for mode in (1, 2):
             enumerate_cycles(tt, Params(maintenance_station="A", maintenance_rule=rule), mode)
     return time.perf_counter() - t0
-
-
-#: the rules whose kernels are compiled or loaded in this process
-_READY: set[str] = set()
 
 
 def _check_budget(name: str, value, kind):
