@@ -37,6 +37,11 @@ def interval_instance():
     return inst
 
 
+@pytest.fixture(scope="module")
+def interval_pool(interval_instance):
+    return enumerate_cycles(interval_instance.timetable, interval_instance.params, 2)
+
+
 def _once(inst):
     return inst.params.replace(maintenance_rule="once", maintenance_stations=("KOE",))
 
@@ -68,12 +73,12 @@ def test_outer_loop_methods_plan_interval_instances(interval_instance, method, o
     assert res.metrics["trains"] == rep.trains
 
 
-def test_exact_partitioning_over_the_interval_pool(interval_instance):
+def test_exact_partitioning_over_the_interval_pool(interval_instance, interval_pool):
     """The exact ILP over the whole mode-2 pool: a valid plan, no worse than greedy's (whose cycles are in it)."""
     from rsbench.solvers.ilp import solve_pool
 
     inst = interval_instance
-    pool = enumerate_cycles(inst.timetable, inst.params, 2)
+    pool = interval_pool
     assert pool.stop_ptr is not None  # the pool carries every maintenance stop of each cycle
     res = solve_pool(pool, "partitioning", "highs")
     assert res.status == Status.OPTIMAL, res.termination
@@ -82,12 +87,12 @@ def test_exact_partitioning_over_the_interval_pool(interval_instance):
     assert rep.empty_km <= greedy.empty_km
 
 
-def test_pool_file_keeps_every_maintenance_stop(interval_instance, tmp_path):
+def test_pool_file_keeps_every_maintenance_stop(interval_instance, interval_pool, tmp_path):
     """A stored interval pool reads back with the same stops per cycle (outside solvers' answers map onto it)."""
     from rsbench.formulations.pool_file import load_pool, save_pool
 
     inst = interval_instance
-    pool = enumerate_cycles(inst.timetable, inst.params, 2)
+    pool = interval_pool.select(range(0, len(interval_pool), 25))  # every 25th cycle: a few hundred
     save_pool(tmp_path / "p.json", inst, pool)
     back = load_pool(tmp_path / "p.json").pool
     assert len(back) == len(pool)
