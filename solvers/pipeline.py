@@ -73,7 +73,7 @@ from ..instances.errors import InstanceError
 from ..instances.model import Instance
 from .options import Options, make_options
 from .result import Result, Status
-from .stop import StoppingCriterion, from_time_limit
+from .stop import MaxRuntime, StoppingCriterion, from_time_limit
 
 __all__ = [
     "DEFAULT_MAX_CYCLES",
@@ -88,6 +88,11 @@ __all__ = [
 #: default enumeration budgets per round (see "Mode-2 explosion")
 DEFAULT_MAX_CYCLES = 2_000_000
 DEFAULT_MAX_SECONDS = 120.0
+
+#: after the grace, a round for the trips that cannot run alone enumerates at most
+#: ``NEEDY_BATCH_FACTOR * needy + NEEDY_BATCH_MIN`` trips: them first, then by departure
+NEEDY_BATCH_FACTOR = 4
+NEEDY_BATCH_MIN = 32
 
 #: ``mwis(pool, round_index) -> (selected cycle indices, info dict)``
 MwisFn = Callable[[CyclePool, int], tuple[np.ndarray, dict]]
@@ -106,10 +111,16 @@ class LoopOptions(Options):
         Enumeration budgets per round (None: unlimited); see "Mode-2
         explosion" in the module docstring.
     time_limit : float or None
-        Wall seconds for the whole run (None: no limit). Once it has passed,
-        every further round takes greedy MWIS (fast, and a complete cover of
-        its pool), so the run still ends with a complete plan; it then has
-        status ``limit`` and its rounds say ``after_limit``.
+        Wall seconds for the whole run (None: no limit). Each enumeration
+        gets at most the time that is left. Once the limit has passed, every
+        further round takes greedy MWIS (fast, and a complete cover of its
+        pool), with its enumeration inside a grace of
+        :func:`after_limit_grace` seconds in all; when the grace is spent,
+        each remaining trip that can run alone takes its cheapest
+        single-trip cycle (``fallback: "single trips"``), and only the trips
+        that need a partner go on by greedy rounds. The run still ends with
+        a complete plan, with status ``limit``; its rounds say
+        ``after_limit``.
     progress : bool
         Show each enumeration as a bar and each round as a line on stderr
         (not part of the run's options in records).
@@ -128,31 +139,53 @@ class LoopOptions(Options):
         optional_seconds(self.time_limit, "time_limit", hint="whole run")
 
 
+def after_limit_grace(time_limit: float) -> float:
+    """Seconds of enumeration allowed in all after the run's time limit: a tenth of it, 1 to 60 s."""
+    return min(60.0, max(1.0, 0.1 * float(time_limit)))
+
+
 def _default_enumerate():
     from ..formulations.enumerate import enumerate_cycles
 
     return enumerate_cycles
 
 
-def _enumerate_round(tt_all, unserviced, params, mode, enumerate_fn, loop: LoopOptions, priority):
+def _enumerate_round(tt_all, unserviced, params, mode, enumerate_fn, loop: LoopOptions, priority, left=None,
+                     cap=None, attempt_seconds=None):
     """Enumerate over ``unserviced`` (halving on budget errors). Returns
-    ``(pool, batch_trip_indices, budget_hits, seconds)``."""
+    ``(pool, batch_trip_indices, budget_hits, seconds)``; ``None`` instead of
+    the pool when ``left()`` (seconds left of the run, or None) ran out.
+    ``cap`` bounds the first batch (trips in priority, then departure order)
+    and ``attempt_seconds`` each attempt's time budget (halving past it)."""
     from ..formulations.enumerate import EnumerationBudgetError
 
     enum = enumerate_fn or _default_enumerate()
     first = ~np.isin(unserviced, priority)  # False (priority trips) sorts first
     order = unserviced[np.lexsort((tt_all.departure[unserviced], first))]
-    batch = order
+    batch = first = order if cap is None else order[:cap]
     hits = []
     t0 = time.perf_counter()
     bar = {"progress": True} if loop.progress and enumerate_fn is None else {}
     while True:
         tt = tt_all.subset(np.sort(batch))
+        budget, bound_by_run = loop.max_seconds, False
+        if attempt_seconds is not None and (budget is None or attempt_seconds < budget):
+            budget = attempt_seconds
+        rest = None if left is None else left()
+        if rest is not None and (budget is None or rest < budget):
+            if rest <= 0:
+                return None, np.sort(batch), hits, time.perf_counter() - t0
+            budget, bound_by_run = rest, True
         try:
-            pool = enum(tt, params, mode, max_cycles=loop.max_cycles, max_seconds=loop.max_seconds, **bar)
+            pool = enum(tt, params, mode, max_cycles=loop.max_cycles, max_seconds=budget, **bar)
             return pool, np.sort(batch), hits, time.perf_counter() - t0
         except EnumerationBudgetError as exc:
             hits.append({"trips": int(len(batch)), "found": int(exc.found), "seconds": float(exc.seconds)})
+            if bound_by_run and exc.max_seconds is not None and exc.seconds >= exc.max_seconds:
+                return None, np.sort(batch), hits, time.perf_counter() - t0
+            if len(batch) <= 1 and attempt_seconds is not None:
+                attempt_seconds, batch = None, first  # down to one trip: again with the round's budget
+                continue
             if len(batch) <= 1:
                 exc.args = (f"mode-{mode} enumeration exceeded its budget (max_cycles={loop.max_cycles}, "
                             f"max_seconds={loop.max_seconds}) even for a single trip: {exc}",)
@@ -222,11 +255,42 @@ def outer_loop(
     cycle_trips: list[np.ndarray] = []  # global trip indices of each cycle of the plan
     rounds: list[dict] = []
     r = 0
+    grace = None  # after the limit: the enumeration's grace (MaxRuntime), then the trips that need a partner
+    needy, alone, singles = None, {}, False
     while unserviced.size:
         if mode == 1 and len(unserviced) < T:
             mode = 2
+        late = stop()
+        if late and grace is None:
+            grace = MaxRuntime(after_limit_grace(loop.time_limit or 0.0))
+        if late and grace() and not singles:
+            # the grace is spent: trips that can run alone do so (once the ones that cannot are not
+            # stranded by it); only the trips that need a partner go on by greedy rounds
+            if needy is None:
+                alone, needy = _alone_cycles(instance, unserviced, enumerate_fn)
+            needy = needy[np.isin(needy, unserviced)]
+            if len(needy) == 0 or not _stranded(instance, needy):
+                keep = [t for t in unserviced.tolist() if t in alone]
+                cycles.extend(alone[t] for t in keep)
+                cycle_trips.extend(np.array([t], dtype=np.int64) for t in keep)
+                rounds.append({"round": r, "mode": 2, "unserviced": int(len(unserviced)), "batch": 0,
+                               "budget_hits": [], "pool": int(len(keep)), "enumerate_seconds": 0.0,
+                               "cycles": int(len(keep)), "serviced": int(len(keep)), "weight": 0,
+                               "mwis_seconds": 0.0, "after_limit": True, "fallback": "single trips",
+                               "needy": int(len(needy))})
+                unserviced = needy
+                singles = True
+                r += 1
+                continue
+            priority = np.union1d(priority, needy)
+        left = None if (needy is not None or singles) else (grace.remaining if late else stop.remaining)
+        # trips that need a partner, after the grace: a batch of them and the trips departing first
+        cap = attempt = None
+        if needy is not None and not singles:
+            cap = NEEDY_BATCH_FACTOR * len(needy) + NEEDY_BATCH_MIN
+            attempt = grace.max_runtime
         pool, batch, hits, enum_s = _enumerate_round(
-            tt_all, unserviced, params, mode, enumerate_fn, loop, priority
+            tt_all, unserviced, params, mode, enumerate_fn, loop, priority, left, cap, attempt
         )
         entry = {
             "round": r,
@@ -234,9 +298,17 @@ def outer_loop(
             "unserviced": int(len(unserviced)),
             "batch": int(len(batch)),
             "budget_hits": hits,
-            "pool": int(len(pool)),
+            "pool": 0 if pool is None else int(len(pool)),
             "enumerate_seconds": enum_s,
         }
+        if pool is None:  # the run's time (or the grace after it) ran out inside the enumeration
+            entry.update({"cycles": 0, "serviced": 0, "weight": 0, "mwis_seconds": 0.0,
+                          "fallback": "enumeration stopped by the time limit"})
+            if late:
+                entry["after_limit"] = True
+            rounds.append(entry)
+            r += 1
+            continue
         if len(pool) == 0:
             entry.update({"cycles": 0, "serviced": 0, "weight": 0, "mwis_seconds": 0.0})
             rounds.append(entry)
@@ -319,6 +391,26 @@ def outer_loop(
                   f"({mwis_s:.1f} s)", file=sys.stderr)
         r += 1
     return Plan(tuple(cycles)), rounds
+
+
+def _alone_cycles(instance: Instance, trips: np.ndarray, enumerate_fn) -> tuple[dict, np.ndarray]:
+    """The cheapest single-trip cycle of each trip that has one, and the trips that have none.
+
+    A trip has no single-trip cycle when it cannot run alone, e.g. when no
+    empty trip may bring the train to its origin (an empty trip only follows
+    a scheduled trip or the maintenance) or home again in time: then it
+    needs a partner. Returns ``({trip index: Cycle}, needy trip indices)``.
+    """
+    enum = enumerate_fn or _default_enumerate()
+    tt_all, alone, needy = instance.timetable, {}, []
+    for t in np.asarray(trips, dtype=np.int64).tolist():
+        pool = enum(tt_all.subset(np.array([t], dtype=np.int64)), instance.params, 2)
+        if len(pool):
+            best = int(np.lexsort((np.arange(len(pool)), pool.empty_km))[0])
+            alone[t] = pool.to_plan(np.array([best], dtype=np.int64)).cycles[0]
+        else:
+            needy.append(t)
+    return alone, np.asarray(needy, dtype=np.int64)
 
 
 def _stranded(instance: Instance, rest: np.ndarray) -> list[str]:
@@ -485,6 +577,9 @@ def pipeline_result(instance, name: str, plan: Plan, rounds: list[dict], t0: flo
     termination = "every trip serviced"
     if late:
         termination += f"; time limit reached before round {late[0]}, later rounds by greedy MWIS"
+        single = [r for r in rounds if r.get("fallback") == "single trips"]
+        if single:
+            termination += f" and {single[0]['cycles']} single-trip cycles"
     return Result(
         name,
         Status.LIMIT if late else Status.FEASIBLE,

@@ -138,3 +138,29 @@ def test_a_run_time_limit_still_ends_with_a_complete_plan():
         assert "time limit" in res.termination and res.raw["rounds"][0].get("after_limit")
         free = solve(inst, method, seed=1, **opts)
         assert free.status.value == "feasible" and not any(r.get("after_limit") for r in free.raw["rounds"])
+
+
+def test_after_the_grace_trips_run_alone_and_the_plan_stays_complete(monkeypatch):
+    """Past the limit and its grace, trips that can run alone take single-trip cycles; the rest need partners."""
+    from rsbench.formulations.validate import validate
+    from rsbench.solvers import pipeline
+    from rsbench.solvers.api import solve
+    from tests.oracles.dfs import dfs_enumerate
+
+    monkeypatch.setattr(pipeline, "after_limit_grace", lambda _limit: 1e-9)
+    inst = generate_sized(60, 5, seed=0)
+    res = solve(inst, "greedy", seed=1, time_limit=1e-6)
+    assert res.status.value == "limit" and res.metrics["valid"] and res.metrics["complete"], res.termination
+    single = [r for r in res.raw["rounds"] if r.get("fallback") == "single trips"]
+    assert len(single) == 1 and single[0]["cycles"] > 0 and "single-trip cycles" in res.termination
+
+    # _alone_cycles against the DFS oracle: a trip runs alone iff the oracle finds a cycle of it alone
+    tt = inst.timetable
+    alone, needy = pipeline._alone_cycles(inst, np.arange(tt.n_trips), None)
+    assert len(alone) + len(needy) == tt.n_trips
+    for t in range(tt.n_trips):
+        oracle = dfs_enumerate(tt.subset(np.array([t])), inst.params, mode=2)
+        assert (t in alone) == bool(oracle), t
+        if t in alone:  # and its cycle services exactly that trip, by the one validator
+            sub = tt.subset(np.array([t]))
+            assert validate(type(res.plan)((alone[t],)), sub, inst.params).complete, t
