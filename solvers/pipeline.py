@@ -68,7 +68,9 @@ import numpy as np
 
 from ..formulations.plan import Plan
 from ..formulations.pool import CyclePool
-from ..instances.args import optional_seconds, optional_whole
+import dataclasses
+
+from ..instances.args import one_of, optional_seconds, optional_whole, seconds
 from ..instances.errors import InstanceError
 from ..instances.model import Instance
 from .options import Options, make_options
@@ -84,6 +86,9 @@ __all__ = [
     "run_clock",
     "versions",
 ]
+
+#: where the rounds' cycles come from (LoopOptions.pool)
+POOL_SOURCES = ("enumerate", "priced")
 
 #: default enumeration budgets per round (see "Mode-2 explosion")
 DEFAULT_MAX_CYCLES = 2_000_000
@@ -121,6 +126,22 @@ class LoopOptions(Options):
         that need a partner go on by greedy rounds. The run still ends with
         a complete plan, with status ``limit``; its rounds say
         ``after_limit``.
+    pool : {"enumerate", "priced"}
+        Where each round's cycles come from: ``"enumerate"`` (the paper's:
+        mode-1, then mode-2 enumeration of the unserviced trips) or
+        ``"priced"``: the columns column generation generates at the root
+        (:func:`rsbench.solvers.colgen.priced_pool`, once per run, within
+        ``pool_seconds`` and at most ``pool_columns`` of them); each round
+        takes the priced cycles of unserviced trips only, and once none is
+        left the rest goes on by mode-2 enumeration as usual. For timetables
+        whose enumeration explodes (the real DB 2019 one passes 30 million
+        mode-1 cycles).
+    pool_seconds : float
+        Wall seconds of the pricing for ``pool="priced"`` (within the run's
+        ``time_limit``).
+    pool_columns : int or None
+        Cap on the priced pool (the columns of least reduced cost); None:
+        every column generated.
     progress : bool
         Show each enumeration as a bar and each round as a line on stderr
         (not part of the run's options in records).
@@ -130,6 +151,9 @@ class LoopOptions(Options):
     max_cycles: int | None = DEFAULT_MAX_CYCLES
     max_seconds: float | None = DEFAULT_MAX_SECONDS
     time_limit: float | None = None
+    pool: str = field(default="enumerate", metadata={"choices": POOL_SOURCES})
+    pool_seconds: float = 120.0
+    pool_columns: int | None = None
     progress: bool = field(default=False, metadata={"record": False})
 
     def __post_init__(self):
@@ -137,6 +161,9 @@ class LoopOptions(Options):
         optional_whole(self.max_cycles, "max_cycles", 1)
         optional_seconds(self.max_seconds, "max_seconds")
         optional_seconds(self.time_limit, "time_limit", hint="whole run")
+        one_of(self.pool, "pool", POOL_SOURCES)
+        seconds(self.pool_seconds, "pool_seconds", hint="pricing for pool='priced'")
+        optional_whole(self.pool_columns, "pool_columns", 1)
 
 
 def after_limit_grace(time_limit: float) -> float:
@@ -257,6 +284,12 @@ def outer_loop(
     r = 0
     grace = None  # after the limit: the enumeration's grace (MaxRuntime), then the trips that need a partner
     needy, alone, singles = None, {}, False
+    priced = None
+    if loop.pool == "priced":
+        t_pool = time.perf_counter()
+        priced = _priced_pool(instance, seed, loop, stop)
+        pricing = {"pool_source": "priced", "priced_cycles": int(len(priced)),
+                   "pricing_seconds": time.perf_counter() - t_pool}
     while unserviced.size:
         if mode == 1 and len(unserviced) < T:
             mode = 2
@@ -289,9 +322,18 @@ def outer_loop(
         if needy is not None and not singles:
             cap = NEEDY_BATCH_FACTOR * len(needy) + NEEDY_BATCH_MIN
             attempt = grace.max_runtime
-        pool, batch, hits, enum_s = _enumerate_round(
-            tt_all, unserviced, params, mode, enumerate_fn, loop, priority, left, cap, attempt
-        )
+        sub = None
+        if priced is not None and not late:
+            sub = _restrict(priced, tt_all, unserviced)
+            if len(sub) == 0:  # the priced cycles are used up: the rest by mode-2 enumeration
+                priced, sub = None, None
+                mode = 2
+        if sub is not None:
+            pool, batch, hits, enum_s, mode = sub, unserviced, [], 0.0, 2
+        else:
+            pool, batch, hits, enum_s = _enumerate_round(
+                tt_all, unserviced, params, mode, enumerate_fn, loop, priority, left, cap, attempt
+            )
         entry = {
             "round": r,
             "mode": mode,
@@ -301,6 +343,10 @@ def outer_loop(
             "pool": 0 if pool is None else int(len(pool)),
             "enumerate_seconds": enum_s,
         }
+        if sub is not None:
+            entry["source"] = "priced"
+        if r == 0 and loop.pool == "priced":
+            entry.update(pricing)
         if pool is None:  # the run's time (or the grace after it) ran out inside the enumeration
             entry.update({"cycles": 0, "serviced": 0, "weight": 0, "mwis_seconds": 0.0,
                           "fallback": "enumeration stopped by the time limit"})
@@ -391,6 +437,38 @@ def outer_loop(
                   f"({mwis_s:.1f} s)", file=sys.stderr)
         r += 1
     return Plan(tuple(cycles)), rounds
+
+
+def _priced_pool(instance: Instance, seed: int, loop: LoopOptions, stop: StoppingCriterion) -> CyclePool:
+    """The run's priced pool (mode 2, over the whole timetable), within the time left."""
+    from .colgen import priced_pool
+
+    budget = loop.pool_seconds
+    left = stop.remaining()
+    if left is not None:
+        budget = max(min(budget, left), 1e-3)
+    return priced_pool(instance, seed=seed, time_limit=budget, max_columns=loop.pool_columns)
+
+
+def _restrict(pool: CyclePool, timetable, unserviced: np.ndarray) -> CyclePool:
+    """The cycles of ``pool`` whose trips are all in ``unserviced`` (sorted), over its sub-timetable."""
+    inside = np.zeros(pool.n_trips, dtype=bool)
+    inside[unserviced] = True
+    per_cycle = np.add.reduceat(inside[pool.trip_idx].astype(np.int64), pool.trip_ptr[:-1]) \
+        if len(pool.trip_idx) else np.zeros(len(pool), dtype=np.int64)
+    counts = np.diff(pool.trip_ptr)
+    keep = np.flatnonzero((per_cycle == counts) & (counts > 0))
+    sub = pool.select(keep)
+    local = np.full(pool.n_trips, -1, dtype=np.int64)
+    local[unserviced] = np.arange(len(unserviced))
+    codes = sub.leg_code.astype(np.int64)
+    codes = np.where(codes >= 0, local[np.maximum(codes, 0)], codes)
+    return dataclasses.replace(
+        sub,
+        timetable=timetable.subset(unserviced),
+        trip_idx=local[sub.trip_idx].astype(sub.trip_idx.dtype),
+        leg_code=codes.astype(sub.leg_code.dtype),
+    )
 
 
 def _alone_cycles(instance: Instance, trips: np.ndarray, enumerate_fn) -> tuple[dict, np.ndarray]:

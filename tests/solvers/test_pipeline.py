@@ -164,3 +164,40 @@ def test_after_the_grace_trips_run_alone_and_the_plan_stays_complete(monkeypatch
         if t in alone:  # and its cycle services exactly that trip, by the one validator
             sub = tt.subset(np.array([t]))
             assert validate(type(res.plan)((alone[t],)), sub, inst.params).complete, t
+
+
+def test_a_pool_restricted_to_unserviced_trips_equals_their_own_enumeration():
+    """_restrict (the priced pool's rounds) keeps exactly the cycles of the unserviced trips."""
+    from rsbench.formulations.enumerate import enumerate_cycles
+    from rsbench.solvers.pipeline import _restrict
+
+    inst = generate_sized(24, 4, seed=2)
+    tt = inst.timetable
+    full = enumerate_cycles(tt, inst.params, 2)
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        rest = np.sort(rng.choice(tt.n_trips, size=15, replace=False))
+        sub = _restrict(full, tt, rest)
+        own = enumerate_cycles(tt.subset(rest), inst.params, 2)
+        assert sorted(sub.key(i) for i in range(len(sub))) == sorted(own.key(i) for i in range(len(own)))
+        assert np.array_equal(np.sort(sub.empty_km), np.sort(own.empty_km))
+
+
+def test_pool_priced_runs_the_rounds_on_the_priced_cycles(monkeypatch):
+    """pool='priced': rounds take the given pool's cycles, then mode-2 enumeration finishes."""
+    from rsbench.formulations.enumerate import enumerate_cycles
+    from rsbench.solvers import pipeline
+
+    inst = generate_sized(30, 5, seed=0)
+    full = enumerate_cycles(inst.timetable, inst.params, 2)
+    few = full.select(np.arange(0, len(full), 50))  # a thin pool: enumeration has to finish the plan
+    monkeypatch.setattr(pipeline, "_priced_pool", lambda *a, **k: few)
+    from rsbench.solvers.api import solve
+
+    res = solve(inst, "greedy", seed=0, pool="priced")  # judged by the one validator
+    assert res.metrics["valid"] and res.metrics["complete"]
+    rounds = res.raw["rounds"]
+    assert rounds[0]["source"] == "priced" and rounds[0]["priced_cycles"] == len(few)
+    assert any(r.get("source") != "priced" for r in rounds)  # the completion by enumeration
+    with pytest.raises(ValueError, match="pool: expected one of enumerate, priced"):
+        run_greedy(inst, pool="bogus")
