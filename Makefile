@@ -6,7 +6,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 PYTEST  := $(BIN)/python -m pytest
 
-.PHONY: venv demo test test-slow ci-fresh bench report-reference report-db2019 report-qaoa clean
+.PHONY: venv demo test test-slow ci-fresh bench report-reference report-db2019 report-qaoa report-hybrid clean
 
 venv: $(STAMP)
 
@@ -56,6 +56,13 @@ report-db2019: $(STAMP)
 
 # Fig. 3 with every subgraph solver, and the QAOA levers (reports/qaoa-frontier/; hours of CPU,
 # niced; resumable: rerun to finish an interrupted sweep or table).
+report-hybrid: $(STAMP)
+	test -f reports/db-2019/db-2019.json || $(BIN)/rsbench import-gtfs ../shared/data/gtfs/db-fv-2019 \
+		--hubs KOE,MUC,BER,FRA,HAM --dates 2019-05-14,2019-05-15 --name db-2019-5hub-2d \
+		--out reports/db-2019/db-2019.json --report reports/db-2019/import-report.json
+	nice -n 10 $(BIN)/rsbench sweep reports/hybrid-real/sweep.toml --out reports/hybrid-real/results.jsonl --workers 1
+	$(BIN)/python -m rsbench.hybrid_report reports/hybrid-real/results.jsonl --out reports/hybrid-real
+
 report-qaoa: $(STAMP)
 	nice -n 10 $(BIN)/rsbench sweep reports/qaoa-frontier/sweep.toml --out reports/qaoa-frontier/results.jsonl --workers 2
 	nice -n 10 $(BIN)/python -m rsbench.qaoa_table --k 12,20,26 --subgraphs 50 --out reports/qaoa-frontier
