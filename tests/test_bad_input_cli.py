@@ -4,7 +4,7 @@ Every case asserts the exit status (2 for bad input, 1 where the README says
 a run ended without a plan), a one-line message on stderr that names the
 file, line, field or flag, and that nothing was written (the folder's files,
 sizes and inodes are the same before and after). The causes are those of
-issue 11 item 6 and issue 17; ``test_fuzz_cli.py`` mutates inputs at random.
+the bad-input trials of a new user; ``test_fuzz_cli.py`` mutates inputs at random.
 """
 
 from __future__ import annotations

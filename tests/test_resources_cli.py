@@ -1,6 +1,6 @@
 """Bounded resources of the command line: budgets that end runs with a clear message, and progress.
 
-The slow cases run the trials of issue 17 on a generated 5,000-trip, 13-hub
+The slow cases run the resource trials on a generated 5,000-trip, 13-hub
 timetable in a subprocess and check the wall time and the peak RSS.
 """
 
@@ -99,7 +99,7 @@ def big(tmp_path_factory):
 
 @pytest.mark.slow
 def test_cycles_on_5000_trips_ends_within_60_s_under_4_gb(big):
-    """The trial of issue 17: it used to pass 6 GB RSS in 100 s with no output."""
+    """The resource trial: it used to pass 6 GB RSS in 100 s with no output."""
     code, err, wall, peak = _child_run(["cycles", str(big)], timeout=120)
     assert code == 1 and "the memory budget" in err, err
     assert wall < 60 and peak < 4.0, (wall, peak)

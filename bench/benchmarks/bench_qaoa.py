@@ -1,4 +1,4 @@
-"""Benchmarks of the QAOA simulator and solvers (issue 5).
+"""Benchmarks of the QAOA simulator and solvers.
 
 Run with ``.venv/bin/python -m pytest bench/benchmarks/bench_qaoa.py --benchmark-only``
 (add ``-m "not slow"`` to skip the 24/26-qubit rounds). Quality and ratios go
