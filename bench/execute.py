@@ -158,7 +158,9 @@ def _fill_from_result(rec: Record, result) -> None:
         rec.message = "plan rejected by the validator: " + "; ".join(map(str, m["violations"][:3]))[:1000]
     rec.objective = _num(result.objective)
     rec.bound = _num(result.bound)
-    obj = rec.empty_km if rec.empty_km is not None else rec.objective
+    objective_name = str(m.get("objective_name", "empty-km"))  # what objective and bound measure
+    rec.extra["objective_name"] = objective_name
+    obj = rec.empty_km if rec.empty_km is not None and objective_name == "empty-km" else rec.objective
     rec.gap = relative_gap(obj, rec.bound) if rec.bound is not None else None
     cycles = (result.raw or {}).get("cycles")
     if isinstance(cycles, int) and not isinstance(cycles, bool):

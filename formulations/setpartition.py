@@ -26,6 +26,12 @@ Every cycle has at least one trip, so an exact cover has
 :math:`E = \lfloor C / (N+1) \rfloor`. A proven bound :math:`B \le C^*` gives
 the empty-km bound :math:`\lceil (B - N) / (N+1) \rceil`.
 
+The ``objective`` argument (:class:`~rsbench.formulations.objective.Objective`)
+replaces these partitioning costs by those of another objective (fewest
+trains, or a weighted cost), and the packing weights by the outer loop's
+round weights of that objective; the default is the model above. A
+``cardinality`` :math:`m` adds the fleet-size row :math:`\sum_j x_j = m`.
+
 Two forms of the same model live here: :func:`ilp_arrays` (costs, row bounds
 and the constraint matrix in column-wise CSC form, which *is* the pool's CSR
 layout of cycle rows, so nothing is converted) and :func:`build_pyomo_model`,
@@ -40,12 +46,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .objective import Objective
 from .pool import CyclePool
 
 __all__ = [
     "KINDS",
     "IlpArrays",
     "ilp_arrays",
+    "model_costs",
     "uncovered_trip",
     "build_pyomo_model",
 ]
@@ -63,6 +71,8 @@ class IlpArrays:
     ``start`` / ``index`` are the column-wise (CSC) matrix of ``A`` (trips x
     cycles, all coefficients 1): column ``j`` has the rows
     ``index[start[j]:start[j+1]]``. ``sense`` is ``"max"`` or ``"min"``.
+    ``cardinality`` ``m`` (None: no such row) is one more row
+    ``sum_j x_j = m`` that the builders add after the trip rows.
     """
 
     kind: str
@@ -72,6 +82,7 @@ class IlpArrays:
     row_upper: np.ndarray
     start: np.ndarray
     index: np.ndarray
+    cardinality: int | None = None
 
     @property
     def n_cols(self) -> int:
@@ -94,8 +105,29 @@ def _check_pool(pool) -> CyclePool:
     return pool
 
 
-def ilp_arrays(pool: CyclePool, kind: str) -> IlpArrays:
+def _check_cardinality(cardinality, kind: str) -> int | None:
+    from ..instances.args import optional_whole
+
+    m = optional_whole(cardinality, "cardinality", 1)
+    if m is not None and kind != "partitioning":
+        raise ValueError(f"cardinality: only for the partitioning model, got it with {kind!r}")
+    return m
+
+
+def model_costs(pool: CyclePool, kind: str, objective: Objective | None = None) -> np.ndarray:
+    """The objective coefficient per column (packing: weights, maximised; partitioning: costs, minimised)."""
+    obj = objective if objective is not None else Objective()
+    if kind == "packing":
+        return obj.packing_weights(pool)
+    return obj.costs(pool.empty_km, pool.n_trips).cost
+
+
+def ilp_arrays(pool: CyclePool, kind: str, objective: Objective | None = None,
+               cardinality: int | None = None) -> IlpArrays:
     """Costs, row bounds and the CSC matrix of the packing / partitioning ILP.
+
+    ``objective`` (default: empty km, ties by trains) and ``cardinality``
+    (the fleet-size row ``sum_j x_j = m``) as in the module docstring.
 
     Examples
     --------
@@ -111,13 +143,13 @@ def ilp_arrays(pool: CyclePool, kind: str) -> IlpArrays:
     """
     _check_pool(pool)
     _check_kind(kind)
+    m = _check_cardinality(cardinality, kind)
     n_trips = pool.n_trips
+    cost = model_costs(pool, kind, objective)
     if kind == "packing":
-        cost = pool.weight.astype(np.float64)
         lower = np.full(n_trips, -np.inf)
         sense = "max"
     else:
-        cost = ((n_trips + 1) * pool.empty_km + 1).astype(np.float64)
         lower = np.ones(n_trips)
         sense = "min"
     return IlpArrays(
@@ -128,6 +160,7 @@ def ilp_arrays(pool: CyclePool, kind: str) -> IlpArrays:
         np.ones(n_trips),
         np.asarray(pool.trip_ptr, dtype=np.int64),
         np.asarray(pool.trip_idx, dtype=np.int64),
+        m,
     )
 
 
@@ -141,18 +174,21 @@ def uncovered_trip(pool: CyclePool) -> int | None:
 # --------------------------------------------------------------------------
 # builders
 # --------------------------------------------------------------------------
-def build_pyomo_model(pool: CyclePool, kind: str):
+def build_pyomo_model(pool: CyclePool, kind: str, objective: Objective | None = None,
+                      cardinality: int | None = None):
     """The readable reference model as a Pyomo ``ConcreteModel``.
 
     Components: sets ``J`` (cycles) and ``T`` (trips), binary ``x[j]``,
     objective ``obj`` and one constraint ``cover[t]`` per trip (packing:
     ``<= 1``, trips in no cycle skipped; partitioning: ``== 1``, a trip in no
-    cycle gives ``Constraint.Infeasible``).
+    cycle gives ``Constraint.Infeasible``); with ``cardinality`` ``m`` also
+    ``fleet``: ``sum_j x[j] == m``.
     """
     import pyomo.environ as pyo
 
     _check_pool(pool)
     _check_kind(kind)
+    card = _check_cardinality(cardinality, kind)
     n, n_trips = len(pool), pool.n_trips
     ptr, cycles = pool.trip_to_cycles()
     cycles_of = [cycles[ptr[t] : ptr[t + 1]].tolist() for t in range(n_trips)]
@@ -160,8 +196,9 @@ def build_pyomo_model(pool: CyclePool, kind: str):
     m.J = pyo.RangeSet(0, n - 1)
     m.T = pyo.RangeSet(0, n_trips - 1)
     m.x = pyo.Var(m.J, domain=pyo.Binary)
+    costs = model_costs(pool, kind, objective).tolist()
     if kind == "packing":
-        w = pool.weight.tolist()
+        w = costs
         m.obj = pyo.Objective(expr=sum(w[j] * m.x[j] for j in m.J), sense=pyo.maximize)
 
         def cover(m, t):
@@ -170,7 +207,7 @@ def build_pyomo_model(pool: CyclePool, kind: str):
             return sum(m.x[j] for j in cycles_of[t]) <= 1
 
     else:
-        c = ((n_trips + 1) * pool.empty_km + 1).tolist()
+        c = costs
         m.obj = pyo.Objective(expr=sum(c[j] * m.x[j] for j in m.J), sense=pyo.minimize)
 
         def cover(m, t):
@@ -179,4 +216,6 @@ def build_pyomo_model(pool: CyclePool, kind: str):
             return sum(m.x[j] for j in cycles_of[t]) == 1
 
     m.cover = pyo.Constraint(m.T, rule=cover)
+    if card is not None:
+        m.fleet = pyo.Constraint(expr=sum(m.x[j] for j in m.J) == card)
     return m

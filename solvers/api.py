@@ -15,7 +15,7 @@
 5. judges every plan with :func:`rsbench.formulations.validate.validate`
    and puts the figures into ``Result.metrics`` (empty_km, full_km, trains,
    weight, valid, complete, violations). A plan that is not valid, or not
-   complete, or whose reported empty km disagree with the validator, turns
+   complete, or whose reported objective disagrees with the validator, turns
    the status into ``ERROR`` (the plan is kept for inspection): an invalid
    plan is never reported as a success.
 """
@@ -57,10 +57,14 @@ def _check_options(method: str, options: dict) -> None:
 def judge(result: Result, instance: Instance) -> Result:
     """Put the validator's figures of ``result.plan`` into ``result.metrics`` (in place).
 
-    A plan that is not valid, or not complete, or whose reported empty km
-    disagree with the validator, turns the status into ``ERROR`` (the plan
-    is kept for inspection, the claimed status in ``raw["claimed_status"]``).
+    A plan that is not valid, or not complete, or whose reported objective
+    disagrees with the validator's figures, turns the status into ``ERROR``
+    (the plan is kept for inspection, the claimed status in
+    ``raw["claimed_status"]``). The objective is the one named in
+    ``raw["plan_objective"]`` (:class:`~rsbench.formulations.objective.Objective`;
+    absent: empty km); ``metrics["objective_name"]`` names it.
     """
+    from ..formulations.objective import Objective
     from ..formulations.validate import validate
 
     rep = validate(result.plan, instance.timetable, instance.params)
@@ -72,14 +76,18 @@ def judge(result: Result, instance: Instance) -> Result:
         "valid": bool(rep.valid),
         "complete": bool(rep.complete),
         "violations": list(rep.violations),
+        "objective_name": Objective.from_dict(result.raw.get("plan_objective")).name,
     }
     problems = []
     if not rep.valid:
         problems.append(f"invalid plan ({len(rep.violations)} violations; first: {rep.violations[0]})")
     elif not rep.complete:
         problems.append(f"incomplete plan ({len(rep.missing_trips)} trips unserviced)")
-    if result.sense == "min" and result.objective is not None and result.objective != rep.empty_km:
-        problems.append(f"reported empty km {result.objective:g} but the validator finds {rep.empty_km}")
+    objective = Objective.from_dict(result.raw.get("plan_objective"))
+    expected = objective.value(int(rep.trains), int(rep.empty_km))
+    if result.sense == "min" and result.objective is not None and result.objective != expected:
+        what = "empty km" if objective.name == "empty-km" else f"{objective.name} objective"
+        problems.append(f"reported {what} {result.objective:g} but the validator finds {expected:g}")
     if problems and result.status.has_solution:
         result.raw["claimed_status"] = result.status.value
         result.status = Status.ERROR

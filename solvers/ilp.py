@@ -48,6 +48,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ..formulations.objective import Objective
 from ..formulations.pool import CyclePool
 from ..formulations.setpartition import (
     IlpArrays,
@@ -153,6 +154,10 @@ def build_highs(pool: CyclePool, kind: str, arrays: IlpArrays | None = None):
     status = h.passModel(lp)
     if status == highspy.HighsStatus.kError:
         raise RuntimeError(f"HiGHS passModel failed for the {kind} model ({a.n_cols} columns)")
+    if a.cardinality is not None:  # the fleet-size row sum_j x_j = m
+        m = float(a.cardinality)
+        if h.addRow(m, m, a.n_cols, np.arange(a.n_cols, dtype=np.int32), np.ones(a.n_cols)) == highspy.HighsStatus.kError:
+            raise RuntimeError(f"HiGHS addRow failed for the cardinality row ({a.n_cols} columns)")
     return h
 
 
@@ -180,6 +185,8 @@ def build_scip(pool: CyclePool, kind: str, arrays: IlpArrays | None = None):
                 z = m.addVar(name=f"zero_{t}", vtype="C", lb=0.0, ub=0.0)
                 expr = ps.quicksum([z])
             m.addCons(expr == 1, name=f"cover_{t}")
+    if a.cardinality is not None:
+        m.addCons(ps.quicksum(xs) == a.cardinality, name="fleet")
     m.setMaximize() if a.sense == "max" else m.setMinimize()
     return m, x
 
@@ -198,7 +205,8 @@ def build_cpsat(pool: CyclePool, kind: str, arrays: IlpArrays | None = None):
     a = ilp_arrays(pool, kind) if arrays is None else arrays
     cost = np.rint(a.cost).astype(np.int64)
     if not np.array_equal(cost, a.cost):
-        raise ValueError(f"cost: CP-SAT needs integer costs, the {kind} model has fractional ones")
+        raise ValueError(f"cost: CP-SAT needs integer costs, the {kind} model has fractional ones "
+                         "(objective 'cost' with fractional train_cost / km_cost)")
     m = cp_model.CpModel()
     m.name = f"rsbench-{kind}"
     x = [m.new_bool_var(f"c{j}") for j in range(a.n_cols)]
@@ -210,6 +218,8 @@ def build_cpsat(pool: CyclePool, kind: str, arrays: IlpArrays | None = None):
                 m.add_at_most_one(cols)
         else:
             m.add_exactly_one(cols)
+    if a.cardinality is not None:
+        m.add(cp_model.LinearExpr.sum(x) == a.cardinality)
     objective = cp_model.LinearExpr.weighted_sum(x, cost.tolist())
     m.maximize(objective) if a.sense == "max" else m.minimize(objective)
     return m, x
@@ -483,13 +493,14 @@ def _map_pyomo(tc, has_sol: bool) -> Status:
     return Status.ERROR
 
 
-def _run_pyomo(pool, kind, solver, time_limit, mip_rel_gap, threads, native_opts) -> _Raw:
+def _run_pyomo(pool, kind, solver, time_limit, mip_rel_gap, threads, native_opts, objective=None,
+               cardinality=None) -> _Raw:
     from pyomo.common.errors import InfeasibleConstraintException
     from pyomo.contrib.solver.common.factory import SolverFactory
     from pyomo.contrib.solver.common.results import SolutionStatus
 
     t0 = time.perf_counter()
-    model = build_pyomo_model(pool, kind)
+    model = build_pyomo_model(pool, kind, objective, cardinality)
     opt = SolverFactory("highs" if solver == "highs" else "scip_direct")
     if not opt.available():
         raise RuntimeError(f"Pyomo solver interface for {solver} is not available: {opt.available()}")
@@ -550,6 +561,12 @@ def _run_pyomo(pool, kind, solver, time_limit, mip_rel_gap, threads, native_opts
 _BACKEND_PACKAGES = {"scip": ("pyscipopt",), "cpsat": ("ortools",), "pyomo": ("pyomo",)}
 
 
+def _check_backend_objective(solver: str, objective: Objective) -> None:
+    if solver == "cpsat" and not objective.integral:
+        raise ValueError(f"train_cost, km_cost: CP-SAT needs whole-number weights, got "
+                         f"{objective.train_cost:g} and {objective.km_cost:g}")
+
+
 def backend_availability(solver: str, via: str = "direct"):
     """Whether ``solve_pool(..., solver, via)`` can run here; else the missing package and the pip command."""
     from .registry import requires
@@ -570,6 +587,8 @@ def solve_pool(
     seed: int = 0,
     preset: str = "auto",
     options: dict | None = None,
+    objective: Objective | None = None,
+    cardinality: int | None = None,
 ) -> Result:
     """Solve the packing or partitioning ILP over ``pool``.
 
@@ -597,6 +616,11 @@ def solve_pool(
         ``AUTO_PRESET_PACKING`` where it names the solver).
     options : dict, optional
         Native solver options, applied last.
+    objective : Objective, optional
+        What the model optimises (:mod:`rsbench.formulations.objective`;
+        default: empty km, ties broken by trains).
+    cardinality : int, optional
+        Partitioning only: the fleet-size row ``sum_j x_j = m``.
 
     Returns
     -------
@@ -604,7 +628,9 @@ def solve_pool(
         ``solver`` is ``"ilp-<solver>"`` (``-pyomo`` appended via Pyomo),
         ``nodes`` are CP-SAT's branches (``conflicts`` beside them),
         ``sense`` ``"max"`` for packing (objective = total weight) and
-        ``"min"`` for partitioning (objective = empty km); ``plan`` is
+        ``"min"`` for partitioning (objective = the value of ``objective``:
+        empty km by default, else trains or the weighted cost, and ``bound``
+        a proven bound on that value); ``plan`` is
         ``pool.to_plan(raw["selected"])``. Status: OPTIMAL; LIMIT (a limit
         stopped the solver, incumbent and bound kept); INFEASIBLE; ERROR (raw
         message kept in ``termination``; also a limit hit *before any
@@ -612,8 +638,9 @@ def solve_pool(
         packing, whose empty selection is always an incumbent). ``raw`` holds
         ``selected``, ``nodes``, ``native_gap``, ``native_status``,
         ``build_seconds``, ``solve_seconds``, ``ilp_objective``, ``ilp_bound``
-        (values of the ILP objective), ``options``, and for partitioning
-        ``trains``; ``empty_incumbent`` is True when a packing stopped at a
+        (values of the ILP objective), ``options``, ``objective`` (name,
+        weights and tie-break; key ``plan_objective``), ``cardinality``, and for partitioning
+        ``trains`` and ``empty_km``; ``empty_incumbent`` is True when a packing stopped at a
         limit before the solver had an incumbent. UNAVAILABLE when the
         backend's package is missing (the reason names the pip command). Via Pyomo, ``build_seconds`` is the model construction
         (``pyomo_model_seconds``) plus the interface's translation into the
@@ -637,6 +664,12 @@ def solve_pool(
         raise ValueError(f"threads: expected a whole number >= 1 or None, got {threads!r}")
     if options is not None and not isinstance(options, dict):
         raise TypeError(f"options: expected a dict of native solver options, got {type(options).__name__}")
+    objective = Objective() if objective is None else objective
+    if not isinstance(objective, Objective):
+        raise TypeError(f"objective: expected an Objective, got {type(objective).__name__}")
+    arrays = ilp_arrays(pool, kind, objective, cardinality)  # refuses costs float64 cannot hold
+    _check_backend_objective(solver, objective)
+    model = (objective, arrays)
     name = f"ilp-{solver}" + ("-pyomo" if via == "pyomo" else "")
     sense = "max" if kind == "packing" else "min"
     if not (avail := backend_availability(solver, via)):
@@ -661,16 +694,16 @@ def solve_pool(
     if kind == "packing" and len(pool) == 0:  # nothing to choose: the empty plan is optimal
         raw = _Raw(Status.OPTIMAL, "empty pool", np.zeros(0), 0.0, 0.0, 0, 0.0, 0.0, 0.0, {"options": opts})
         raw.extra["preset"] = preset
-        return _to_result(pool, kind, name, version, sense, raw, wall0, cpu0)
+        return _to_result(pool, kind, name, version, sense, raw, wall0, cpu0, model)
     try:
         if via == "pyomo":
-            raw = _run_pyomo(pool, kind, solver, time_limit, mip_rel_gap, threads, opts)
+            raw = _run_pyomo(pool, kind, solver, time_limit, mip_rel_gap, threads, opts, objective, cardinality)
         elif solver == "highs":
-            raw = _run_highs_direct(pool, kind, ilp_arrays(pool, kind), opts)
+            raw = _run_highs_direct(pool, kind, arrays, opts)
         elif solver == "scip":
-            raw = _run_scip_direct(pool, kind, ilp_arrays(pool, kind), opts)
+            raw = _run_scip_direct(pool, kind, arrays, opts)
         else:
-            raw = _run_cpsat_direct(pool, kind, ilp_arrays(pool, kind), opts)
+            raw = _run_cpsat_direct(pool, kind, arrays, opts)
     except ValueError:
         raise
     except Exception as exc:  # a solver failure: keep the message
@@ -685,10 +718,11 @@ def solve_pool(
             raw={"selected": np.zeros(0, dtype=np.int64), "options": opts},
         )
     raw.extra["preset"] = preset
-    return _to_result(pool, kind, name, version, sense, raw, wall0, cpu0)
+    return _to_result(pool, kind, name, version, sense, raw, wall0, cpu0, model)
 
 
-def _to_result(pool, kind, name, version, sense, raw: _Raw, wall0, cpu0) -> Result:
+def _to_result(pool, kind, name, version, sense, raw: _Raw, wall0, cpu0, model) -> Result:
+    objective_spec, arrays = model
     n_trips = pool.n_trips
     status, x = raw.status, raw.x
     if x is None and kind == "packing" and status == Status.ERROR and raw.extra.get("native_status") in (
@@ -707,6 +741,8 @@ def _to_result(pool, kind, name, version, sense, raw: _Raw, wall0, cpu0) -> Resu
         "ilp_bound": raw.bound,
         "n_cols": len(pool),
         "n_rows": n_trips,
+        "plan_objective": objective_spec.to_dict(),
+        "cardinality": arrays.cardinality,
         **raw.extra,
     }
     objective = bound = None
@@ -714,15 +750,17 @@ def _to_result(pool, kind, name, version, sense, raw: _Raw, wall0, cpu0) -> Resu
     if status.has_solution:
         plan = pool.to_plan(selected)
         if kind == "packing":
-            objective = float(pool.weight[selected].sum())
+            objective = float(arrays.cost[selected].sum())
             if raw.bound is not None:
-                bound = float(math.floor(raw.bound + 1e-6))
+                integral = objective_spec.integral
+                bound = float(math.floor(raw.bound + 1e-6)) if integral else float(raw.bound)
         else:
-            objective = float(pool.empty_km[selected].sum())
+            empty_km = int(pool.empty_km[selected].sum())
+            objective = float(objective_spec.value(int(len(selected)), empty_km))
             out["trains"] = int(len(selected))
-            if raw.bound is not None:
-                b = math.ceil(raw.bound - 1e-6)
-                bound = float(max(0, math.ceil((b - n_trips) / (n_trips + 1))))
+            out["empty_km"] = empty_km
+            costs = objective_spec.costs(pool.empty_km, n_trips)
+            bound = costs.value_bound(raw.bound)
         if status == Status.OPTIMAL:
             bound = objective if bound is None else bound
             if (sense == "max" and bound < objective) or (sense == "min" and bound > objective):
@@ -762,20 +800,38 @@ class IlpOptions(LoopOptions):
         A key of :data:`HIGHS_PRESETS` / :data:`SCIP_PRESETS` /
         :data:`CPSAT_PRESETS`, or ``"auto"`` (:data:`AUTO_PRESET`: presolve
         off for HiGHS and SCIP; CP-SAT's defaults, as the rounds solve packing).
+    objective : {"empty-km", "trains", "cost"}
+        What the plan should minimise (:mod:`rsbench.formulations.objective`).
+        ``empty-km`` keeps the paper's round weight ``2 full - empty``; the
+        others make each round's packing serve the most trips, then minimise
+        that objective's cost. The result's ``objective`` is the plan's value
+        of it (empty km, trains, or ``train_cost * trains + km_cost *
+        empty_km``); the outer loop proves no bound.
+    train_cost, km_cost : float or None
+        The weights of ``objective="cost"`` (finite, >= 0, not both 0;
+        refused with the other objectives).
     """
 
     round_time_limit: float | None = 120.0
     mip_rel_gap: float | None = None
     threads: int | None = None
     preset: str = "auto"
+    objective: str = "empty-km"
+    train_cost: float | None = None
+    km_cost: float | None = None
 
     def __post_init__(self):
         super().__post_init__()
+        self.objective_spec()  # checks objective, train_cost and km_cost
         optional_seconds(self.round_time_limit, "round_time_limit", hint="per round")
         if self.mip_rel_gap is not None:
             fraction(self.mip_rel_gap, "mip_rel_gap")
         optional_whole(self.threads, "threads", 1)
         one_of(self.preset, "preset", ("auto", *sorted(set().union(*_PRESETS.values()))))
+
+    def objective_spec(self) -> Objective:
+        """The :class:`~rsbench.formulations.objective.Objective` of these options."""
+        return Objective(self.objective, self.train_cost, self.km_cost)
 
 
 def scip_availability():
@@ -794,6 +850,8 @@ def cpsat_availability():
 
 def _run_ilp(name: str, solver: str, instance, seed: int, options, enumerate_fn, overrides) -> Result:
     opts = make_options(IlpOptions, options, overrides)
+    objective = opts.objective_spec()
+    _check_backend_objective(solver, objective)
     stop = run_clock(name, opts)
     t0, c0 = time.perf_counter(), time.process_time()
     statuses = []
@@ -803,7 +861,7 @@ def _run_ilp(name: str, solver: str, instance, seed: int, options, enumerate_fn,
         if left is not None:
             limit = max(min(limit, left) if limit is not None else left, 1.0)
         res = solve_pool(pool, kind="packing", solver=solver, time_limit=limit, mip_rel_gap=opts.mip_rel_gap,
-                         threads=opts.threads, seed=seed, preset=opts.preset)
+                         threads=opts.threads, seed=seed, preset=opts.preset, objective=objective)
         if not res.status.has_solution:
             raise RuntimeError(f"round {r}: {res.solver} returned {res.status.value}: {res.termination}")
         statuses.append(res.status)
@@ -818,6 +876,8 @@ def _run_ilp(name: str, solver: str, instance, seed: int, options, enumerate_fn,
 
     plan, rounds = outer_loop(instance, mwis, seed=seed, options=opts, enumerate_fn=enumerate_fn, stop=stop)
     res = pipeline_result(instance, name, plan, rounds, t0, c0, {"seed": seed, **opts.to_dict()})
+    res.objective = float(objective.value(len(plan.cycles), res.objective))
+    res.raw["plan_objective"] = objective.to_dict()
     if any(s != Status.OPTIMAL for s in statuses):
         res.termination += "; some round's ILP stopped at a limit (not optimal)"
     return res
