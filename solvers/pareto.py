@@ -250,9 +250,9 @@ def fleet_frontier(instance: Instance, pool: CyclePool | None = None, *, scope: 
     Examples
     --------
     >>> from rsbench.instances.generator import generate_sized
-    >>> f = fleet_frontier(generate_sized(8, 3, seed=1))
+    >>> f = fleet_frontier(generate_sized(8, 4, seed=4, days=1))
     >>> [(p.trains, p.empty_km, p.status) for p in f.points]
-    [(2, 2176, 'optimal'), (3, 1516, 'optimal')]
+    [(4, 3997, 'optimal'), (5, 3848, 'optimal')]
     >>> f.complete, f.monotone
     (True, True)
     """
