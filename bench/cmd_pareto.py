@@ -42,11 +42,15 @@ def frontier_table(frontier, instance) -> str:
              f"pool       {frontier.pool_size} cycles, {what}",
              f"solver     {frontier.version}; row sum_j x_j = m (exactly m trains)"]
     ends = frontier.ends
-    lines.append(f"ends       min fleet: {ends['min-fleet']['status']} {ends['min-fleet']['trains']} trains; "
-                 f"min km: {ends['min-km']['status']} {ends['min-km']['empty_km']} km with "
-                 f"{ends['min-km']['trains']} trains")
+    fleet, km = ends["min-fleet"], ends["min-km"]
+    lines.append(f"ends       min fleet: {fleet['status']}"
+                 + (f" {fleet['trains']} trains" if fleet["trains"] is not None else "")
+                 + f"; min km: {km['status']}"
+                 + (f" {km['empty_km']} km with {km['trains']} trains" if km["trains"] is not None else ""))
     if not frontier.points:
-        lines.append("no frontier: no complete plan found over the pool")
+        infeasible = "infeasible" in (ends["min-fleet"]["status"], ends["min-km"]["status"])
+        lines.append("no frontier: " + ("no complete plan exists over the pool" if infeasible
+                                        else "an end found no plan within the limits"))
         return "\n".join(lines)
     lines.append(f"{'trains':>7} {'empty km':>9} {'bound':>9} {'gap':>8}  {'status':<10} {'proven':<6} "
                  f"{'pareto':<6} {'seconds':>8}")

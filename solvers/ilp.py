@@ -77,6 +77,7 @@ __all__ = [
     "build_cpsat",
     "CPSAT_PRESETS",
     "solve_pool",
+    "stopped_by_limit",
     "IlpOptions",
     "scip_availability",
     "cpsat_availability",
@@ -481,6 +482,12 @@ def _run_cpsat_direct(pool, kind, arrays, opts) -> _Raw:
     )
 
 
+def stopped_by_limit(raw: dict) -> bool:
+    """Whether ``raw["native_status"]`` (a Result's raw output) is a limit of any backend, not a failure."""
+    return raw.get("native_status") in (
+        _HIGHS_LIMITS | _SCIP_LIMITS | _CPSAT_LIMITS | {"maxTimeLimit", "iterationLimit", "interrupted"})
+
+
 def _map_pyomo(tc, has_sol: bool) -> Status:
     from pyomo.contrib.solver.common.results import TerminationCondition as TC
 
@@ -731,9 +738,7 @@ def _to_result(pool, kind, name, version, sense, raw: _Raw, wall0, cpu0, model) 
     objective_spec, arrays = model
     n_trips = pool.n_trips
     status, x = raw.status, raw.x
-    if x is None and kind == "packing" and status == Status.ERROR and raw.extra.get("native_status") in (
-        _HIGHS_LIMITS | _SCIP_LIMITS | _CPSAT_LIMITS | {"maxTimeLimit", "iterationLimit", "interrupted"}
-    ):
+    if x is None and kind == "packing" and status == Status.ERROR and stopped_by_limit(raw.extra):
         x, status = np.zeros(len(pool)), Status.LIMIT  # the empty packing is feasible
         raw.extra["empty_incumbent"] = True  # the solver itself had none
     selected = np.flatnonzero(x > 0.5) if x is not None else np.zeros(0, dtype=np.int64)

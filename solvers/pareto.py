@@ -42,7 +42,7 @@ from ..formulations.plan import Plan
 from ..formulations.pool import CyclePool
 from ..instances.args import fraction, one_of, optional_seconds, optional_whole
 from ..instances.model import Instance
-from .ilp import SOLVERS, solve_pool
+from .ilp import SOLVERS, solve_pool, stopped_by_limit
 from .options import Options, make_options
 from .pipeline import DEFAULT_MAX_CYCLES, DEFAULT_MAX_SECONDS
 from .result import Result, Status, relative_gap
@@ -100,7 +100,7 @@ class FrontierPoint:
     """One fleet size: the best plan found with exactly ``trains`` trains.
 
     ``status`` is the solve's (``optimal``, ``limit``, ``infeasible``,
-    ``error``); ``empty_km`` the plan's (validator's figure), ``bound`` a
+    ``error``, or ``no plan``: a limit before the first incumbent); ``empty_km`` the plan's (validator's figure), ``bound`` a
     proven lower bound on :math:`E(m)` over the pool, ``gap`` their relative
     gap; ``proven`` is True when the point is optimal *for the instance*
     (optimal, and the pool is the full mode-2 pool); ``source`` says which
@@ -171,10 +171,14 @@ class Frontier:
 
     def monotone_text(self) -> str:
         """One line saying whether the frontier is monotone, and where not."""
+        have = sum(p.empty_km is not None for p in self.points)
+        if have < 2:
+            return f"monotone: not checked ({have} point{'s' * (have != 1)} with a plan)"
+        over = "" if have == len(self.points) else f", over the {have} of {len(self.points)} points with a plan"
         if self.monotone:
-            return "monotone: yes (more trains never more empty km)"
+            return f"monotone: yes (more trains never more empty km{over})"
         steps = "; ".join(f"{a} trains {ea} km -> {b} trains {eb} km" for a, ea, b, eb in self.violations)
-        return f"monotone: no ({steps}; those points are dominated)"
+        return f"monotone: no ({steps}; those points are dominated{over})"
 
     def to_dict(self, plans: bool = True, name: str | None = None) -> dict:
         from .result import jsonable
@@ -202,6 +206,8 @@ def _judge(point: FrontierPoint, res: Result, instance: Instance, scope: str) ->
     from ..formulations.validate import validate
 
     point.status, point.termination, point.seconds = res.status.value, res.termination, res.seconds
+    if res.status == Status.ERROR and stopped_by_limit(res.raw):
+        point.status = "no plan"  # a limit stopped the solver before its first incumbent
     if not res.status.has_solution or res.plan is None:
         return point
     rep = validate(res.plan, instance.timetable, instance.params)
@@ -268,7 +274,8 @@ def fleet_frontier(instance: Instance, pool: CyclePool | None = None, *, scope: 
                  mip_rel_gap=opts.mip_rel_gap, threads=opts.threads, seed=opts.seed, preset=opts.preset)
     by_trains = solve_pool(pool, objective=Objective("trains"), **solve)
     by_km = solve_pool(pool, objective=Objective("empty-km"), **solve)
-    ends = {name: {"status": r.status.value, "objective": r.objective, "bound": r.bound,
+    ends = {name: {"status": "no plan" if r.status == Status.ERROR and stopped_by_limit(r.raw) else r.status.value,
+                   "objective": r.objective, "bound": r.bound,
                    "trains": r.raw.get("trains"), "empty_km": r.raw.get("empty_km"), "seconds": r.seconds,
                    "termination": r.termination}
             for name, r in (("min-fleet", by_trains), ("min-km", by_km))}

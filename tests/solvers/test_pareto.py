@@ -114,9 +114,12 @@ def test_a_given_pool_gives_a_pool_only_frontier():
 def test_monotone_check_reports_a_dominated_point():
     f = fleet_frontier(generate_sized(8, 4, seed=4, days=1))
     a, b = f.points
+    assert f.monotone_text() == "monotone: yes (more trains never more empty km)"
     b.empty_km = a.empty_km + 5  # what a non-monotone instance would look like
     assert not f.monotone and f.violations == [(a.trains, a.empty_km, b.trains, b.empty_km)]
     assert "monotone: no" in f.monotone_text()
+    b.empty_km = None
+    assert f.monotone_text() == "monotone: not checked (1 point with a plan)"
 
 
 def test_no_cover_gives_an_empty_frontier():
@@ -232,3 +235,15 @@ def test_frontier_of_24_trips_agrees_across_solvers(solver):
     f = fleet_frontier(generate_sized(24, 5, seed=0), solver=solver)
     assert [(p.trains, p.empty_km) for p in f.points] == [(6, 2886), (7, 2588), (8, 2518)]
     assert f.complete and f.monotone
+
+
+def test_a_limit_before_any_plan_is_marked_not_hidden():
+    """A time limit too short for the larger fleets: those points say so, the run is not complete."""
+    inst = generate_sized(24, 5, seed=0)
+    f = fleet_frontier(inst, time_limit=0.01)
+    assert not f.complete or all(p.status == "optimal" for p in f.points)
+    for p in f.points:
+        assert p.status in ("optimal", "limit", "no plan"), p.termination
+        assert p.proven == (p.status == "optimal")
+        if p.empty_km is None:
+            assert p.bound is None and p.gap is None and not p.valid
