@@ -247,3 +247,17 @@ def test_a_limit_before_any_plan_is_marked_not_hidden():
         assert p.proven == (p.status == "optimal")
         if p.empty_km is None:
             assert p.bound is None and p.gap is None and not p.valid
+
+
+@pytest.mark.parametrize("solver", [pytest.param(s, marks=[] if backend_availability(s, "pyomo") else
+                                                 [pytest.mark.skip(reason=backend_availability(s, "pyomo").reason)])
+                                    for s in ("highs", "scip")])
+def test_pyomo_reference_model_takes_objective_and_cardinality(pools, solver):
+    pool = pools[1]
+    key, covers = brute_best(pool, "trains")
+    r = solve_pool(pool, "partitioning", solver, "pyomo", objective=Objective("trains"))
+    assert r.status == Status.OPTIMAL and tuple(sorted(r.raw["selected"].tolist())) in covers
+    m = key[0] + 1
+    direct = solve_pool(pool, "partitioning", solver, cardinality=m)
+    via = solve_pool(pool, "partitioning", solver, "pyomo", cardinality=m)
+    assert via.status == direct.status and via.objective == direct.objective and via.raw["trains"] == m
