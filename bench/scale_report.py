@@ -144,16 +144,19 @@ def _markdown(records: list[dict], command: str, load: str) -> str:
                      f"{_fmt(r.get('seconds'), 1)} | {_fmt(r.get('peak_rss_mib'))} | {cells[0]} | {cells[1]} |")
     for name in PENDING:
         lines.append(f"| {name} | pending: the `interval` maintenance rule is not in the pricing yet | | | | | | | | | |")
-    exp = _exponent([r for r in cg.values() if r.get("trips") and r.get("seconds")])
-    lines += ["", f"Fitted exponent of seconds against trips (least squares in log-log over the rows above): "
-              f"{exp:.2f}." if exp is not None else "", "", "![seconds against trips](seconds_vs_trips.png)", ""]
+    done = [r for r in cg.values() if r.get("status") == "optimal" and r.get("trips") and r.get("seconds")]
+    exp = _exponent(done)
+    fit = (f"Fitted exponent of seconds against trips (least squares in log-log over the {len(done)} rows "
+           f"that finished optimal; rows stopped by the limit left out): {exp:.2f}." if exp is not None
+           else f"Fitted exponent: only {len(done)} row(s) finished optimal (3 needed), none fitted.")
+    lines += ["", fit, "", "![seconds against trips](seconds_vs_trips.png)", ""]
     return "\n".join(lines)
 
 
 def _exponent(rows: list[dict]) -> float | None:
     import numpy as np
 
-    if len(rows) < 2:
+    if len(rows) < 3:  # two points of different instance families say nothing about a growth rate
         return None
     x = np.log([r["trips"] for r in rows])
     y = np.log([max(r["seconds"], 1e-3) for r in rows])
@@ -169,11 +172,14 @@ def _plot(records: list[dict], path: Path) -> bytes:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 4))
-    for method, marker in (("colgen", "o"), ("greedy", "s"), ("dnc", "^")):
+    series = (("colgen", "o", "colgen (optimal)", True), ("colgen", "x", "colgen (stopped by the limit)", False),
+              ("greedy", "s", "greedy", None), ("dnc", "^", "dnc", None))
+    for method, marker, label, optimal in series:
         pts = sorted((r["trips"], r["seconds"]) for r in records
-                     if r["method"] == method and r.get("trips") and r.get("seconds") and "empty_km" in r)
+                     if r["method"] == method and r.get("trips") and r.get("seconds") and "empty_km" in r
+                     and (optimal is None or (r.get("status") == "optimal") == optimal))
         if pts:
-            ax.loglog(*zip(*pts), marker=marker, label=method)
+            ax.loglog(*zip(*pts), marker=marker, linestyle="-" if optimal is not False else "none", label=label)
     ax.set_xlabel("trips")
     ax.set_ylabel("wall seconds")
     ax.grid(True, which="both", alpha=0.3)
@@ -191,6 +197,8 @@ def main(argv=None) -> int:
     p.add_argument("--pipelines", action=argparse.BooleanOptionalAction, default=True,
                    help="also run greedy and dnc on each row")
     p.add_argument("--feed", type=Path, default=FEED, help="DB 2019 GTFS folder")
+    p.add_argument("--rebuild", action="store_true",
+                   help="rewrite README.md and the plot from the folder's results.jsonl (no runs)")
     p.add_argument("--row", help=argparse.SUPPRESS)
     p.add_argument("--method", default="colgen", help=argparse.SUPPRESS)
     a = p.parse_args(argv)
@@ -201,12 +209,20 @@ def main(argv=None) -> int:
         return 0
     if a.out is None:
         p.error("--out: required")
+    from rsbench.instances.files import atomic_write_files
+
+    if a.rebuild:
+        from rsbench.instances.files import read_text
+
+        meta = json.loads(read_text(a.out / "meta.json", error=ValueError))
+        records = [json.loads(ln) for ln in read_text(a.out / "results.jsonl", error=ValueError).splitlines() if ln.strip()]
+        atomic_write_files({a.out / "README.md": _markdown(records, meta["command"], meta["load"]),
+                            a.out / "seconds_vs_trips.png": _plot(records, a.out / "seconds_vs_trips.png")})
+        return 0
     rows = [r.strip() for r in a.rows.split(",") if r.strip()]
     bad = [r for r in rows if r not in ROWS]
     if bad:
         p.error(f"--rows: unknown {', '.join(bad)}; valid: {', '.join(ROWS)}")
-    from rsbench.instances.files import atomic_write_files
-
     load = " ".join(f"{v:.2f}" for v in os.getloadavg())
     records = []
     for name in rows:
@@ -217,10 +233,12 @@ def main(argv=None) -> int:
             rec = _child(name, a.feed, method, COLGEN_LIMIT_S if method == "colgen" else PIPELINE_TIMEOUT_S)
             records.append(rec)
             print(json.dumps(rec), file=sys.stderr)
-    command = "make report-scale" if len(rows) == len(ROWS) else f"python -m rsbench.scale_report --rows {a.rows}"
+    command = "make report-scale" if len(rows) == len(ROWS) and a.pipelines else (
+        f"python -m rsbench.scale_report --rows {a.rows}{'' if a.pipelines else ' --no-pipelines'} --out {a.out}")
     a.out.mkdir(parents=True, exist_ok=True)
     atomic_write_files({
         a.out / "results.jsonl": "".join(json.dumps(r) + "\n" for r in records),
+        a.out / "meta.json": json.dumps({"command": command, "load": load}) + "\n",
         a.out / "README.md": _markdown(records, command, load),
         a.out / "seconds_vs_trips.png": _plot(records, a.out / "seconds_vs_trips.png"),
     })
