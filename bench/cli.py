@@ -20,7 +20,7 @@ import sys
 __all__ = ["main", "BadInput", "check_outputs", "flag_whole", "flag_seconds"]
 
 #: modules that register sub-commands, in help order
-COMMAND_MODULES = ("cmd_instances", "cmd_solve", "cmd_sweep", "cmd_gtfs", "cmd_cycles", "cmd_export")
+COMMAND_MODULES = ("cmd_instances", "cmd_solve", "cmd_sweep", "cmd_gtfs", "cmd_cycles", "cmd_export", "cmd_library")
 
 
 class BadInput(Exception):
