@@ -38,15 +38,15 @@ the benchmarks are (``library_dir()`` finds it beside
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import io
-import json
 import math
 import os
 import shlex
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from .records import file_sha256
 
 __all__ = [
     "LIBRARY_FORMAT",
@@ -295,28 +295,25 @@ def solve_command(entry: Entry) -> str:
     'rsbench solve instances/library/paper-190-s0.json --method colgen --seed 0
      --time-limit 600 --option gap=0 --out instances/library/paper-190-s0.plan.json'
     """
+    def text(v) -> str:
+        if isinstance(v, bool):
+            return str(v).lower()
+        if isinstance(v, float) and v.is_integer():
+            return str(int(v))
+        return str(v)
+
     opts = dict(entry.options)
     parts = ["rsbench", "solve", f"instances/library/{entry.file}", "--method", entry.method,
              "--seed", str(entry.seed)]
     if "time_limit" in opts:
-        t = opts.pop("time_limit")
-        parts += ["--time-limit", f"{t:g}"]
+        parts += ["--time-limit", text(opts.pop("time_limit"))]
     for k in sorted(opts):
-        v = opts[k]
-        parts += ["--option", f"{k}={str(v).lower() if isinstance(v, bool) else v}"]
+        parts += ["--option", f"{k}={text(opts[k])}"]
     parts += ["--out", f"instances/library/{entry.plan}"]
     return " ".join(shlex.quote(p) for p in parts)
 
 
 # ---------------------------------------------------------------- building
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
 def _data_path(entry: Entry, data_dir: Path) -> Path | None:
     return None if entry.requires is None else data_dir / entry.requires
 
@@ -334,9 +331,29 @@ def _source_argv(entry: Entry, out: Path, data_dir: Path) -> list[str]:
         raise LibraryError(f"{entry.name}: source: expected one '--out FILE', got {entry.source!r}")
     argv = argv[1:]
     i = argv.index("--out")
-    argv[i + 1] = str(out)
-    argv = [str(data_dir / a[len(DATA_PREFIX):]) if a.startswith(DATA_PREFIX) else a for a in argv]
+    argv[i + 1] = str(Path(out).resolve())
     return argv + (["--quiet"] if argv[0] == "generate" else ["-q"])
+
+
+@contextlib.contextmanager
+def _beside_data(data_dir: Path):
+    """Run in a folder whose ``../shared/data`` is ``data_dir``, so that a source's paths stay as recorded.
+
+    The importer records the feed path in the instance's ``meta``, so the
+    file's bytes (and sha256) depend on the path being spelt as in the
+    recorded command; a scratch folder with a link to ``data_dir`` keeps it so
+    wherever the data is.
+    """
+    here = os.getcwd()
+    with tempfile.TemporaryDirectory(prefix="rsbench-library-anchor-") as anchor:
+        (Path(anchor) / "shared").mkdir()
+        os.symlink(Path(data_dir).resolve(), Path(anchor) / "shared" / "data")
+        (Path(anchor) / "checkout").mkdir()
+        os.chdir(Path(anchor) / "checkout")
+        try:
+            yield
+        finally:
+            os.chdir(here)
 
 
 def build_entry(entry: Entry, out: str | os.PathLike, data_dir: str | os.PathLike) -> str:
@@ -358,11 +375,12 @@ def build_entry(entry: Entry, out: str | os.PathLike, data_dir: str | os.PathLik
     tmp = Path(tmp)
     try:
         err = io.StringIO()
-        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
-            rc = main(_source_argv(entry, tmp, data_dir))
+        argv = _source_argv(entry, tmp, data_dir)
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()), _beside_data(data_dir):
+            rc = main(argv)
         if rc != 0:
             raise LibraryError(f"{entry.name}: source exited {rc}: {err.getvalue().strip()}")
-        sha = _sha256(tmp)
+        sha = file_sha256(tmp)
         if sha != entry.sha256:
             raise LibraryError(f"{entry.name}: sha256: generated {sha}, expected {entry.sha256} "
                                f"(source: {entry.source})")
@@ -377,7 +395,7 @@ def _instance_file(entry: Entry, lib: Library, data_dir: Path, scratch: Path, ou
     """The instance file whose sha256 matches the entry (generated into ``scratch`` if absent)."""
     path = lib.root / entry.file
     if path.exists():
-        sha = _sha256(path)
+        sha = file_sha256(path)
         if sha != entry.sha256:
             out.fail(f"{entry.file}: sha256 {sha}, expected {entry.sha256} (field sha256)")
             return None
@@ -388,7 +406,8 @@ def _instance_file(entry: Entry, lib: Library, data_dir: Path, scratch: Path, ou
         return None
     need = _data_path(entry, data_dir)
     if need is not None and not need.exists():
-        out.status = "skip"
+        if out.status == "ok":
+            out.status = "skip"
         out.notes.append(f"needs {need} (absent), so the instance cannot be generated")
         return None
     tmp = scratch / entry.file
@@ -416,7 +435,11 @@ def _check_record(entry: Entry, lib: Library, out: Outcome) -> None:
     if not isinstance(res, dict):
         out.fail(f"{entry.record}: result: expected the run's result object")
         return
-    sha = _sha256(lib.root / entry.plan)
+    try:
+        sha = file_sha256(lib.root / entry.plan)
+    except OSError as exc:
+        out.fail(f"{entry.plan}: cannot read: {exc.strerror}")
+        return
     bound = res.get("bound")
     for what, got, want in (("plan_sha256", rec.get("plan_sha256"), sha),
                             ("method", rec.get("method"), entry.method),
@@ -434,6 +457,7 @@ def _recount(entry: Entry, inst, max_recount: int, out: Outcome) -> None:
     from .formulations.enumerate import EnumerationBudgetError, enumerate_cycles
 
     if entry.mode1_cycles is None:
+        out.notes.append("mode-1 cycles not enumerable (mode1_note)")
         return
     if entry.mode1_cycles > max_recount:
         out.notes.append(f"{entry.mode1_cycles:,} mode-1 cycles recorded (not re-counted: above {max_recount:,})")
@@ -490,6 +514,7 @@ def check_entry(entry: Entry, lib: Library, *, data_dir: str | os.PathLike | Non
     if entry.command != solve_command(entry):
         out.fail(f"command: {entry.command!r}; expected {solve_command(entry)!r} "
                  "(from the fields method, seed, options)")
+    _check_record(entry, lib, out)
     data = Path(data_dir) if data_dir is not None else default_data_dir(lib)
     with tempfile.TemporaryDirectory(prefix="rsbench-library-", dir=scratch) as tmp:
         path = _instance_file(entry, lib, data, Path(tmp), out)
@@ -522,7 +547,6 @@ def check_entry(entry: Entry, lib: Library, *, data_dir: str | os.PathLike | Non
         if rep.empty_km < entry.bound:
             out.fail(f"{entry.plan}: {rep.empty_km:,} empty km below the proven bound {entry.bound:,}")
         out.notes.append(f"plan valid and complete, {rep.empty_km:,} empty km, {rep.trains} trains")
-    _check_record(entry, lib, out)
     out.notes.append(f"bound {entry.bound:,}, {entry.status}" + ("" if entry.status == "optimal"
                                                                  else f", gap {100 * entry.gap:.2f} %"))
     _recount(entry, inst, max_recount, out)
