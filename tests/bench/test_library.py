@@ -107,11 +107,12 @@ def test_committed_library_passes(tmp_path):
 
 @pytest.mark.realdata
 @pytest.mark.skipif(not HAVE_DATA, reason=f"real DB 2019 feed not found under {DATA} (../shared/data is optional)")
-def test_real_data_entries_pass(lib):
-    names = [e.name for e in lib.entries if e.requires is not None]
-    for o in check_library(lib, names, data_dir=DATA):
+def test_real_data_entries_pass(tmp_path):
+    """With the feed, the DB entries are imported by their source command (byte for byte) and check ok."""
+    lib = load_library(copy_library(tmp_path, [e.name for e in load_library().entries if e.requires is not None]))
+    for o in check_library(lib, data_dir=DATA):
         assert o.status == "ok", o.line()
-        assert "generated, sha256 ok" in o.line() or "sha256 ok" in o.line()
+        assert "generated, sha256 ok; plan valid and complete" in o.line()
 
 
 def test_readme_table_is_generated(lib):
@@ -288,14 +289,6 @@ def test_source_must_be_a_generator_command(tmp_path, capsys):
     edit_entry(dst, GEN, source=f"rsbench sweep x.toml --out instances/library/{GEN}.json")
     rc, _, err = run(capsys, "library", "build", GEN, "--library", str(dst))
     assert rc == 1 and "source: expected 'rsbench generate | import-gtfs ...'" in err
-
-
-@pytest.mark.realdata
-@pytest.mark.skipif(not HAVE_DATA, reason=f"real DB 2019 feed not found under {DATA} (../shared/data is optional)")
-def test_build_real_data_entry(tmp_path, capsys):
-    dst = copy_library(tmp_path, ["db-2019-5hub-1d"])
-    rc, out, _ = run(capsys, "library", "build", "db-2019-5hub-1d", "--library", str(dst), "--data", str(DATA))
-    assert rc == 0 and "as recorded" in out
 
 
 # ---------------------------------------------------------------- --resolve
