@@ -25,8 +25,8 @@ library folder, through a temporary file renamed only when its sha256 is
 the recorded one.
 
 Exit status: 0 every check passed (skipped entries say why) or every file
-was built; 1 a check failed or a build's sha256 differed (each failure
-names the entry, the file and the field); 2 bad usage (an unknown
+was built; 1 a check failed, or a build's sha256 differed or its data is
+absent (each failure names the entry, the file and the field); 2 bad usage (an unknown
 instance name, a malformed manifest: the message names the file and the
 field).
 """

@@ -10,7 +10,8 @@ with the reference values to compare against:
   by the entry's recorded ``source`` command and checked against its
   recorded sha256 (``rsbench library build NAME``);
 - ``NAME.plan.json``, the best known plan (the project's plan format),
-  always committed.
+  always committed, and ``NAME.plan.record.json``, the record of the run
+  that made it (``rsbench solve``'s).
 
 An entry's reference values are its best known plan's empty km
 ``z`` (``best_known``) and trains, and a proven lower bound ``b`` on the
@@ -25,10 +26,11 @@ plan and bound (rendered from ``method``, ``seed`` and ``options`` by
 instance's size against the entry, the plan by the one validator
 (:func:`rsbench.formulations.validate.validate`: valid and complete), its
 empty km and trains against the entry, ``bound <= best_known``, the status
-against bound and plan, the mode-1 cycle count (re-counted up to
-``max_recount`` cycles), and with ``resolve`` re-runs ``command`` under a
-time limit: the bound it proves must not exceed the best known plan and,
-unless the entry is open, must reach the recorded bound.
+against bound and plan, ``command`` against the fields, the run record
+against the plan's sha256, method, seed, empty km and bound, the mode-1
+cycle count (re-counted up to ``max_recount`` cycles), and with
+``resolve`` re-runs ``command`` under a time limit: the bound it proves
+must reach the recorded one and must not exceed the best known plan.
 
 The library is not in the wheel: it is reference data of the checkout, as
 the benchmarks are (``library_dir()`` finds it beside
