@@ -4,7 +4,7 @@ Examples::
 
     rsbench library check                          # every entry
     rsbench library check --instance paper-190-s0 --resolve --time-limit 120
-    rsbench library build sized-1600x5-s0          # a generated instance, sha256 checked
+    rsbench library build sized-800x5-s0           # a generated instance, sha256 checked
     rsbench library build --all
     rsbench library table                          # the README's MIPLIB-style table
 
