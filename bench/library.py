@@ -399,7 +399,8 @@ def _instance_file(entry: Entry, lib: Library, data_dir: Path, scratch: Path, ou
     if path.exists():
         sha = file_sha256(path)
         if sha != entry.sha256:
-            out.fail(f"{entry.file}: sha256 {sha}, expected {entry.sha256} (field sha256)")
+            hint = f"; rebuild it: rsbench library build {entry.name}" if entry.stored == "generated" else ""
+            out.fail(f"{entry.file}: sha256 {sha}, expected {entry.sha256} (field sha256){hint}")
             return None
         out.notes.append("sha256 ok")
         return path
