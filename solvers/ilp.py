@@ -611,8 +611,9 @@ def solve_pool(
         Seconds for the solver (model building is not counted).
     mip_rel_gap : float, optional
         Relative gap at which the solver may stop and claim optimality.
-        None: the solver's default, except 0 for an ``objective`` other than
-        the default with a tie-break (only a zero gap keeps the tie-break).
+        None: the solver's default, except 0 for partitioning and for an
+        ``objective`` other than the default with a tie-break (only a zero
+        gap keeps the tie-break).
     threads : int, optional
         HiGHS ``threads`` / SCIP ``lp/threads`` / CP-SAT ``num_workers``
         (CP-SAT: 1 when None, see the module docstring).
@@ -678,9 +679,12 @@ def solve_pool(
         raise TypeError(f"objective: expected an Objective, got {type(objective).__name__}")
     arrays = ilp_arrays(pool, kind, objective, cardinality)  # refuses costs float64 cannot hold
     _check_backend_objective(solver, objective)
-    if mip_rel_gap is None and objective != Objective() and objective.tie_break is not None:
+    if mip_rel_gap is None and (objective != Objective() or kind == "partitioning") \
+            and objective.tie_break is not None:
         # a lexicographic cost tells ties apart by 1 in values of up to 2**53: only a zero gap keeps
-        # the tie-break (HiGHS's default mip_rel_gap 1e-4 stops before it; SCIP's and CP-SAT's are 0)
+        # the tie-break (HiGHS's default mip_rel_gap 1e-4 stops before it; SCIP's and CP-SAT's are 0).
+        # Partitioning proves the optimum, so it takes a zero gap under every objective: with 1e-4,
+        # generate_sized(12, 3, seed=2) ended "optimal" at 2,308 km with 5 trains where 4 reach it.
         mip_rel_gap = 0.0
     model = (objective, arrays)
     name = f"ilp-{solver}" + ("-pyomo" if via == "pyomo" else "")

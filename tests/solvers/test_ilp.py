@@ -325,3 +325,19 @@ def test_mode2_partitioning_gives_a_complete_valid_plan():
         assert (rep.empty_km, rep.trains) == (r.objective, r.raw["trains"])
         found.add((r.objective, r.raw["trains"]))
     assert len(found) == 1
+
+
+def test_partitioning_proves_the_tie_break_by_default():
+    """Default partitioning is exact in empty km *and* trains (HiGHS's 1e-4 gap stopped before the tie-break)."""
+    from rsbench.formulations.enumerate import enumerate_cycles
+    from tests.oracles.partitions import brute_best
+
+    from rsbench.instances.generator import generate_sized
+
+    inst = generate_sized(12, 3, seed=2)
+    pool = enumerate_cycles(inst.timetable, inst.params, 2)
+    best, _ = brute_best(pool, "empty-km")
+    res = solve_pool(pool, kind="partitioning", solver="highs")
+    sel = np.asarray(res.raw["selected"])
+    assert res.status == Status.OPTIMAL
+    assert (int(pool.empty_km[sel].sum()), len(sel)) == best
