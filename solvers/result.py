@@ -5,8 +5,10 @@ Following Pyomo's ``contrib.solver``, a result keeps *why the solver stopped*
 returned* (:attr:`Result.status`, one of :class:`Status`).
 
 For a planning method (greedy, divide-and-conquer, ILP, column generation)
-the objective is the plan's empty km (minimised) and ``bound`` a proven lower
-bound on it; for a formulation-level solve (for example MWIS over a pool)
+the objective is the plan's empty km (minimised), or the value of the
+objective option where a method has one (``objective = "trains"`` or
+``"cost"`` of the ILP methods: :class:`rsbench.formulations.objective.Objective`),
+and ``bound`` a proven lower bound on that value; for a formulation-level solve (for example MWIS over a pool)
 ``sense`` says whether the objective is minimised or maximised.
 """
 
