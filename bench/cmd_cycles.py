@@ -100,7 +100,7 @@ def run_cycles(args: argparse.Namespace) -> int:
             hint = (f" (the memory budget: {gb:.3g} GiB at {BYTES_PER_CYCLE} bytes per cycle; "
                     "change it with --max-memory-gb or --max-cycles)")
     progress = sys.stderr.isatty() if args.progress is None else args.progress
-    jit_seconds = warm_up()
+    jit_seconds = warm_up((inst.params.maintenance_rule,))
     t0 = time.perf_counter()
     try:
         pool = enumerate_cycles(

@@ -135,7 +135,7 @@ def _pool_from_cycles(instance: Instance, mode: int, cycles: list[Cycle], where:
                 legs.append(trip[leg])
             else:
                 raise PlanFormatError(f"{where}.cycles[{j}].legs[{q}]: unknown trip {leg!r}")
-        rows.append((codes[c.start], legs, c.maintenance_stop))
+        rows.append((codes[c.start], legs, c.maintenance_stops))
     return CyclePool.from_cycles(tt, mode, rows)
 
 
