@@ -374,14 +374,15 @@ def test_run_timeout_kills_a_run_and_records_a_limit(tmp_path, instance_file, fa
     slow = parse_config(_config(instance_file, methods=["fake"], seeds=[0], options={"timeout": 1, "delay": 30}))
     quick = parse_config(_config(instance_file, methods=["greedy"], seeds=[1], options={"timeout": 30}))
     out = tmp_path / "r.jsonl"
-    t0 = time.perf_counter()
     run_sweep(slow, out, progress=False)
     run_sweep(quick, out, progress=False)
-    assert time.perf_counter() - t0 < 20
     recs, problems = read_records(out)
     assert not problems
     by_seed = {r.spec.seed: r for r in recs}
+    # killed at its 1 s timeout, long before the fake's 30 s delay (the child's imports and
+    # kernel warm-up come before the timeout's clock, so the sweep's own wall time is not bounded)
     assert by_seed[0].status == "limit" and "timeout" in by_seed[0].termination
+    assert by_seed[0].wall_seconds < 15
     assert by_seed[1].status == "feasible" and by_seed[1].empty_km is not None
 
 
