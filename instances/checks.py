@@ -7,31 +7,38 @@ maintenance rules and any number of maintenance stations ``H`` apply.
 
 Method
 ------
-For each trip ``i`` (``a -> b``, departing ``d``, arriving ``e``):
+1. *Exact under the rule "once"* (``_exact_serviceable``), for every trip:
+   a dynamic programme over prefixes and suffixes through the trips, in a
+   numba kernel. It is exact because after a scheduled trip the train's
+   place and time are fixed, so only the km used and whether maintenance
+   happened matter for what can follow: the minimum km per maintenance
+   flag. A connection from an arrival at ``x`` to a departure from ``y``
+   is a wait or one empty leg, or a maintenance stop at ``h`` in ``H``
+   with at most one empty leg before and one after; each of these ``1 +
+   |H|`` kinds needs ``need[x, y, c]`` minutes and costs ``cost[x, y, c]``
+   km, whatever the trips. So the best source of a trip ``j2`` through
+   kind ``c`` is the least prefix km over the trips arriving at ``x`` by
+   ``dep[j2] - need[x, y, c]``: a running minimum per ``(x, y, c)``,
+   advanced along the trips in arrival order while the targets come in
+   departure order (suffixes: the mirror image). ``O(n log n + K^3 |H|
+   n)`` time, ``O(K n)`` memory. Under "interval" a "once" cycle is an
+   "interval" cycle, so this is a sufficient check.
+2. Under ``"interval"``, for the trips left: the *cheap constructions*
+   (``_single_trip_ok``), the cycles whose only scheduled trip is ``i``
+   (an optional empty leg from a maintenance station, the trip, nothing or
+   one empty leg or two with a maintenance station between them, every set
+   of maintenance stops), then the *exact* programme
+   ``_exact_serviceable_interval``: per prefix the Pareto front of (km
+   before the first maintenance stop, km since the last), per suffix of
+   (km to the first, km after the last), over every way of connecting two
+   trips (at most two empty legs, any choice of maintenance stops between
+   them). As under "once" the sources of each gap option are aggregated
+   in time order (the least unmaintained km and the front of the union),
+   ``O(n log n + K^2 Q n F)`` time for ``Q`` gap options and fronts of
+   ``F`` labels, ``O(K n F)`` memory.
 
-1. *Cheap sufficient constructions.* The cycles whose only scheduled trip is
-   ``i``: the start is ``s = a`` or ``s`` in ``H`` (a cycle may only start
-   with an empty leg when it starts at a maintenance station with
-   maintenance at stop 0); the legs are an optional prefix ``s -> a``
-   (empty, only for ``s`` in ``H``), the trip, and one of the suffixes:
-   nothing (``b = s``), ``b -> s`` (empty), or ``b -> h``, maintenance,
-   ``h -> s`` for ``h`` in ``H`` (two empty legs with the maintenance stop
-   between them); every maintenance stop index is tried (under
-   ``"interval"`` every set of stops). If one of them is feasible the trip
-   is serviceable.
-2. *Exact* for the rest: a dynamic programme over prefixes and suffixes
-   through the trips, in a numba kernel. It is exact because after a
-   scheduled trip the train's place and time are fixed, so only the km used
-   and where maintenance happened matter for what can follow. Rule
-   ``"once"`` (``_exact_serviceable``): the minimum km per maintenance flag,
-   ``O(K |H| n^2)`` time, ``O(K n)`` memory. Rule ``"interval"``
-   (``_exact_serviceable_interval``, run on the trips that the "once" check
-   leaves, since a "once" cycle is an "interval" cycle with its one stop):
-   per prefix the Pareto front of (km before the first maintenance stop, km
-   since the last), per suffix of (km to the first, km after the last),
-   over every way of connecting two trips (at most two empty legs, any
-   choice of maintenance stops between them); ``O(K n^2 F)`` time for
-   fronts of ``F`` labels.
+The quadratic programmes these replaced (every pair of trips tried) are
+kept as the reference in ``tests/oracles/serviceable_quadratic.py``.
 
 Both parts re-derive feasibility from the README rules in this module (the
 ``instances`` layer does not depend on ``formulations``).
@@ -159,127 +166,186 @@ INF = np.iinfo(np.int64).max // 4
 
 
 @numba.njit(cache=True)
-def _connection(x, t, y, dep2, hs, mm, tau, ekm, emin):
-    """km of the cheapest connection from (station x, time t) to a trip from y at dep2.
+def _connections(K, hs, mm, tau, ekm, emin):
+    """Every way to connect two trips: ``need[x, y, c]`` minutes and ``cost[x, y, c]`` km.
 
-    Returns (without maintenance, with one maintenance at a station of
-    ``hs``); INF when impossible.
+    From an arrival at ``x`` to a departure from ``y``: ``c = 0`` without
+    maintenance (a wait, or one empty leg), ``c = 1 + i`` with one
+    maintenance stop at ``hs[i]`` (at most one empty leg before it and one
+    after). The connection is possible iff ``departure - arrival >= need``.
     """
-    c0 = INF
-    if y == x:
-        if dep2 >= t + tau:
-            c0 = 0
-    elif dep2 >= t + emin[x, y] + tau:
-        c0 = ekm[x, y]
-    c1 = INF
+    C = 1 + hs.shape[0]
+    need = np.empty((K, K, C), dtype=np.int64)
+    cost = np.empty((K, K, C), dtype=np.int64)
     mt = max(mm, tau)
-    for h in hs:
-        if x == h:
-            if y == h:
-                if dep2 >= t + mt:
-                    c1 = min(c1, 0)
-            elif dep2 >= t + mm + emin[h, y] + tau:
-                c1 = min(c1, ekm[h, y])
-        else:
-            if y == h:
-                if dep2 >= t + emin[x, h] + mt:
-                    c1 = min(c1, ekm[x, h])
-            elif dep2 >= t + emin[x, h] + mm + emin[h, y] + tau:
-                c1 = min(c1, ekm[x, h] + ekm[h, y])
-    return c0, c1
+    for x in range(K):
+        for y in range(K):
+            if x == y:
+                need[x, y, 0] = tau
+                cost[x, y, 0] = 0
+            else:
+                need[x, y, 0] = emin[x, y] + tau
+                cost[x, y, 0] = ekm[x, y]
+            for i in range(hs.shape[0]):
+                h = hs[i]
+                if x == h and y == h:
+                    need[x, y, 1 + i] = mt
+                    cost[x, y, 1 + i] = 0
+                elif x == h:
+                    need[x, y, 1 + i] = mm + emin[h, y] + tau
+                    cost[x, y, 1 + i] = ekm[h, y]
+                elif y == h:
+                    need[x, y, 1 + i] = emin[x, h] + mt
+                    cost[x, y, 1 + i] = ekm[x, h]
+                else:
+                    need[x, y, 1 + i] = emin[x, h] + mm + emin[h, y] + tau
+                    cost[x, y, 1 + i] = ekm[x, h] + ekm[h, y]
+    return need, cost
+
+
+@numba.njit(cache=True)
+def _station_lists(st, key, K):
+    """The trips grouped by station ``st[j]``, each group in increasing ``key``: ``(ptr, trips)`` (CSR)."""
+    n = st.shape[0]
+    ptr = np.zeros(K + 1, dtype=np.int64)
+    for j in range(n):
+        ptr[st[j] + 1] += 1
+    for x in range(K):
+        ptr[x + 1] += ptr[x]
+    order = np.argsort(key, kind="mergesort")
+    fill = ptr[:-1].copy()
+    trips = np.empty(n, dtype=np.int64)
+    for j in order:
+        trips[fill[st[j]]] = j
+        fill[st[j]] += 1
+    return ptr, trips
 
 
 @numba.njit(cache=True)
 def _serviceable_core(o, d, dep, arr, tkm, ekm, emin, hs, mm, tau, period, lmax):
     n = o.shape[0]
-    k = ekm.shape[0]
-    is_h = np.zeros(k, dtype=np.bool_)
+    K = ekm.shape[0]
+    C = 1 + hs.shape[0]
+    is_h = np.zeros(K, dtype=np.bool_)
     for h in hs:
         is_h[h] = True
-    pre = np.full((k, 2, n), INF, dtype=np.int64)
-    suf = np.full((k, 2, n), INF, dtype=np.int64)
+    pre = np.full((n, K, 2), INF, dtype=np.int64)
+    suf = np.full((n, K, 2), INF, dtype=np.int64)
     # starts: (s, minute 0) -> first trip j
     for j in range(n):
         y = o[j]
-        pre[y, 0, j] = tkm[j]
+        pre[j, y, 0] = tkm[j]
         if is_h[y] and dep[j] >= mm:
-            pre[y, 1, j] = tkm[j]
+            pre[j, y, 1] = tkm[j]
         for h in hs:
             if y != h and dep[j] >= mm + emin[h, y] + tau:
-                pre[h, 1, j] = min(pre[h, 1, j], ekm[h, y] + tkm[j])
+                pre[j, h, 1] = min(pre[j, h, 1], ekm[h, y] + tkm[j])
     # ends: after trip j -> back at s by the end of the period
     for j in range(n):
         x = d[j]
         t = arr[j]
-        for s in range(k):
+        for s in range(K):
             if x == s:
-                suf[s, 0, j] = 0
+                suf[j, s, 0] = 0
                 if is_h[s] and period - t >= mm:
-                    suf[s, 1, j] = 0
+                    suf[j, s, 1] = 0
             else:
                 a2 = t + emin[x, s]
                 if a2 <= period:
-                    suf[s, 0, j] = min(suf[s, 0, j], ekm[x, s])
+                    suf[j, s, 0] = min(suf[j, s, 0], ekm[x, s])
                     if is_h[s] and period - a2 >= mm:
-                        suf[s, 1, j] = min(suf[s, 1, j], ekm[x, s])
+                        suf[j, s, 1] = min(suf[j, s, 1], ekm[x, s])
             for h in hs:
                 if s == h:
                     continue
                 if x == h:
                     if t + mm + emin[h, s] <= period:
-                        suf[s, 1, j] = min(suf[s, 1, j], ekm[h, s])
+                        suf[j, s, 1] = min(suf[j, s, 1], ekm[h, s])
                 elif t + emin[x, h] + mm + emin[h, s] <= period:
-                    suf[s, 1, j] = min(suf[s, 1, j], ekm[x, h] + ekm[h, s])
-    # forward over trips in departure order (the arrays are sorted by departure)
-    for j in range(n):
-        for j2 in range(j + 1, n):
-            if dep[j2] < arr[j]:
-                continue
-            c0, c1 = _connection(d[j], arr[j], o[j2], dep[j2], hs, mm, tau, ekm, emin)
-            if c0 >= INF and c1 >= INF:
-                continue
-            cm = min(c0, c1)
-            for s in range(k):
-                p0 = pre[s, 0, j]
-                p1 = pre[s, 1, j]
-                if p0 < INF:
-                    if c0 < INF:
-                        pre[s, 0, j2] = min(pre[s, 0, j2], p0 + c0 + tkm[j2])
-                    if c1 < INF:
-                        pre[s, 1, j2] = min(pre[s, 1, j2], p0 + c1 + tkm[j2])
-                if p1 < INF:
-                    pre[s, 1, j2] = min(pre[s, 1, j2], p1 + cm + tkm[j2])
-    # backward
-    for j in range(n - 1, -1, -1):
-        for j2 in range(j + 1, n):
-            if dep[j2] < arr[j]:
-                continue
-            c0, c1 = _connection(d[j], arr[j], o[j2], dep[j2], hs, mm, tau, ekm, emin)
-            if c0 >= INF and c1 >= INF:
-                continue
-            for s in range(k):
-                q0 = suf[s, 0, j2]
-                q1 = suf[s, 1, j2]
-                if c0 < INF:
-                    if q0 < INF:
-                        suf[s, 0, j] = min(suf[s, 0, j], c0 + tkm[j2] + q0)
-                    if q1 < INF:
-                        suf[s, 1, j] = min(suf[s, 1, j], c0 + tkm[j2] + q1)
-                if c1 < INF:
-                    q = min(q0, q1)
-                    if q < INF:
-                        suf[s, 1, j] = min(suf[s, 1, j], c1 + tkm[j2] + q)
+                    suf[j, s, 1] = min(suf[j, s, 1], ekm[x, h] + ekm[h, s])
+    need, cost = _connections(K, hs, mm, tau, ekm, emin)
+    # forward, trips j2 in departure order: best[x, y, c, s, f] is the least prefix km over the
+    # trips j arriving at x with arr[j] + need[x, y, c] <= dep[j2] (all done: arr[j] <= dep[j2])
+    aptr, atrips = _station_lists(d, arr, K)
+    ptr = np.empty((K, K, C), dtype=np.int64)
+    for x in range(K):
+        ptr[x] = aptr[x]
+    best = np.full((K, K, C, K, 2), INF, dtype=np.int64)
+    for j2 in range(n):
+        y = o[j2]
+        w = tkm[j2]
+        for x in range(K):
+            hi = aptr[x + 1]
+            for c in range(C):
+                q = ptr[x, y, c]
+                thr = dep[j2] - need[x, y, c]
+                while q < hi and arr[atrips[q]] <= thr:
+                    j = atrips[q]
+                    for s in range(K):
+                        for f in range(2):
+                            if pre[j, s, f] < best[x, y, c, s, f]:
+                                best[x, y, c, s, f] = pre[j, s, f]
+                    q += 1
+                ptr[x, y, c] = q
+                k = cost[x, y, c] + w
+                for s in range(K):
+                    if c == 0:
+                        for f in range(2):
+                            v = best[x, y, 0, s, f]
+                            if v < INF and v + k < pre[j2, s, f]:
+                                pre[j2, s, f] = v + k
+                    else:
+                        v = min(best[x, y, c, s, 0], best[x, y, c, s, 1])
+                        if v < INF and v + k < pre[j2, s, 1]:
+                            pre[j2, s, 1] = v + k
+    # backward, trips j by decreasing arrival: best[x, y, c, s, f] is the least km + suffix km over
+    # the trips j2 from y with dep[j2] >= arr[j] + need[x, y, c] (all done: arr[j2] > arr[j])
+    dptr, dtrips = _station_lists(o, dep, K)
+    for x in range(K):
+        for y in range(K):
+            ptr[x, y] = dptr[y + 1]
+    best[:] = INF
+    by_arr = np.argsort(arr, kind="mergesort")
+    for r in range(n - 1, -1, -1):
+        j = by_arr[r]
+        x = d[j]
+        for y in range(K):
+            lo = dptr[y]
+            for c in range(C):
+                q = ptr[x, y, c]
+                thr = arr[j] + need[x, y, c]
+                while q > lo and dep[dtrips[q - 1]] >= thr:
+                    j2 = dtrips[q - 1]
+                    w = tkm[j2]
+                    for s in range(K):
+                        for f in range(2):
+                            v = suf[j2, s, f]
+                            if v < INF and v + w < best[x, y, c, s, f]:
+                                best[x, y, c, s, f] = v + w
+                    q -= 1
+                ptr[x, y, c] = q
+                k = cost[x, y, c]
+                for s in range(K):
+                    if c == 0:
+                        for f in range(2):
+                            v = best[x, y, 0, s, f]
+                            if v < INF and v + k < suf[j, s, f]:
+                                suf[j, s, f] = v + k
+                    else:
+                        v = min(best[x, y, c, s, 0], best[x, y, c, s, 1])
+                        if v < INF and v + k < suf[j, s, 1]:
+                            suf[j, s, 1] = v + k
     ok = np.zeros(n, dtype=np.bool_)
     for j in range(n):
-        for s in range(k):
-            best = INF
-            if pre[s, 1, j] < INF:
-                q = min(suf[s, 0, j], suf[s, 1, j])
+        for s in range(K):
+            b = INF
+            if pre[j, s, 1] < INF:
+                q = min(suf[j, s, 0], suf[j, s, 1])
                 if q < INF:
-                    best = min(best, pre[s, 1, j] + q)
-            if pre[s, 0, j] < INF and suf[s, 1, j] < INF:
-                best = min(best, pre[s, 0, j] + suf[s, 1, j])
-            if best <= lmax:
+                    b = min(b, pre[j, s, 1] + q)
+            if pre[j, s, 0] < INF and suf[j, s, 1] < INF:
+                b = min(b, pre[j, s, 0] + suf[j, s, 1])
+            if b <= lmax:
                 ok[j] = True
                 break
     return ok
@@ -307,7 +373,7 @@ def _exact_serviceable(inst: Instance) -> np.ndarray:
     wait, one empty leg, or (with maintenance) a wait at a station ``h`` of
     ``H`` with at most one empty leg before and one after. Trip ``i`` is
     serviceable iff for some ``s``: ``pre[s, f1, i] + suf[s, f2, i] <=
-    l_max`` with ``f1 or f2``. ``O(K |H| n^2)`` time (numba), ``O(K n)``
+    l_max`` with ``f1 or f2``. ``O(n log n + K^3 |H| n)`` time (numba; see the module docstring), ``O(K n)``
     memory. (Under "interval" a sufficient check: a "once" cycle is an
     "interval" cycle.)
     """
@@ -440,55 +506,74 @@ def _gap_option(table, x, y, q, gap):
 
 
 @numba.njit(cache=True)
-def _extend_prefixes(P0, ph, pt, pn, j, j2, kind, a, b, w, lmax):
-    """Prefixes through trip ``j``, then a gap option ``(kind, a, b)`` and trip ``j2`` of ``w`` km.
+def _merge(aV, ah, at, an, slot, V, fh, ft, fn, j, w):
+    """Fold trip ``j``'s labels into the aggregate ``slot``: ``aV = min(aV, V + w)``, front ``(h + w, t)``.
 
+    ``False`` when the aggregate front is full.
+    """
+    for s in range(aV.shape[0]):
+        if V[s, j] < INF and V[s, j] + w < aV[s, slot]:
+            aV[s, slot] = V[s, j] + w
+        for i in range(fn[s, j]):
+            if not _front_add(ah, at, an, s, slot, fh[s, j, i] + w, ft[s, j, i]):
+                return False
+    return True
+
+
+@numba.njit(cache=True)
+def _extend_prefixes(sP0, sh, st, sn, slot, P0, ph, pt, pn, j2, kind, a, b, w, lmax):
+    """Prefixes of the aggregate ``slot``, then a gap option ``(kind, a, b)`` and trip ``j2`` of ``w`` km.
+
+    The aggregate holds the least unmaintained km ``sP0`` and the Pareto
+    front ``(sh, st)`` over every trip that reaches the gap in time.
     Without maintenance in the gap the km add up; through one the first
-    stop is in the gap (from ``P0``) or earlier (the least head whose tail
+    stop is in the gap (from ``sP0``) or earlier (the least head whose tail
     reaches the gap within ``l_max``), and the tail restarts at ``b + w``.
     ``False`` when a front is full.
     """
-    for s in range(P0.shape[0]):
+    for s in range(sP0.shape[0]):
         if kind == 0:
-            if P0[s, j] + a + w <= lmax:
-                P0[s, j2] = min(P0[s, j2], P0[s, j] + a + w)
-            for i in range(pn[s, j]):
-                t2 = pt[s, j, i] + a + w
-                if t2 <= lmax and not _front_add(ph, pt, pn, s, j2, ph[s, j, i], t2):
+            if sP0[s, slot] + a + w <= lmax:
+                P0[s, j2] = min(P0[s, j2], sP0[s, slot] + a + w)
+            for i in range(sn[s, slot]):
+                t2 = st[s, slot, i] + a + w
+                if t2 <= lmax and not _front_add(ph, pt, pn, s, j2, sh[s, slot, i], t2):
                     return False
         elif b + w <= lmax:
             h = INF
-            if P0[s, j] + a <= lmax:
-                h = P0[s, j] + a  # the first maintenance stop is in this gap
-            for i in range(pn[s, j]):
-                if pt[s, j, i] + a <= lmax and ph[s, j, i] < h:
-                    h = ph[s, j, i]
+            if sP0[s, slot] + a <= lmax:
+                h = sP0[s, slot] + a  # the first maintenance stop is in this gap
+            for i in range(sn[s, slot]):
+                if st[s, slot, i] + a <= lmax and sh[s, slot, i] < h:
+                    h = sh[s, slot, i]
             if h < INF and not _front_add(ph, pt, pn, s, j2, h, b + w):
                 return False
     return True
 
 
 @numba.njit(cache=True)
-def _extend_suffixes(Q0, qf, ql, qn, j, j2, kind, a, b, w, lmax):
-    """Suffixes after trip ``j`` through a gap option ``(kind, a, b)`` and the suffixes after trip ``j2``.
+def _extend_suffixes(sQ0, sf, sl, sn, slot, Q0, qf, ql, qn, j, kind, a, b, lmax):
+    """Suffixes after trip ``j`` through a gap option ``(kind, a, b)`` and the aggregate ``slot``.
 
-    ``False`` when a front is full.
+    The aggregate holds, over every trip ``j2`` the gap reaches in time,
+    the least ``w_j2 + Q0`` and the front of ``(w_j2 + f, l)``. ``False``
+    when a front is full.
     """
-    for s in range(Q0.shape[0]):
+    for s in range(sQ0.shape[0]):
         if kind == 0:
-            if a + w + Q0[s, j2] <= lmax:
-                Q0[s, j] = min(Q0[s, j], a + w + Q0[s, j2])
-            for i in range(qn[s, j2]):
-                f2 = a + w + qf[s, j2, i]
-                if f2 <= lmax and not _front_add(qf, ql, qn, s, j, f2, ql[s, j2, i]):
+            if a + sQ0[s, slot] <= lmax:
+                Q0[s, j] = min(Q0[s, j], a + sQ0[s, slot])
+            for i in range(sn[s, slot]):
+                f2 = a + sf[s, slot, i]
+                if f2 <= lmax and not _front_add(qf, ql, qn, s, j, f2, sl[s, slot, i]):
                     return False
         else:
             last = INF
-            if b + w + Q0[s, j2] <= lmax:
-                last = b + w + Q0[s, j2]  # the last maintenance stop is in this gap
-            for i in range(qn[s, j2]):
-                if b + w + qf[s, j2, i] <= lmax and ql[s, j2, i] < last:
-                    last = ql[s, j2, i]
+            if b + sQ0[s, slot] <= lmax:
+                last = b + sQ0[s, slot]  # the last maintenance stop is in this gap
+            for i in range(sn[s, slot]):
+                if b + sf[s, slot, i] <= lmax and sl[s, slot, i] < last:
+                    last = sl[s, slot, i]
             if last < INF and not _front_add(qf, ql, qn, s, j, a, last):
                 return False
     return True
@@ -538,22 +623,62 @@ def _interval_core(o, d, dep, arr, tkm, conn, start, end, period, lmax, cap):
                     Q0[s, j] = min(Q0[s, j], a)
                 elif not _front_add(qf, ql, qn, s, j, a, b):
                     return ok, _OVERFLOW
-    # forward (a trip's successors depart after it, so they come later in this order), then backward
-    for forward in (True, False):
-        for step in range(n):
-            j = step if forward else n - 1 - step
-            x = d[j]
-            for j2 in range(j + 1, n):
-                for q in range(Q):
-                    kind, a, b = _gap_option(conn, x, o[j2], q, dep[j2] - arr[j])
-                    if kind < 0:
-                        continue
-                    if forward:
-                        fine = _extend_prefixes(P0, ph, pt, pn, j, j2, kind, a, b, tkm[j2], lmax)
-                    else:
-                        fine = _extend_suffixes(Q0, qf, ql, qn, j, j2, kind, a, b, tkm[j2], lmax)
-                    if not fine:
+    # one aggregate per gap option (x, y, q), slot (x * K + y) * Q + q, over the trips that reach it in time
+    S = K * K * Q
+    aV = np.full((K, S), INF, dtype=np.int64)
+    ah = np.zeros((K, S, cap), dtype=np.int64)
+    at = np.zeros((K, S, cap), dtype=np.int64)
+    an = np.zeros((K, S), dtype=np.int64)
+    ptr = np.empty(S, dtype=np.int64)
+    # forward, trips j2 by departure; the sources j arrive at x, in arrival order, by dep[j2] - need
+    aptr, atrips = _station_lists(d, arr, K)
+    for slot in range(S):
+        ptr[slot] = aptr[slot // (K * Q)]
+    for j2 in range(n):
+        y = o[j2]
+        for x in range(K):
+            hi = aptr[x + 1]
+            for q in range(Q):
+                need = conn[x, y, q, 0]
+                if need < 0:
+                    continue
+                slot = (x * K + y) * Q + q
+                p = ptr[slot]
+                while p < hi and arr[atrips[p]] <= dep[j2] - need:
+                    if not _merge(aV, ah, at, an, slot, P0, ph, pt, pn, atrips[p], 0):
                         return ok, _OVERFLOW
+                    p += 1
+                ptr[slot] = p
+                if not _extend_prefixes(aV, ah, at, an, slot, P0, ph, pt, pn, j2,
+                                        conn[x, y, q, 1], conn[x, y, q, 2], conn[x, y, q, 3], tkm[j2], lmax):
+                    return ok, _OVERFLOW
+    # backward, trips j by decreasing arrival; the targets j2 depart from y, latest first, from arr[j] + need
+    aV[:] = INF
+    an[:] = 0
+    dptr, dtrips = _station_lists(o, dep, K)
+    for slot in range(S):
+        ptr[slot] = dptr[(slot // Q) % K + 1]
+    by_arr = np.argsort(arr, kind="mergesort")
+    for r in range(n - 1, -1, -1):
+        j = by_arr[r]
+        x = d[j]
+        for y in range(K):
+            lo = dptr[y]
+            for q in range(Q):
+                need = conn[x, y, q, 0]
+                if need < 0:
+                    continue
+                slot = (x * K + y) * Q + q
+                p = ptr[slot]
+                while p > lo and dep[dtrips[p - 1]] >= arr[j] + need:
+                    j2 = dtrips[p - 1]
+                    if not _merge(aV, ah, at, an, slot, Q0, qf, ql, qn, j2, tkm[j2]):
+                        return ok, _OVERFLOW
+                    p -= 1
+                ptr[slot] = p
+                if not _extend_suffixes(aV, ah, at, an, slot, Q0, qf, ql, qn, j,
+                                        conn[x, y, q, 1], conn[x, y, q, 2], conn[x, y, q, 3], lmax):
+                    return ok, _OVERFLOW
     # trip j on a cycle from s: a prefix through j and a suffix after it, with a maintenance stop
     for j in range(n):
         for s in range(K):
@@ -589,7 +714,7 @@ def _exact_serviceable_interval(inst: Instance, cap: int = 8) -> np.ndarray:
     l_max``), so only the least ``h`` is carried. Trip ``i`` is serviceable
     iff for some ``s`` either ``l + P0 + f``, ``t + Q0 + h``, or both ``t +
     f`` and ``l + h`` are ``<= l_max`` (the cycle's stretch around the
-    period's end is ``l + h``). ``O(K n^2 Q F)`` time for ``Q`` gap options
+    period's end is ``l + h``). ``O(n log n + K^2 Q n F)`` time for ``Q`` gap options
     and fronts of ``F`` labels (grown when full), ``O(K n F)`` memory.
     """
     tt = inst.timetable
@@ -630,12 +755,11 @@ def unserviceable_trips(inst: Instance) -> list[str]:
     []
     """
     tt = inst.timetable
-    rest = [i for i in range(tt.n_trips) if not _single_trip_ok(inst, i)]
-    if not rest:
-        return []
-    ok = _exact_serviceable(inst)
-    rest = [i for i in rest if not ok[i]]
+    rest = np.flatnonzero(~_exact_serviceable(inst)).tolist()
     if rest and inst.params.maintenance_rule == "interval":
-        ok = _exact_serviceable_interval(inst)
-        rest = [i for i in rest if not ok[i]]
+        # a "once" cycle is an "interval" cycle; the single-trip cycles with several stops next
+        rest = [i for i in rest if not _single_trip_ok(inst, i)]
+        if rest:
+            ok = _exact_serviceable_interval(inst)
+            rest = [i for i in rest if not ok[i]]
     return [tt.ids[i] for i in rest]

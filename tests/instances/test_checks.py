@@ -155,3 +155,36 @@ def test_a_trip_that_needs_two_maintenance_stops():
     assert not cycle_feasible(interval, ham, [("T", 0), ("T", 1)], [0])
     assert not cycle_feasible(inst, ham, [("T", 0), ("T", 1)], [0, 1])  # "once" has one stop
     assert muc != ham
+
+
+# --- the near-linear programmes against the quadratic ones they replaced ------------------------
+
+from rsbench.instances.generator import generate_sized  # noqa: E402
+from tests.oracles.serviceable_quadratic import quadratic_interval, quadratic_once  # noqa: E402
+
+#: (rule, l_max_km, maintenance_minutes, min_turnaround, maintenance stations): tight enough that
+#: many trips are unserviceable, so both answers occur
+TIGHT = [
+    ("once", 700, 120, 0, ("HAM",)),
+    ("once", 1500, 400, 20, ("HAM", "KOE")),
+    ("once", 1000, 60, 0, ("HAM", "MUC", "BER")),
+    ("interval", 800, 120, 0, ("HAM",)),
+    ("interval", 900, 400, 20, ("HAM", "KOE")),
+    ("interval", 700, 60, 0, ("HAM", "MUC", "BER")),
+]
+
+
+@pytest.mark.parametrize("seed", range(2))
+@pytest.mark.parametrize("rule, lmax, mm, tau, stations", TIGHT)
+def test_linear_dp_matches_the_quadratic_one(rule, lmax, mm, tau, stations, seed):
+    inst = generate_sized(160, 6, seed=seed, days=1 + (rule == "interval"))
+    params = inst.params.replace(l_max_km=lmax, maintenance_minutes=mm, min_turnaround=tau,
+                                 maintenance_stations=stations, maintenance_rule=rule)
+    inst = inst.replace(params=params)
+    if rule == "once":
+        fast, slow = _exact_serviceable(inst), quadratic_once(inst)
+    else:
+        fast, slow = _exact_serviceable_interval(inst), quadratic_interval(inst)
+        assert np.array_equal(_exact_serviceable_interval(inst, cap=1), slow)  # grown fronts, same answer
+    assert np.array_equal(fast, slow)
+    assert 0 < int(fast.sum()) < inst.timetable.n_trips  # both answers occur
