@@ -74,7 +74,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InstanceError
-from .model import MINUTES_PER_DAY, Instance, Params, Timetable
+from .model import MAX_DAYS, MINUTES_PER_DAY, Instance, Params, Timetable
 from .networks import HUBS_13, hub_network, pair_legs_per_weekday
 
 __all__ = [
@@ -84,6 +84,7 @@ __all__ = [
     "generate_sized",
     "sized_params",
     "apportion",
+    "MAX_TRIPS",
 ]
 
 #: first departure of an operating day (05:00) and the last (22:00), minutes
@@ -100,6 +101,8 @@ JITTER = 0.08
 GRAVITY_DAMPING = 0.2
 #: redraws of unserviceable trips before giving up
 MAX_REDRAWS = 50
+#: the most trips of :func:`generate_sized` (the command line's ``--trips`` cap)
+MAX_TRIPS = 10_000_000
 
 #: presets: name -> keyword arguments of :func:`generate_sized` plus params
 PRESETS: dict[str, dict] = {
@@ -206,7 +209,7 @@ def generate_sized(
     Parameters
     ----------
     n_trips : int
-        Number of trips, ``>= 2`` (odd numbers need ``n_stations >= 3``).
+        Number of trips, ``2 .. MAX_TRIPS`` (odd numbers need ``n_stations >= 3``).
     n_stations : int
         ``2 .. 13``: the first ``n_stations`` of
         :data:`~rsbench.instances.networks.HUBS_13`. Maintenance is at
@@ -215,7 +218,8 @@ def generate_sized(
     seed : int
         Seed of every random choice; same arguments, same instance.
     days : int
-        Planning period in days (``>= 1``); the round trips of each pair are
+        Planning period in days, ``1 ..`` :data:`~rsbench.instances.model.MAX_DAYS`
+        (3660, ten years); the round trips of each pair are
         spread evenly over them (construction step 3).
     name : str, optional
         Instance name (default ``sized-<N>x<K>-s<seed>``).
@@ -243,9 +247,12 @@ def generate_sized(
     ...
     rsbench.instances.errors.InstanceError: trips: an odd number of trips (11) cannot be direction-balanced on 2 stations; expected an even number
     """
-    for nm, v, lo in (("trips", n_trips, 2), ("stations", n_stations, 2), ("days", days, 1), ("seed", seed, 0)):
+    for nm, v, lo, hi in (("trips", n_trips, 2, MAX_TRIPS), ("stations", n_stations, 2, None),
+                          ("days", days, 1, MAX_DAYS), ("seed", seed, 0, None)):
         if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)) or v < lo:
             raise InstanceError(f"{nm}: expected a whole number >= {lo}, got {v!r}")
+        if hi is not None and v > hi:
+            raise InstanceError(f"{nm}: expected a whole number in {lo}..{hi}, got {v}")
     # plain ints from here on (numpy integers would reach the instance and its JSON)
     n_trips, n_stations, days, seed = int(n_trips), int(n_stations), int(days), int(seed)
     if n_stations > len(HUBS_13):

@@ -48,7 +48,7 @@ from typing import Any
 
 from .errors import InstanceError
 from .files import atomic_write_text, load_json, read_text
-from .model import Instance, Network, Params, Timetable, Trip
+from .model import MAX_DAYS, Instance, Network, Params, Timetable, Trip
 from .networks import hub_network
 
 __all__ = [
@@ -121,9 +121,11 @@ def _require(obj: dict, key: str, where: str) -> Any:
     return obj[key]
 
 
-def _whole(v, where: str, lo: int | None = None) -> int:
+def _whole(v, where: str, lo: int | None = None, hi: int | None = None) -> int:
     if isinstance(v, bool) or not isinstance(v, int):
         raise InstanceError(f"{where}: expected a whole number, got {v!r}")
+    if hi is not None and not lo <= v <= hi:
+        raise InstanceError(f"{where}: expected a whole number in {lo}..{hi}, got {v}")
     if lo is not None and v < lo:
         raise InstanceError(f"{where}: expected a whole number >= {lo}, got {v}")
     return v
@@ -220,7 +222,7 @@ def instance_from_json(obj, source: str = "<json>") -> Instance:
     name = obj.get("name", Path(source).stem)
     if not isinstance(name, str):
         raise InstanceError(f"{source}: name: expected a string")
-    days = _whole(_require(obj, "days", source), f"{source}: days", 1)
+    days = _whole(_require(obj, "days", source), f"{source}: days", 1, MAX_DAYS)
     pobj = obj.get("params", {})
     if not isinstance(pobj, dict):
         raise InstanceError(f"{source}: params: expected an object")

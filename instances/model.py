@@ -28,6 +28,11 @@ from .errors import InstanceError
 
 __all__ = [
     "MINUTES_PER_DAY",
+    "MAX_DAYS",
+    "MAX_PERIOD",
+    "MAX_KM",
+    "MAX_L_MAX_KM",
+    "MAX_THRESHOLD",
     "MAINTENANCE_RULES",
     "Network",
     "Trip",
@@ -37,6 +42,22 @@ __all__ = [
 ]
 
 MINUTES_PER_DAY = 1440
+
+# Ranges of the numeric fields, checked at construction (so on every load). The
+# kernels hold times and km in int64 and use 2**40 as "unreachable"
+# (formulations/_enumerate_core.py): with these caps every sum of km along a
+# cycle of at most 10**6 legs stays below it, and every time below 2**23.
+
+#: the longest planning period in days (ten years); a timetable has ``1 <= days <= MAX_DAYS``
+MAX_DAYS = 3660
+#: minutes of the longest period, ``MAX_DAYS * 1440``; the bound of every time field
+MAX_PERIOD = MAX_DAYS * MINUTES_PER_DAY
+#: the most km of one trip or one empty leg (``network.km``, ``trips[i].km``: ``1 .. MAX_KM``)
+MAX_KM = 100_000
+#: the largest distance limit ``params.l_max_km`` (``1 .. MAX_L_MAX_KM``)
+MAX_L_MAX_KM = 10_000_000
+#: the largest mode-switch threshold ``params.threshold`` (``0 .. MAX_THRESHOLD``, a number of trips)
+MAX_THRESHOLD = 10_000_000
 
 
 def _frozen_array(values, dtype, name: str, shape=None) -> np.ndarray:
@@ -105,10 +126,11 @@ class Network:
             if np.any(np.diag(arr) != 0):
                 raise InstanceError(f"network.{name}: expected 0 on the diagonal")
             off = ~np.eye(k, dtype=bool)
-            if np.any(arr[off] <= 0):
-                a, b = np.argwhere((arr <= 0) & off)[0]
+            top = MAX_KM if name == "km" else MAX_PERIOD
+            if np.any(arr[off] <= 0) or np.any(arr > top):
+                a, b = np.argwhere(((arr <= 0) & off) | (arr > top))[0]
                 raise InstanceError(
-                    f"network.{name}[{codes[a]}][{codes[b]}]: expected a positive whole number, got {arr[a, b]}"
+                    f"network.{name}[{codes[a]}][{codes[b]}]: expected a whole number in 1..{top}, got {arr[a, b]}"
                 )
         names = tuple(str(n) for n in self.names) if self.names else codes
         if len(names) != k:
@@ -204,8 +226,8 @@ class Timetable:
     days: int
 
     def __post_init__(self):
-        if not _is_int(self.days) or self.days < 1:
-            raise InstanceError(f"timetable.days: expected a whole number >= 1, got {self.days!r}")
+        if not _is_int(self.days) or not 1 <= self.days <= MAX_DAYS:
+            raise InstanceError(f"timetable.days: expected a whole number in 1..{MAX_DAYS}, got {self.days!r}")
         ids = tuple(str(i) for i in self.ids)
         n = len(ids)
         if n == 0:
@@ -229,8 +251,8 @@ class Timetable:
                 raise InstanceError(f"{where}: station index out of range 0..{k - 1}")
             if o[i] == d[i]:
                 raise InstanceError(f"{where}: origin equals destination {self.network.codes[o[i]]!r}")
-            if km[i] <= 0:
-                raise InstanceError(f"{where}: km: expected a positive whole number, got {km[i]}")
+            if not 0 < km[i] <= MAX_KM:
+                raise InstanceError(f"{where}: km: expected a whole number in 1..{MAX_KM}, got {km[i]}")
             if dep[i] < 0 or dep[i] > period:
                 raise InstanceError(f"{where}: departure {dep[i]} outside the period 0..{period}")
             if arr[i] <= dep[i]:
@@ -428,10 +450,11 @@ class Params:
             stations = (station,)
         object.__setattr__(self, "maintenance_station", station)
         object.__setattr__(self, "maintenance_stations", stations)
-        for name, lo in (("maintenance_minutes", 0), ("l_max_km", 1), ("min_turnaround", 0), ("threshold", 0)):
+        for name, lo, hi in (("maintenance_minutes", 0, MAX_PERIOD), ("l_max_km", 1, MAX_L_MAX_KM),
+                             ("min_turnaround", 0, MAX_PERIOD), ("threshold", 0, MAX_THRESHOLD)):
             v = getattr(self, name)
-            if not _is_int(v) or v < lo:
-                raise InstanceError(f"params.{name}: expected a whole number >= {lo}, got {v!r}")
+            if not _is_int(v) or not lo <= v <= hi:
+                raise InstanceError(f"params.{name}: expected a whole number in {lo}..{hi}, got {v!r}")
         if self.maintenance_rule not in MAINTENANCE_RULES:
             raise InstanceError(
                 f"params.maintenance_rule: expected one of {', '.join(map(repr, MAINTENANCE_RULES))}, "

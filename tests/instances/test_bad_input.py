@@ -104,3 +104,58 @@ def test_the_interval_file_loads_and_needs_its_rule(tmp_path):
 def test_good_files_convert(tmp_path):
     assert main(["convert", str(DATA / "good.csv"), *CSV_OPTS, "--out", str(tmp_path / "g.json")]) == 0
     assert load_instance(tmp_path / "g.json").timetable == load_instance(DATA / "good.json").timetable
+
+
+# --- the documented ranges of the numeric fields (rsbench.instances.model, issue 17) --------------
+
+import json  # noqa: E402
+
+from rsbench.instances.generator import generate_sized  # noqa: E402
+from rsbench.instances.io import instance_to_json  # noqa: E402
+from rsbench.instances.model import MAX_DAYS, MAX_KM, MAX_L_MAX_KM, MAX_PERIOD, MAX_THRESHOLD  # noqa: E402
+
+
+def _edited(tmp_path, edit) -> Path:
+    obj = instance_to_json(generate_sized(20, 3, seed=1))
+    edit(obj)
+    path = tmp_path / "x.json"
+    path.write_text(json.dumps(obj))
+    return path
+
+
+def _set_km(obj, v):
+    obj["network"] = {"stations": ["KOE", "MUC", "BER"], "km": [[0, v, 600], [v, 0, 600], [600, 600, 0]],
+                      "minutes": [[0, 300, 300], [300, 0, 300], [300, 300, 0]]}
+
+
+@pytest.mark.parametrize("edit, words", [
+    (lambda o: o.update(days=MAX_DAYS + 1), ["days", f"1..{MAX_DAYS}", f"got {MAX_DAYS + 1}"]),
+    (lambda o: o.update(days=10**15), ["days", f"1..{MAX_DAYS}"]),
+    (lambda o: o["trips"][3].update(km=MAX_KM + 1), ["trips[3]", "km", f"1..{MAX_KM}"]),
+    (lambda o: o["trips"][0].update(km=9_999_999_999_999_999), ["trips[0]", "km", f"1..{MAX_KM}"]),
+    (lambda o: o["params"].update(l_max_km=MAX_L_MAX_KM + 1), ["params.l_max_km", f"1..{MAX_L_MAX_KM}"]),
+    (lambda o: o["params"].update(maintenance_minutes=MAX_PERIOD + 1), ["params.maintenance_minutes", f"0..{MAX_PERIOD}"]),
+    (lambda o: o["params"].update(min_turnaround=10**16 - 1), ["params.min_turnaround", f"0..{MAX_PERIOD}"]),
+    (lambda o: o["params"].update(threshold=MAX_THRESHOLD + 1), ["params.threshold", f"0..{MAX_THRESHOLD}"]),
+    (lambda o: _set_km(o, MAX_KM + 1), ["network.km[KOE][MUC]", f"1..{MAX_KM}"]),
+])
+def test_numbers_outside_their_range_are_refused_on_load(tmp_path, edit, words):
+    path = _edited(tmp_path, edit)
+    with pytest.raises(InstanceError) as err:
+        load_instance(path)
+    for w in ["x.json", *words]:
+        assert w in str(err.value)
+
+
+def test_the_largest_values_in_range_load(tmp_path):
+    def edit(o):
+        o["params"].update(l_max_km=MAX_L_MAX_KM, threshold=MAX_THRESHOLD, maintenance_minutes=MAX_PERIOD)
+        o["trips"][0].update(km=MAX_KM)
+    inst = load_instance(_edited(tmp_path, edit))
+    assert inst.params.l_max_km == MAX_L_MAX_KM and int(inst.timetable.km.max()) == MAX_KM
+
+
+def test_the_generator_caps_days_before_allocating():
+    with pytest.raises(InstanceError, match=rf"days: expected a whole number in 1\.\.{MAX_DAYS}, got 300000000"):
+        generate_sized(100, 5, days=300_000_000)
+    assert generate_sized(20, 3, seed=0, days=MAX_DAYS).timetable.days == MAX_DAYS

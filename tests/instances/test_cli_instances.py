@@ -119,7 +119,7 @@ def test_generate_with_parameter_flags(tmp_path, capsys):
     assert inst.timetable == generate_sized(60, 5, seed=0, days=7, params=inst.params).timetable
     for bad, message in (
         (["--maintenance-station", "KOE", "--maintenance-stations", "HAM,KOE"], "differs from the first"),
-        (["--l-max-km", "0"], "--l-max-km: expected a whole number >= 1"),
+        (["--l-max-km", "0"], "--l-max-km: expected a whole number in 1.."),
         (["--maintenance-stations", "HAM,XYZ"], "'XYZ' is not among the hubs"),
     ):
         assert main(["generate", "--trips", "20", "--stations", "5", *bad, "--out", str(tmp_path / "x.json")]) == 2
