@@ -19,9 +19,11 @@ State of one search (one start station ``s``), all preallocated numpy arrays:
   are used by the rule ``"interval"`` only), and ``cfg_n`` (D + 1,);
 - the output buffers ``out_*`` (one row per cycle) and ``out_legs``.
 
-:func:`run` (one per maintenance rule, in :data:`KERNELS`) advances the search by at most ``step_limit`` successor
-examinations and returns a status, so that the Python driver can check
-budgets, grow full buffers and update a progress bar between calls.
+:func:`run` (one per maintenance rule, in :data:`KERNELS`) advances the search by about ``step_limit`` successor
+examinations (a departure skipped by the km bound counts as one, so the
+work of a call is bounded by ``step_limit`` plus one station's departures)
+and returns a status, so that the Python driver can check budgets, grow
+full buffers and update a progress bar between calls.
 """
 
 from __future__ import annotations
@@ -385,6 +387,8 @@ def _kernels(interval: bool):
             room = lmax - used
             while q < hi and KR[q] > room:
                 q += 1
+            # each skipped departure counts as a step: the skips of one slice can run to n per step
+            steps += q - pos[d]
             pos[d] = q
             if q < hi:
                 j = succ_trip[q]

@@ -98,9 +98,12 @@ also cuts prefixes that can no longer get home in time.
 
 The compiled loop is in :mod:`rsbench.formulations._enumerate_core` (numba,
 ``cache=True``: the first call in a fresh environment compiles for a few
-seconds). It runs in slices of :data:`STEP_SLICE` successor examinations;
-between slices the driver checks the budgets, grows the output buffers and
-updates the progress bar.
+seconds). It runs in slices of at most :data:`STEP_SLICE` successor
+examinations (a departure skipped by the km bound counts as one), halved
+while a slice takes over :data:`SLICE_SECONDS` and grown back after; between
+slices the driver checks the budgets, grows the output buffers and updates
+the progress bar. So a time budget ends the run about one slice after it
+is used up.
 
 Complexity: proportional to the number of prefixes within the km bound,
 times the out-degree of a station; memory linear in the pool.
@@ -132,10 +135,12 @@ from ..instances.model import Params, Timetable
 from . import _enumerate_core as core
 from .pool import CyclePool
 
-__all__ = ["enumerate_cycles", "EnumerationBudgetError", "STEP_SLICE", "warm_up"]
+__all__ = ["enumerate_cycles", "EnumerationBudgetError", "STEP_SLICE", "SLICE_SECONDS", "warm_up"]
 
-#: successor examinations per call of the compiled loop (about 10-50 ms)
+#: successor examinations per call of the compiled loop, at most (about 10-50 ms)
 STEP_SLICE = 1 << 20
+#: the driver shrinks a slice when one call takes longer than this (seconds), and grows it back
+SLICE_SECONDS = 0.05
 
 
 class EnumerationBudgetError(Exception):
@@ -272,8 +277,9 @@ def enumerate_cycles(
         cycles are found.
     max_seconds : float, optional
         Raise :class:`EnumerationBudgetError` once the enumeration has run
-        this long (checked between slices of :data:`STEP_SLICE` steps; the
-        clock starts after the kernels are compiled or loaded).
+        this long (checked between slices of at most :data:`STEP_SLICE`
+        steps, each about :data:`SLICE_SECONDS`; the clock starts after the
+        kernels are compiled or loaded).
     progress : bool
         Show a tqdm progress bar on stderr (steps are start stations and
         their first legs).
@@ -364,6 +370,7 @@ def enumerate_cycles(
         first_legs = int(succ_ptr[-1]) + (K if mode == 2 else 0) * K
         bar = tqdm(total=first_legs, desc=f"cycles (mode {mode})", unit="first leg", file=sys.stderr)
     no_limit = np.iinfo(i64).max
+    slice_steps = STEP_SLICE
     init_search, run = core.KERNELS[interval]
     try:
         for s in range(K):
@@ -380,13 +387,15 @@ def enumerate_cycles(
             init_search(s, mode, K, is_h, M, succ_ptr, succ_dep, st, station, fkm, ekm, nfull, pos, emp, cfg, cfg_n)
             shown = 0
             while True:
+                t_call = time.perf_counter()
                 status = run(
                     s, mode, K, is_h, M, turn, lmax, P,
                     succ_ptr, succ_trip, succ_dep,
                     t_dest, t_dep, t_arr, t_km, e_km, e_min, lb, lbm, h_empty_back, R, RH, SM, SMH, KR,
                     st, station, fkm, ekm, nfull, pos, emp, path, cfg, cfg_n,
-                    *out, no_limit if max_cycles is None else max_cycles, STEP_SLICE,
+                    *out, no_limit if max_cycles is None else max_cycles, slice_steps,
                 )
+                slice_steps = _next_slice(slice_steps, time.perf_counter() - t_call)
                 if status == core.CFG_OVERFLOW and interval:
                     # more non-dominated configurations than the array holds: grow it, redo this start
                     cfg = np.zeros((D + 1, 2 * cfg.shape[1], core.N_FIELDS), dtype=i64)
@@ -407,21 +416,35 @@ def enumerate_cycles(
                     shown = done
                 if status == core.DONE:
                     break
+                if status == core.LIMIT:
+                    raise EnumerationBudgetError(int(st[1]) + 1, max_cycles, max_seconds, time.perf_counter() - t0)
+                if max_seconds is not None and time.perf_counter() - t0 > max_seconds:
+                    raise EnumerationBudgetError(int(st[1]), max_cycles, max_seconds, time.perf_counter() - t0)
                 if status == core.FULL:
                     out = _grow(out, int(st[1]), int(st[2]), D)
                     continue
-                if status == core.LIMIT:
-                    raise EnumerationBudgetError(int(st[1]) + 1, max_cycles, max_seconds, time.perf_counter() - t0)
                 if status == core.CFG_OVERFLOW:  # pragma: no cover - would be a bug
                     raise RuntimeError("enumerate_cycles: more configurations per prefix than expected")
-                if max_seconds is not None and time.perf_counter() - t0 > max_seconds:
-                    raise EnumerationBudgetError(int(st[1]), max_cycles, max_seconds, time.perf_counter() - t0)
             if max_seconds is not None and time.perf_counter() - t0 > max_seconds and s < K - 1:
                 raise EnumerationBudgetError(int(st[1]), max_cycles, max_seconds, time.perf_counter() - t0)
     finally:
         if bar is not None:
             bar.close()
     return _assemble(timetable, mode, out, int(st[1]), int(st[2]), stops)
+
+
+def _next_slice(steps: int, seconds: float) -> int:
+    """The step limit of the next call: halved while a call takes over :data:`SLICE_SECONDS`, else regrown.
+
+    The work per step varies (a step may write a long cycle, or skip many
+    departures), so a fixed slice could run for seconds past a time
+    budget; a short slice only costs the Python call between them.
+    """
+    if seconds > SLICE_SECONDS:
+        return max(1 << 10, steps // 2)
+    if seconds < SLICE_SECONDS / 4:
+        return min(STEP_SLICE, steps * 2)
+    return steps
 
 
 def _fill_stops(stops, out, n_rows: int, args) -> tuple:
