@@ -174,6 +174,12 @@ def _network_from_json(obj, where: str) -> Network:
 
 
 def _trip_from_json(t, where: str) -> Trip:
+    if type(t) is dict:  # the common case in one pass; anything else is named below
+        tid, o, d = t.get("id"), t.get("origin"), t.get("destination")
+        dep, arr, km = t.get("departure"), t.get("arrival"), t.get("km")
+        if (type(tid) is str and tid and tid == tid.strip() and type(o) is str and type(d) is str
+                and type(dep) is int and type(arr) is int and type(km) is int and min(dep, arr, km) >= 0):
+            return Trip(tid, o, d, dep, arr, km)
     if not isinstance(t, dict):
         raise InstanceError(f"{where}: expected an object")
     tid = _require(t, "id", where)

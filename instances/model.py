@@ -240,7 +240,17 @@ class Timetable:
         k = self.network.n_stations
         o, d = arrays["origin"], arrays["destination"]
         dep, arr, km = arrays["departure"], arrays["arrival"], arrays["km"]
-        for i, tid in enumerate(ids):
+        bad = (o < 0) | (o >= k) | (d < 0) | (d >= k) | (o == d) | (km <= 0) | (km > MAX_KM)
+        bad |= (dep < 0) | (dep > period) | (arr <= dep) | (arr > period)
+        if not bad.any():
+            seen = dict(zip(ids, range(n)))
+            if len(seen) == n and "" not in seen:
+                ids_ok = True
+            else:
+                seen, ids_ok = {}, False
+        else:
+            ids_ok = False
+        for i, tid in enumerate(() if ids_ok else ids):  # the first bad trip, named as it comes
             where = f"trip {tid!r} (#{i})"
             if not tid:
                 raise InstanceError(f"trip #{i}: empty trip id")
@@ -268,13 +278,19 @@ class Timetable:
     @classmethod
     def from_trips(cls, network: Network, trips: Iterable[Trip], days: int) -> "Timetable":
         trips = list(trips)
-        for i, t in enumerate(trips):
-            for fld in ("departure", "arrival", "km"):
-                v = getattr(t, fld)
-                if not _is_int(v):
-                    raise InstanceError(f"trip {t.id!r} (#{i}): {fld}: expected a whole number, got {v!r}")
-        origin, dest = [], []
-        for i, t in enumerate(trips):
+        values = {fld: [getattr(t, fld) for t in trips] for fld in ("departure", "arrival", "km")}
+        if not all(set(map(type, v)) <= {int} for v in values.values()):  # else name the first bad one
+            for i, t in enumerate(trips):
+                for fld in ("departure", "arrival", "km"):
+                    v = getattr(t, fld)
+                    if not _is_int(v):
+                        raise InstanceError(f"trip {t.id!r} (#{i}): {fld}: expected a whole number, got {v!r}")
+        index = network._index
+        origin = [index.get(t.origin) for t in trips]
+        dest = [index.get(t.destination) for t in trips]
+        if None in origin or None in dest:
+            origin, dest = [], []
+        for i, t in enumerate(trips if not origin else ()):
             for fld, out in (("origin", origin), ("destination", dest)):
                 code = getattr(t, fld)
                 if code not in network:
@@ -287,9 +303,9 @@ class Timetable:
             tuple(t.id for t in trips),
             np.array(origin, dtype=np.int64),
             np.array(dest, dtype=np.int64),
-            np.array([t.departure for t in trips], dtype=np.int64),
-            np.array([t.arrival for t in trips], dtype=np.int64),
-            np.array([t.km for t in trips], dtype=np.int64),
+            np.array(values["departure"], dtype=np.int64),
+            np.array(values["arrival"], dtype=np.int64),
+            np.array(values["km"], dtype=np.int64),
             days,
         )
 
