@@ -188,3 +188,17 @@ def test_linear_dp_matches_the_quadratic_one(rule, lmax, mm, tau, stations, seed
         assert np.array_equal(_exact_serviceable_interval(inst, cap=1), slow)  # grown fronts, same answer
     assert np.array_equal(fast, slow)
     assert 0 < int(fast.sum()) < inst.timetable.n_trips  # both answers occur
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rule, lmax, mm, tau, stations", TIGHT)
+def test_linear_dp_matches_the_quadratic_one_on_3000_trips(rule, lmax, mm, tau, stations):
+    inst = generate_sized(3000, 13, seed=7, days=2)
+    params = inst.params.replace(l_max_km=lmax, maintenance_minutes=mm, min_turnaround=tau,
+                                 maintenance_stations=stations, maintenance_rule=rule)
+    inst = inst.replace(params=params)
+    if rule == "once":
+        fast, slow = _exact_serviceable(inst), quadratic_once(inst)
+    else:
+        fast, slow = _exact_serviceable_interval(inst), quadratic_interval(inst)
+    assert np.array_equal(fast, slow)
