@@ -361,7 +361,7 @@ def _sorted_trip_arrays(inst: Instance):
     return order, arrays
 
 
-def _exact_serviceable(inst: Instance) -> np.ndarray:
+def _exact_serviceable(inst: Instance, core=None) -> np.ndarray:
     """Exact under the rule "once": for every trip, whether some feasible mode-2 cycle contains it.
 
     Dynamic programme over the trips in departure order. After a scheduled
@@ -375,13 +375,14 @@ def _exact_serviceable(inst: Instance) -> np.ndarray:
     serviceable iff for some ``s``: ``pre[s, f1, i] + suf[s, f2, i] <=
     l_max`` with ``f1 or f2``. ``O(n log n + K^3 |H| n)`` time (numba; see the module docstring), ``O(K n)``
     memory. (Under "interval" a sufficient check: a "once" cycle is an
-    "interval" cycle.)
+    "interval" cycle.) ``core``: the kernel, default the near-linear one
+    (the tests pass the quadratic reference of ``tests/oracles``).
     """
     tt = inst.timetable
     net = tt.network
     p = inst.params
     order, (o, d, dep, arr, tkm) = _sorted_trip_arrays(inst)
-    ok_sorted = _serviceable_core(
+    ok_sorted = (core or _serviceable_core)(
         o, d, dep, arr, tkm,
         np.ascontiguousarray(net.km),
         np.ascontiguousarray(net.minutes),
@@ -580,26 +581,14 @@ def _extend_suffixes(sQ0, sf, sl, sn, slot, Q0, qf, ql, qn, j, kind, a, b, lmax)
 
 
 @numba.njit(cache=True)
-def _interval_core(o, d, dep, arr, tkm, conn, start, end, period, lmax, cap):
-    """Whether each trip (sorted by departure) lies on an "interval" cycle; see ``_exact_serviceable_interval``.
+def _interval_ends(o, d, dep, arr, tkm, start, end, period, lmax, P0, ph, pt, pn, Q0, qf, ql, qn):
+    """The one-trip prefixes (from stop 0 to each trip) and suffixes (after it to the period's end).
 
-    Returns ``(ok, status)``; status ``_OVERFLOW`` when a front needs more
-    than ``cap`` labels.
+    ``False`` when a front is full.
     """
     n = o.shape[0]
-    K = conn.shape[0]
-    Q = conn.shape[2]
-    ok = np.zeros(n, dtype=np.bool_)
-    # prefixes: P0 unmaintained km; front (h, t)
-    P0 = np.full((K, n), INF, dtype=np.int64)
-    ph = np.zeros((K, n, cap), dtype=np.int64)
-    pt = np.zeros((K, n, cap), dtype=np.int64)
-    pn = np.zeros((K, n), dtype=np.int64)
-    # suffixes: Q0 unmaintained km; front (f, l): km to the first stop, from the last one
-    Q0 = np.full((K, n), INF, dtype=np.int64)
-    qf = np.zeros((K, n, cap), dtype=np.int64)
-    ql = np.zeros((K, n, cap), dtype=np.int64)
-    qn = np.zeros((K, n), dtype=np.int64)
+    K = start.shape[0]
+    Q = start.shape[2]
     for j in range(n):
         y = o[j]
         for s in range(K):
@@ -612,7 +601,7 @@ def _interval_core(o, d, dep, arr, tkm, conn, start, end, period, lmax, cap):
                         P0[s, j] = min(P0[s, j], a + tkm[j])
                 elif b + tkm[j] <= lmax:
                     if not _front_add(ph, pt, pn, s, j, a, b + tkm[j]):
-                        return ok, _OVERFLOW
+                        return False
         x = d[j]
         for s in range(K):
             for q in range(Q):
@@ -622,7 +611,63 @@ def _interval_core(o, d, dep, arr, tkm, conn, start, end, period, lmax, cap):
                 if kind == 0:
                     Q0[s, j] = min(Q0[s, j], a)
                 elif not _front_add(qf, ql, qn, s, j, a, b):
-                    return ok, _OVERFLOW
+                    return False
+    return True
+
+
+@numba.njit(cache=True)
+def _label_arrays(K, n, cap):
+    """Per start and trip: prefixes ``P0`` (unmaintained km) and the front ``(h, t)``; suffixes ``Q0`` and ``(f, l)``."""
+    # prefixes: P0 unmaintained km; front (h, t)
+    P0 = np.full((K, n), INF, dtype=np.int64)
+    ph = np.zeros((K, n, cap), dtype=np.int64)
+    pt = np.zeros((K, n, cap), dtype=np.int64)
+    pn = np.zeros((K, n), dtype=np.int64)
+    # suffixes: Q0 unmaintained km; front (f, l): km to the first stop, from the last one
+    Q0 = np.full((K, n), INF, dtype=np.int64)
+    qf = np.zeros((K, n, cap), dtype=np.int64)
+    ql = np.zeros((K, n, cap), dtype=np.int64)
+    qn = np.zeros((K, n), dtype=np.int64)
+    return P0, ph, pt, pn, Q0, qf, ql, qn
+
+
+@numba.njit(cache=True)
+def _interval_ok(ok, P0, ph, pt, pn, Q0, qf, ql, qn, lmax):
+    """Set ``ok[j]`` when a prefix through trip ``j`` and a suffix after it close a cycle."""
+    n = ok.shape[0]
+    K = P0.shape[0]
+    # trip j on a cycle from s: a prefix through j and a suffix after it, with a maintenance stop
+    for j in range(n):
+        for s in range(K):
+            if ok[j]:
+                break
+            p0 = P0[s, j]
+            q0 = Q0[s, j]
+            for i in range(qn[s, j]):
+                if ql[s, j, i] + p0 + qf[s, j, i] <= lmax:
+                    ok[j] = True
+            for i in range(pn[s, j]):
+                if pt[s, j, i] + q0 + ph[s, j, i] <= lmax:
+                    ok[j] = True
+                for i2 in range(qn[s, j]):
+                    if pt[s, j, i] + qf[s, j, i2] <= lmax and ql[s, j, i2] + ph[s, j, i] <= lmax:
+                        ok[j] = True
+
+
+@numba.njit(cache=True)
+def _interval_core(o, d, dep, arr, tkm, conn, start, end, period, lmax, cap):
+    """Whether each trip (sorted by departure) lies on an "interval" cycle; see ``_exact_serviceable_interval``.
+
+    Returns ``(ok, status)``; status ``_OVERFLOW`` when a front needs more
+    than ``cap`` labels.
+    """
+    n = o.shape[0]
+    K = conn.shape[0]
+    Q = conn.shape[2]
+    ok = np.zeros(n, dtype=np.bool_)
+    P0, ph, pt, pn, Q0, qf, ql, qn = _label_arrays(K, n, cap)
+    if not _interval_ends(o, d, dep, arr, tkm, start, end, period, lmax, P0, ph, pt, pn, Q0, qf, ql, qn):
+        return ok, _OVERFLOW
     # one aggregate per gap option (x, y, q), slot (x * K + y) * Q + q, over the trips that reach it in time
     S = K * K * Q
     aV = np.full((K, S), INF, dtype=np.int64)
@@ -679,26 +724,11 @@ def _interval_core(o, d, dep, arr, tkm, conn, start, end, period, lmax, cap):
                 if not _extend_suffixes(aV, ah, at, an, slot, Q0, qf, ql, qn, j,
                                         conn[x, y, q, 1], conn[x, y, q, 2], conn[x, y, q, 3], lmax):
                     return ok, _OVERFLOW
-    # trip j on a cycle from s: a prefix through j and a suffix after it, with a maintenance stop
-    for j in range(n):
-        for s in range(K):
-            if ok[j]:
-                break
-            p0 = P0[s, j]
-            q0 = Q0[s, j]
-            for i in range(qn[s, j]):
-                if ql[s, j, i] + p0 + qf[s, j, i] <= lmax:
-                    ok[j] = True
-            for i in range(pn[s, j]):
-                if pt[s, j, i] + q0 + ph[s, j, i] <= lmax:
-                    ok[j] = True
-                for i2 in range(qn[s, j]):
-                    if pt[s, j, i] + qf[s, j, i2] <= lmax and ql[s, j, i2] + ph[s, j, i] <= lmax:
-                        ok[j] = True
+    _interval_ok(ok, P0, ph, pt, pn, Q0, qf, ql, qn, lmax)
     return ok, 0
 
 
-def _exact_serviceable_interval(inst: Instance, cap: int = 8) -> np.ndarray:
+def _exact_serviceable_interval(inst: Instance, cap: int = 8, core=None) -> np.ndarray:
     """Exact under the rule "interval": for every trip, whether some feasible mode-2 cycle contains it.
 
     As in the rule "once", after a scheduled trip ``j`` place and time are
@@ -716,6 +746,7 @@ def _exact_serviceable_interval(inst: Instance, cap: int = 8) -> np.ndarray:
     f`` and ``l + h`` are ``<= l_max`` (the cycle's stretch around the
     period's end is ``l + h``). ``O(n log n + K^2 Q n F)`` time for ``Q`` gap options
     and fronts of ``F`` labels (grown when full), ``O(K n F)`` memory.
+    ``core``: the kernel, as in :func:`_exact_serviceable`.
     """
     tt = inst.timetable
     p = inst.params
@@ -727,7 +758,7 @@ def _exact_serviceable_interval(inst: Instance, cap: int = 8) -> np.ndarray:
         for t in tables
     )
     while True:
-        ok_sorted, status = _interval_core(o, d, dep, arr, tkm, conn, start, end, tt.period, p.l_max_km, cap)
+        ok_sorted, status = (core or _interval_core)(o, d, dep, arr, tkm, conn, start, end, tt.period, p.l_max_km, cap)
         if status != _OVERFLOW:
             break
         cap *= 2

@@ -174,18 +174,22 @@ TIGHT = [
 ]
 
 
+def _fast_and_slow(inst):
+    """The near-linear and the quadratic programme of the instance's rule."""
+    if inst.params.maintenance_rule == "once":
+        return _exact_serviceable(inst), quadratic_once(inst)
+    return _exact_serviceable_interval(inst), quadratic_interval(inst)
+
+
 @pytest.mark.parametrize("seed", range(2))
 @pytest.mark.parametrize("rule, lmax, mm, tau, stations", TIGHT)
 def test_linear_dp_matches_the_quadratic_one(rule, lmax, mm, tau, stations, seed):
     inst = generate_sized(160, 6, seed=seed, days=1 + (rule == "interval"))
     params = inst.params.replace(l_max_km=lmax, maintenance_minutes=mm, min_turnaround=tau,
                                  maintenance_stations=stations, maintenance_rule=rule)
-    inst = inst.replace(params=params)
-    if rule == "once":
-        fast, slow = _exact_serviceable(inst), quadratic_once(inst)
-    else:
-        fast, slow = _exact_serviceable_interval(inst), quadratic_interval(inst)
-        assert np.array_equal(_exact_serviceable_interval(inst, cap=1), slow)  # grown fronts, same answer
+    fast, slow = _fast_and_slow(inst.replace(params=params))
+    if rule == "interval":
+        assert np.array_equal(_exact_serviceable_interval(inst.replace(params=params), cap=1), slow)  # grown fronts
     assert np.array_equal(fast, slow)
     assert 0 < int(fast.sum()) < inst.timetable.n_trips  # both answers occur
 
@@ -196,9 +200,5 @@ def test_linear_dp_matches_the_quadratic_one_on_3000_trips(rule, lmax, mm, tau, 
     inst = generate_sized(3000, 13, seed=7, days=2)
     params = inst.params.replace(l_max_km=lmax, maintenance_minutes=mm, min_turnaround=tau,
                                  maintenance_stations=stations, maintenance_rule=rule)
-    inst = inst.replace(params=params)
-    if rule == "once":
-        fast, slow = _exact_serviceable(inst), quadratic_once(inst)
-    else:
-        fast, slow = _exact_serviceable_interval(inst), quadratic_interval(inst)
+    fast, slow = _fast_and_slow(inst.replace(params=params))
     assert np.array_equal(fast, slow)

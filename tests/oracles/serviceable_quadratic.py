@@ -11,7 +11,8 @@ import numba
 import numpy as np
 
 from rsbench.instances.checks import (
-    INF, _OVERFLOW, _CONN, _END, _START, _front_add, _gap_option, _gap_options, _sorted_trip_arrays,
+    INF, _OVERFLOW, _exact_serviceable, _exact_serviceable_interval, _front_add, _gap_option, _extend_prefixes,
+    _interval_ends, _interval_ok, _label_arrays,
 )
 
 __all__ = ["quadratic_once", "quadratic_interval"]
@@ -145,35 +146,6 @@ def _serviceable_core(o, d, dep, arr, tkm, ekm, emin, hs, mm, tau, period, lmax)
 
 
 @numba.njit(cache=True)
-def _extend_prefixes(P0, ph, pt, pn, j, j2, kind, a, b, w, lmax):
-    """Prefixes through trip ``j``, then a gap option ``(kind, a, b)`` and trip ``j2`` of ``w`` km.
-
-    Without maintenance in the gap the km add up; through one the first
-    stop is in the gap (from ``P0``) or earlier (the least head whose tail
-    reaches the gap within ``l_max``), and the tail restarts at ``b + w``.
-    ``False`` when a front is full.
-    """
-    for s in range(P0.shape[0]):
-        if kind == 0:
-            if P0[s, j] + a + w <= lmax:
-                P0[s, j2] = min(P0[s, j2], P0[s, j] + a + w)
-            for i in range(pn[s, j]):
-                t2 = pt[s, j, i] + a + w
-                if t2 <= lmax and not _front_add(ph, pt, pn, s, j2, ph[s, j, i], t2):
-                    return False
-        elif b + w <= lmax:
-            h = INF
-            if P0[s, j] + a <= lmax:
-                h = P0[s, j] + a  # the first maintenance stop is in this gap
-            for i in range(pn[s, j]):
-                if pt[s, j, i] + a <= lmax and ph[s, j, i] < h:
-                    h = ph[s, j, i]
-            if h < INF and not _front_add(ph, pt, pn, s, j2, h, b + w):
-                return False
-    return True
-
-
-@numba.njit(cache=True)
 def _extend_suffixes(Q0, qf, ql, qn, j, j2, kind, a, b, w, lmax):
     """Suffixes after trip ``j`` through a gap option ``(kind, a, b)`` and the suffixes after trip ``j2``.
 
@@ -201,48 +173,15 @@ def _extend_suffixes(Q0, qf, ql, qn, j, j2, kind, a, b, w, lmax):
 
 @numba.njit(cache=True)
 def _interval_core(o, d, dep, arr, tkm, conn, start, end, period, lmax, cap):
-    """Whether each trip (sorted by departure) lies on an "interval" cycle; see ``_exact_serviceable_interval``.
+    """The frozen quadratic "interval" programme: every pair ``j < j2`` through every gap option.
 
-    Returns ``(ok, status)``; status ``_OVERFLOW`` when a front needs more
-    than ``cap`` labels.
+    ``(ok, status)`` as in ``rsbench.instances.checks._interval_core``.
     """
-    n = o.shape[0]
-    K = conn.shape[0]
-    Q = conn.shape[2]
+    n, K, Q = o.shape[0], conn.shape[0], conn.shape[2]
     ok = np.zeros(n, dtype=np.bool_)
-    # prefixes: P0 unmaintained km; front (h, t)
-    P0 = np.full((K, n), INF, dtype=np.int64)
-    ph = np.zeros((K, n, cap), dtype=np.int64)
-    pt = np.zeros((K, n, cap), dtype=np.int64)
-    pn = np.zeros((K, n), dtype=np.int64)
-    # suffixes: Q0 unmaintained km; front (f, l): km to the first stop, from the last one
-    Q0 = np.full((K, n), INF, dtype=np.int64)
-    qf = np.zeros((K, n, cap), dtype=np.int64)
-    ql = np.zeros((K, n, cap), dtype=np.int64)
-    qn = np.zeros((K, n), dtype=np.int64)
-    for j in range(n):
-        y = o[j]
-        for s in range(K):
-            for q in range(Q):
-                kind, a, b = _gap_option(start, s, y, q, dep[j])
-                if kind < 0:
-                    continue
-                if kind == 0:
-                    if a + tkm[j] <= lmax:
-                        P0[s, j] = min(P0[s, j], a + tkm[j])
-                elif b + tkm[j] <= lmax:
-                    if not _front_add(ph, pt, pn, s, j, a, b + tkm[j]):
-                        return ok, _OVERFLOW
-        x = d[j]
-        for s in range(K):
-            for q in range(Q):
-                kind, a, b = _gap_option(end, x, s, q, period - arr[j])
-                if kind < 0:
-                    continue
-                if kind == 0:
-                    Q0[s, j] = min(Q0[s, j], a)
-                elif not _front_add(qf, ql, qn, s, j, a, b):
-                    return ok, _OVERFLOW
+    P0, ph, pt, pn, Q0, qf, ql, qn = _label_arrays(K, n, cap)
+    if not _interval_ends(o, d, dep, arr, tkm, start, end, period, lmax, P0, ph, pt, pn, Q0, qf, ql, qn):
+        return ok, _OVERFLOW
     # forward (a trip's successors depart after it, so they come later in this order), then backward
     for forward in (True, False):
         for step in range(n):
@@ -254,59 +193,20 @@ def _interval_core(o, d, dep, arr, tkm, conn, start, end, period, lmax, cap):
                     if kind < 0:
                         continue
                     if forward:
-                        fine = _extend_prefixes(P0, ph, pt, pn, j, j2, kind, a, b, tkm[j2], lmax)
+                        fine = _extend_prefixes(P0, ph, pt, pn, j, P0, ph, pt, pn, j2, kind, a, b, tkm[j2], lmax)
                     else:
                         fine = _extend_suffixes(Q0, qf, ql, qn, j, j2, kind, a, b, tkm[j2], lmax)
                     if not fine:
                         return ok, _OVERFLOW
-    # trip j on a cycle from s: a prefix through j and a suffix after it, with a maintenance stop
-    for j in range(n):
-        for s in range(K):
-            if ok[j]:
-                break
-            p0 = P0[s, j]
-            q0 = Q0[s, j]
-            for i in range(qn[s, j]):
-                if ql[s, j, i] + p0 + qf[s, j, i] <= lmax:
-                    ok[j] = True
-            for i in range(pn[s, j]):
-                if pt[s, j, i] + q0 + ph[s, j, i] <= lmax:
-                    ok[j] = True
-                for i2 in range(qn[s, j]):
-                    if pt[s, j, i] + qf[s, j, i2] <= lmax and ql[s, j, i2] + ph[s, j, i] <= lmax:
-                        ok[j] = True
+    _interval_ok(ok, P0, ph, pt, pn, Q0, qf, ql, qn, lmax)
     return ok, 0
 
 
 def quadratic_once(inst) -> np.ndarray:
     """Rule "once": whether each trip lies on a feasible mode-2 cycle (trip order)."""
-    tt, p, net = inst.timetable, inst.params, inst.network
-    order, (o, d, dep, arr, tkm) = _sorted_trip_arrays(inst)
-    ok_sorted = _serviceable_core(
-        o, d, dep, arr, tkm, np.ascontiguousarray(net.km), np.ascontiguousarray(net.minutes),
-        np.array(inst.maintenance_indices, dtype=np.int64), p.maintenance_minutes, p.min_turnaround,
-        tt.period, p.l_max_km,
-    )
-    ok = np.empty(tt.n_trips, dtype=bool)
-    ok[order] = ok_sorted
-    return ok
+    return _exact_serviceable(inst, core=_serviceable_core)
 
 
 def quadratic_interval(inst, cap: int = 8) -> np.ndarray:
     """Rule "interval": whether each trip lies on a feasible mode-2 cycle (trip order)."""
-    tt, p = inst.timetable, inst.params
-    order, (o, d, dep, arr, tkm) = _sorted_trip_arrays(inst)
-    tables = [_gap_options(inst, c) for c in (_CONN, _START, _END)]
-    width = max(t.shape[2] for t in tables)
-    conn, start, end = (
-        np.concatenate([t, np.full(t.shape[:2] + (width - t.shape[2], 4), -1, dtype=np.int64)], axis=2)
-        for t in tables
-    )
-    while True:
-        ok_sorted, status = _interval_core(o, d, dep, arr, tkm, conn, start, end, tt.period, p.l_max_km, cap)
-        if status != _OVERFLOW:
-            break
-        cap *= 2
-    ok = np.empty(tt.n_trips, dtype=bool)
-    ok[order] = ok_sorted
-    return ok
+    return _exact_serviceable_interval(inst, cap, core=_interval_core)
