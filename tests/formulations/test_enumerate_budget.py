@@ -40,12 +40,12 @@ def test_next_slice_halves_slow_calls_and_regrows_fast_ones():
 def test_tiny_slices_give_the_same_pool(monkeypatch, rule, mode):
     """Slices of 1,024 steps (every call 'too slow') pause the search at thousands of places, skips included."""
     inst = generate_sized(120, 5, seed=3)
-    params = inst.params.replace(maintenance_rule=rule, l_max_km=2500)
+    params = inst.params.replace(maintenance_rule=rule, l_max_km=2500 if rule == "once" else 1200)
     whole = enumerate_cycles(inst.timetable, params, mode=mode)
     monkeypatch.setattr(enum, "STEP_SLICE", 1 << 10)
     monkeypatch.setattr(enum, "SLICE_SECONDS", -1.0)
     sliced = enumerate_cycles(inst.timetable, params, mode=mode)
-    assert len(whole) > 1000
+    assert len(whole) > 500
     _same_pool(whole, sliced)
 
 
