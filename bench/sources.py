@@ -35,7 +35,7 @@ __all__ = ["ConfigError", "SourceSpec", "SOURCES", "register_source", "expand_in
            "MAX_DAYS", "MAX_TRIPS", "MAX_SEED"]
 
 #: largest ``days`` of a generated instance (ten years), here and in ``rsbench generate``
-MAX_DAYS = 3660
+from .instances.model import MAX_DAYS  # noqa: E402  (one cap for sources and the model)
 #: largest ``trips`` of a generated instance
 MAX_TRIPS = 10_000_000
 #: largest seed (numpy and every method take seeds below 2**63)

@@ -24,4 +24,12 @@ def test_banner_goes_to_stderr(tmp_path, to_file):
         p = subprocess.run([sys.executable, "-c", CODE], capture_output=True, text=True, check=True)
         stdout = p.stdout
     assert stdout == "ours\n"
-    assert "Running HiGHS" in p.stderr
+    if _prints_a_banner():  # highspy 1.16.0 prints one; 1.16.1 prints none
+        assert "Running HiGHS" in p.stderr
+
+
+def _prints_a_banner() -> bool:
+    """Whether this highspy prints its banner at all (a plain ``Highs()`` in a fresh process)."""
+    raw = subprocess.run([sys.executable, "-c", "import highspy; highspy.Highs()"], capture_output=True, text=True,
+                         check=True)
+    return "Running HiGHS" in raw.stdout + raw.stderr
