@@ -11,8 +11,10 @@ forked child: killed ``S`` wall seconds after it *starts* (record status
 ``limit``, "run timeout"), or refused memory past ``G`` GiB of address space
 (a ``MemoryError`` becomes an ``error`` record). The child first imports the
 method and compiles its kernels on a tiny instance
-(:func:`rsbench.solvers.warmup.warm_up`) and only then starts the clock, so
-a timeout never counts imports or JIT compilation. A child that dies (say,
+(:func:`rsbench.solvers.warmup.warm_up`) and only then caps its memory and
+starts the clock, so neither a timeout nor the memory cap counts imports
+or JIT compilation (on an empty numba cache, LLVM under a 2 GiB cap aborted
+with "Unable to allocate section memory"). A child that dies (say,
 killed by the kernel's OOM killer) gives an ``error`` record with its exit
 code, never a crash of the sweep.
 
@@ -198,12 +200,6 @@ def _child(spec_dict: dict, conn, parent: int) -> None:
     try:
         die_with_parent(parent)
         spec = RunSpec.from_dict(spec_dict)
-        gb = spec.options.get(MEMORY_OPTION)
-        if gb is not None:
-            import resource
-
-            cap = int(float(gb) * 2**30)
-            resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
         if not _check_available(spec):
             try:
                 from .solvers.warmup import warm_up
@@ -211,6 +207,12 @@ def _child(spec_dict: dict, conn, parent: int) -> None:
                 warm_up(spec.method, _method_options(spec))
             except Exception:  # noqa: BLE001 - the run itself reports what fails
                 pass
+        gb = spec.options.get(MEMORY_OPTION)
+        if gb is not None:  # after the warm-up: LLVM compiling numba kernels is not the run's memory
+            import resource
+
+            cap = int(float(gb) * 2**30)
+            resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
         conn.send("ready")
         conn.send(_execute_here(spec))
     finally:
