@@ -13,6 +13,7 @@ status and message.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -32,9 +33,14 @@ def _fmt(v, spec: str = ",.0f") -> str:
 
 def hybrid_table(records: list[Record]) -> str:
     """The Markdown tables of the report (one per instance)."""
+    # a killed run learnt nothing about its instance: name it like the other runs of the same source
+    names: dict[str, str] = {}
+    for rec in records:
+        if rec.instance_info.get("name"):
+            names.setdefault(json.dumps(rec.spec.instance, sort_keys=True), str(rec.instance_info["name"]))
     by_inst: dict[str, list[Record]] = defaultdict(list)
     for rec in records:
-        by_inst[_instance_name(rec)].append(rec)
+        by_inst[names.get(json.dumps(rec.spec.instance, sort_keys=True)) or _instance_name(rec)].append(rec)
     out = []
     for name in sorted(by_inst):
         recs = by_inst[name]

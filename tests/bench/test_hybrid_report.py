@@ -28,3 +28,10 @@ def test_gaps_are_to_the_reference_bound_and_failures_keep_their_message(tmp_pat
     assert main([str(path)]) == 0
     assert (tmp_path / "results.md").read_text().count("| dnc | priced |") == 1
     assert main([str(tmp_path / "missing.jsonl")]) == 2
+
+
+def test_a_killed_run_is_listed_under_its_instance():
+    killed = Record(RunSpec({"preset": "paper-190", "seed": 0}, "ilp-highs", 0, {"pool": "priced"}), "limit",
+                    wall_seconds=900.0, message="did not finish within the run timeout of 900 s (killed)")
+    text = hybrid_table([_rec("colgen", "optimal", 6927, 6927), killed])
+    assert text.count("### ") == 1 and "| ilp-highs | priced |" in text
