@@ -33,7 +33,7 @@ ci-fresh:
 	if [ -d ../shared ]; then ln -s "$$(cd ../shared && pwd)" "$$tmp/shared"; fi; \
 	mkdir "$$tmp/numba-cache"; start=$$(date +%s); \
 	cd "$$tmp/rsbench" && NUMBA_CACHE_DIR="$$tmp/numba-cache" $(MAKE) --no-print-directory test PY=$(PY); \
-	echo "ci-fresh: passed in $$(( $$(date +%s) - start )) s (fresh clone of $$(git -C "$(CURDIR)" rev-parse --short HEAD), empty numba cache)"
+	echo "ci-fresh: passed in $$(( $$(date +%s) - start )) s (fresh clone of $$(git -C "$$tmp/rsbench" rev-parse --short HEAD), empty numba cache)"
 
 # Passive OpenMP waiting for every runtime in the process (ours and the simulator
 # peers alike): on a shared 2-core host, spinning waits cost the simulator 2.7x.
