@@ -22,7 +22,9 @@ is skipped with the reason.
 
 ``build NAME`` runs the entry's recorded ``source`` command into the
 library folder, through a temporary file renamed only when its sha256 is
-the recorded one.
+the recorded one; for an entry from real data it then runs the entry's
+``command`` to make the plan and its record (not committed: they carry the
+data's trip ids), which ``check`` otherwise reports as not built.
 
 Exit status: 0 every check passed (skipped entries say why) or every file
 was built; 1 a check failed, or a build's sha256 differed or its data is
@@ -74,7 +76,7 @@ def run_build(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .cli import BadInput
-    from .library import LibraryError, build_entry, default_data_dir
+    from .library import LibraryError, build_entry, build_plan, default_data_dir
 
     if bool(args.names) == bool(args.all):
         raise BadInput("build: expected instance names or --all, not both")
@@ -91,6 +93,12 @@ def run_build(args: argparse.Namespace) -> int:
             failed += 1
             continue
         print(f"built {lib.root / e.file}: sha256 {sha} as recorded")
+        if e.plan_generated:  # its plan is the data's too: made by the entry's command
+            try:
+                print(f"built {build_plan(e, lib)} by: {e.command}")
+            except LibraryError as exc:
+                print(f"FAIL {exc}", file=sys.stderr)
+                failed += 1
     return 1 if failed else 0
 
 

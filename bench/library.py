@@ -10,8 +10,11 @@ with the reference values to compare against:
   by the entry's recorded ``source`` command and checked against its
   recorded sha256 (``rsbench library build NAME``);
 - ``NAME.plan.json``, the best known plan (the project's plan format),
-  always committed, and ``NAME.plan.record.json``, the record of the run
-  that made it (``rsbench solve``'s).
+  and ``NAME.plan.record.json``, the record of the run that made it
+  (``rsbench solve``'s): committed, except for an entry derived from real
+  data (``requires``), whose plan (its trip ids) is as much the data as
+  the instance is: ``rsbench library build NAME`` makes it by the entry's
+  ``command``, and until then the check says the plan is not built.
 
 An entry's reference values are its best known plan's empty km
 ``z`` (``best_known``) and trains, and a proven lower bound ``b`` on the
@@ -150,6 +153,11 @@ class Entry:
     requires: str | None = None
     licence: str | None = None
     mode1_note: str | None = None
+
+    @property
+    def plan_generated(self) -> bool:
+        """The plan (and its record) is made by ``command``, not committed: the entry comes from real data."""
+        return self.requires is not None
 
     @property
     def gap(self) -> float:
@@ -392,6 +400,27 @@ def build_entry(entry: Entry, out: str | os.PathLike, data_dir: str | os.PathLik
         tmp.unlink(missing_ok=True)
 
 
+def build_plan(entry: Entry, lib: Library) -> Path:
+    """Run the entry's ``command`` (:func:`solve_command`) on its built instance; returns the plan file.
+
+    ``rsbench solve --out`` writes plan and record together, atomically.
+    """
+    from .cli import main
+
+    inst, plan = lib.root / entry.file, lib.root / entry.plan
+    if not inst.exists():
+        raise LibraryError(f"{entry.name}: {inst} is not built; build the instance first")
+    argv = shlex.split(solve_command(entry))[1:]
+    argv[1] = str(inst)
+    argv[argv.index("--out") + 1] = str(plan)
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        rc = main(argv)
+    if rc != 0 or not plan.exists():
+        raise LibraryError(f"{entry.name}: {entry.command} exited {rc} without a plan: {err.getvalue().strip()}")
+    return plan
+
+
 # ---------------------------------------------------------------- checking
 def _instance_file(entry: Entry, lib: Library, data_dir: Path, scratch: Path, out: Outcome) -> Path | None:
     """The instance file whose sha256 matches the entry (generated into ``scratch`` if absent)."""
@@ -517,7 +546,9 @@ def check_entry(entry: Entry, lib: Library, *, data_dir: str | os.PathLike | Non
     if entry.command != solve_command(entry):
         out.fail(f"command: {entry.command!r}; expected {solve_command(entry)!r} "
                  "(from the fields method, seed, options)")
-    _check_record(entry, lib, out)
+    unbuilt = entry.plan_generated and not (lib.root / entry.plan).exists()
+    if not unbuilt:
+        _check_record(entry, lib, out)
     data = Path(data_dir) if data_dir is not None else default_data_dir(lib)
     with tempfile.TemporaryDirectory(prefix="rsbench-library-", dir=scratch) as tmp:
         path = _instance_file(entry, lib, data, Path(tmp), out)
@@ -532,6 +563,15 @@ def check_entry(entry: Entry, lib: Library, *, data_dir: str | os.PathLike | Non
     for key, got in (("trips", tt.n_trips), ("stations", tt.network.n_stations), ("days", tt.days)):
         if getattr(entry, key) != got:
             out.fail(f"{key}: the instance has {got}, the entry says {getattr(entry, key)}")
+    if unbuilt:
+        if out.status == "ok":
+            out.status = "skip"
+        out.notes.append(f"plan not built (it comes from the data, like the instance): "
+                         f"rsbench library build {entry.name} runs the entry's command")
+        _recount(entry, inst, max_recount, out)
+        if resolve:
+            _resolve(entry, inst, time_limit, out)
+        return out
     try:
         plan = Plan.load(lib.root / entry.plan)
     except (PlanFormatError, OSError) as exc:

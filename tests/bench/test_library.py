@@ -48,7 +48,8 @@ def copy_library(tmp_path: Path, names: list[str] | None = None) -> Path:
     dst = tmp_path / "instances" / "library"
     dst.mkdir(parents=True)
     for e in keep:
-        for key in (("file", "plan", "record") if e["stored"] == "committed" else ("plan", "record")):
+        keys = ("file", "plan", "record") if e["stored"] == "committed" else ("plan", "record")
+        for key in keys if e.get("requires") is None else ():  # a real-data entry's plan is generated too
             if e.get(key):
                 shutil.copy(LIB / e[key], dst / e[key])
     (dst / "index.json").write_text(json.dumps({**src, "instances": keep}, indent=1))
@@ -84,7 +85,7 @@ def test_manifest_covers_the_brief(lib):
     assert ladder[0] <= 50 and ladder[-1] >= 800 and len(ladder) >= 5
     assert {"db-2019-5hub-1d", "db-2019-5hub-2d"} <= names
     for e in lib.entries:
-        assert (LIB / e.plan).is_file(), e.name
+        assert (LIB / e.plan).is_file() or e.plan_generated, e.name  # a real-data plan is built, not committed
         assert e.command == solve_command(e)
         if e.stored == "committed":
             assert (LIB / e.file).is_file(), e.name
@@ -111,8 +112,8 @@ def test_real_data_entries_pass(tmp_path):
     """With the feed, the DB entries are imported by their source command (byte for byte) and check ok."""
     lib = load_library(copy_library(tmp_path, [e.name for e in load_library().entries if e.requires is not None]))
     for o in check_library(lib, data_dir=DATA):
-        assert o.status == "ok", o.line()
-        assert "generated, sha256 ok; plan valid and complete" in o.line()
+        assert o.status == "skip", o.line()  # the instance checks out; its plan is built only by `library build`
+        assert o.line().startswith(f"skip {o.name}: generated, sha256 ok; plan not built") and not o.problems
 
 
 def test_readme_table_is_generated(lib):
@@ -129,6 +130,9 @@ def test_generated_files_are_ignored_by_git(lib):
     for e in lib.entries:
         rc = subprocess.run(["git", "check-ignore", "-q", f"instances/library/{e.file}"], cwd=ROOT).returncode
         assert (rc == 0) == (e.stored == "generated"), e.name
+        for f in (e.plan, e.record):  # a real-data entry's plan carries the data's trip ids: never committed
+            rc = subprocess.run(["git", "check-ignore", "-q", f"instances/library/{f}"], cwd=ROOT).returncode
+            assert (rc == 0) == e.plan_generated, (e.name, f)
 
 
 def test_cli_check_one_entry(capsys):
@@ -303,3 +307,19 @@ def test_resolve_paper_190(capsys):
     rc, out, _ = run(capsys, "library", "check", "--instance", "paper-190-s0", "--instance", "paper-190-s1",
                      "--resolve", "--time-limit", "300")
     assert rc == 0 and out.count("re-proved bound") == 2
+
+
+def test_build_makes_a_real_data_entrys_plan_by_its_command(tmp_path, capsys):
+    """A plan derived from data is not committed: build runs the entry's command, then check judges it."""
+    name = "sized-50x5-s0"  # stands in for a real-data entry: its plan is made the same way, in 0.5 s
+    dst = copy_library(tmp_path, [name])
+    for f in (f"{name}.plan.json", f"{name}.plan.record.json"):
+        (dst / f).unlink()
+    edit_entry(dst, name, requires="gtfs/db-fv-2019")
+    rc, out, _ = run(capsys, "library", "check", "--library", str(dst), "--data", str(tmp_path))
+    assert rc == 0 and out.startswith(f"skip {name}: sha256 ok; plan not built")
+    (tmp_path / "gtfs" / "db-fv-2019").mkdir(parents=True)  # the 'data' the entry requires
+    rc, out, _ = run(capsys, "library", "build", name, "--library", str(dst), "--data", str(tmp_path))
+    assert rc == 0 and f"by: rsbench solve instances/library/{name}.json --method colgen" in out
+    rc, out, _ = run(capsys, "library", "check", "--library", str(dst), "--data", str(tmp_path))
+    assert rc == 0 and f"ok   {name}: run record agrees; sha256 ok; plan valid and complete, 4,107 empty km" in out
