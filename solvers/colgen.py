@@ -77,6 +77,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..formulations.enumerate import EnumerationBudgetError, enumerate_cycles
+from ..formulations.enumerate import warm_up as warm_up_enumeration
 from ..formulations.pool import CyclePool
 from ..instances.args import fraction, one_of, seconds, whole
 from ..instances.model import Instance
@@ -84,7 +86,7 @@ from . import branching
 from ._highs import new_highs
 from .options import Options, make_options
 from .master import ColumnStore, RestrictedMaster, cover_mip, is_exact_cover
-from .pricing import ArcRules, PricingNetwork, check_maintenance_rule, price, single_trip_columns, warm_up
+from .pricing import ArcRules, PricedColumn, PricingNetwork, check_maintenance_rule, price, single_trip_columns, warm_up
 from .result import Result, Status
 
 __all__ = ["ColgenOptions", "run_colgen", "priced_pool", "BranchAndPrice"]
@@ -97,6 +99,11 @@ DIVE_TOLERANCE = 1e-3
 ROUNDING_ROUNDS = 5
 #: pricing rounds of the greedy start at most
 GREEDY_ROUNDS = 10
+#: shares of the time left that the reduced-cost enumeration may spend enumerating, and on its MIP
+ENUM_SHARE, ENUM_MIP_SHARE = 0.1, 0.75
+#: the enumeration's MIP runs only over at most this many cycles per trip (measured: 63 N closed in 7 s,
+#: 616 N not in 48 s; the tree closed that case in 2 nodes)
+ENUM_KEEP = 100
 
 
 def _version() -> str:
@@ -127,6 +134,9 @@ class ColgenOptions(Options):
         Label cap of the heuristic pricing rounds (0: every round exact).
     dive : bool
         Dive at the root when a gap is left.
+    enum_cycles : int
+        Budget (cycles) of the reduced-cost enumeration after the root
+        (:meth:`BranchAndPrice.enumerate_gap`; 0: off).
     branching : bool
         Branch-and-price; False stops after the root and the heuristics.
     node_selection : {"depth", "best"}
@@ -156,6 +166,7 @@ class ColgenOptions(Options):
     max_columns: int = 0
     heuristic_labels: int = 0
     dive: bool = True
+    enum_cycles: int = 1_000_000
     branching: bool = True
     node_selection: str = "depth"
     tie_break_trains: bool = True
@@ -170,7 +181,7 @@ class ColgenOptions(Options):
         fraction(self.gap, "gap")
         fraction(self.smoothing, "smoothing")
         seconds(self.mip_seconds, "mip_seconds")
-        for name in ("max_columns", "heuristic_labels", "max_lp_columns", "threads"):
+        for name in ("max_columns", "heuristic_labels", "max_lp_columns", "threads", "enum_cycles"):
             whole(getattr(self, name), name, 0)
         whole(self.mip_rounds, "mip_rounds", 1)
         for name in ("dive", "branching", "tie_break_trains"):
@@ -231,6 +242,8 @@ class BranchAndPrice:
         self.mip_interval = options.mip_rounds
         self.last_duals = None
         self.stop_reason = ""
+        self.enum = None  # reduced-cost enumeration: None not run, False done or over budget, else its arrays
+        self.enum_z = math.inf  # incumbent value at its last filter
 
     # ------------------------------------------------------------------ time
     def elapsed(self) -> float:
@@ -503,6 +516,80 @@ class BranchAndPrice:
         self.log.append({"phase": "mip", "t": round(self.elapsed(), 3), "columns": int(len(ids)),
                          "seconds": round(time.perf_counter() - t, 3), "improved": better})
 
+    def enumeration_due(self) -> bool:
+        """Whether to try :meth:`enumerate_gap` now: the root converged with a gap, and the incumbent improved
+        since the last filter (or there was none)."""
+        return bool(self.options.enum_cycles and self.enum is not False and self.converged_root
+                    and self.incumbent is not None and self.inc_cost[0] + self.tau * self.inc_cost[1] < self.enum_z
+                    and not self.closed(self.global_bound))
+
+    def enumerate_gap(self) -> bool:
+        r"""Reduced-cost enumeration: every mode-2 cycle, then a cold MIP over those that can improve.
+
+        For the root's final LP duals ``pi`` and a plan ``x`` that contains
+        cycle ``j``,
+
+        .. math::  c^\top x = \sum_t \pi_t + \bar c_j + \sum_{i \ne j} \bar c_i x_i \ge \bar c_j + LB(\pi),
+
+        ``LB`` the Lagrangian bound (:meth:`lagrangian`; exact here: the
+        least reduced cost per station is read off the enumeration). So a
+        plan of cost at most the incumbent's ``z`` uses only cycles with
+        ``rc_j <= z - LB(pi)``, few when the gap is small. The partitioning
+        MIP over them (a fresh HiGHS, nothing warm-started:
+        :func:`~rsbench.solvers.master.cover_mip` with ``proof=True``)
+        proves the optimum when it ends optimal: the plan it returns (cost
+        recomputed from its columns) is then optimal. The enumeration runs
+        once, within ``enum_cycles`` cycles and :data:`ENUM_SHARE` of the
+        time left; the MIP only while at most :data:`ENUM_KEEP` ``N`` cycles
+        pass the filter (tried again when the incumbent improves) and only
+        once. Returns whether the optimum was proven.
+        """
+        if self.enum is None:
+            self.enum = self._enumerate()
+        if self.enum is False or self.left() <= 0:
+            return False
+        pool, rc, lb = self.enum
+        z = self.inc_cost[0] + self.tau * self.inc_cost[1]
+        keep = np.flatnonzero(rc <= z - lb + 1e-6 * max(1.0, abs(z)))
+        entry = {"phase": "enumeration-mip", "t": round(self.elapsed(), 3), "kept": int(len(keep))}
+        self.log.append(entry)
+        self.enum_z = z
+        if len(keep) > ENUM_KEEP * self.n:
+            return False
+        self.enum = False  # one MIP per run
+        cols = [PricedColumn(int(pool.start[i]), tuple(int(c) for c in pool.legs_of(i)), int(pool.maint_stop[i]),
+                             int(pool.empty_km[i]), float(rc[i])) for i in keep]
+        ids = np.union1d(np.array(self.store.add(cols), dtype=np.int64), self.incumbent)
+        t = self.elapsed()
+        sel, proven = cover_mip(self.store, ids, self.n, self.tau, ENUM_MIP_SHARE * self.left(), self.seed,
+                                proof=True)
+        self.offer(sel, "enumeration")
+        proven = proven and sel is not None  # the incumbent's columns pass the filter: the MIP has a plan
+        entry.update(proven=proven, seconds=round(self.elapsed() - t, 3))
+        return proven
+
+    def _enumerate(self):
+        """``(pool, reduced costs, LB)`` of every mode-2 cycle at the root duals, or False over the budget."""
+        t = self.elapsed()
+        entry = {"phase": "enumeration", "t": round(t, 3)}
+        self.log.append(entry)
+        inst, duals = self.instance, self.root_lp.duals
+        try:
+            pool = enumerate_cycles(inst.timetable, inst.params, mode=2, max_cycles=self.options.enum_cycles,
+                                    max_seconds=max(ENUM_SHARE * self.left(), 0.01))
+        except EnumerationBudgetError as exc:
+            entry.update(cycles=exc.found, over_budget=True, seconds=round(self.elapsed() - t, 3))
+            return False
+        lens = np.diff(pool.trip_ptr)
+        sums = np.bincount(np.repeat(np.arange(pool.n_cycles), lens), weights=duals[pool.trip_idx],
+                           minlength=pool.n_cycles)
+        rc = pool.empty_km + self.tau - sums
+        station_min = np.full(self.k, np.inf)
+        np.minimum.at(station_min, pool.start, rc)
+        lb = self.lagrangian(duals, station_min)
+        entry.update(cycles=pool.n_cycles, lagrangian=lb, seconds=round(self.elapsed() - t, 3))
+        return pool, rc, lb
+
     def dive(self, rules: ArcRules, deadline: float, lp=None) -> None:
         """Fix-and-price dive from the current node (``lp``: its solved LP); offers the plan it ends in.
 
@@ -664,6 +751,9 @@ class BranchAndPrice:
                 else:
                     for kid in kids:
                         heapq.heappush(open_nodes, kid)
+            if self.enumeration_due() and self.enumerate_gap():
+                open_nodes, current = [], None  # the MIP proved the incumbent optimal over the whole problem
+                self.tolerance_bound = math.inf
             bounds = [nd.bound for nd in open_nodes] + ([current.bound] if current is not None else [])
             self.global_bound = min(bounds + [self.tolerance_bound])
             if self.closed(self.global_bound):
@@ -715,6 +805,8 @@ def run_colgen(instance: Instance, *, seed: int = 0, options: ColgenOptions | No
     _check_instance(instance)
     opts = make_options(ColgenOptions, options, overrides)
     warm_up()  # numba kernels compiled or loaded before any clock starts
+    if opts.enum_cycles:
+        warm_up_enumeration((instance.params.maintenance_rule,))
     wall0, cpu0 = time.perf_counter(), time.process_time()
     bp = BranchAndPrice(instance, opts, seed)
     bp.t0 = wall0

@@ -295,19 +295,26 @@ def is_exact_cover(store: ColumnStore, ids, n_trips: int) -> bool:
 
 
 def cover_mip(store: ColumnStore, ids, n_trips: int, tau: float, time_limit: float, seed: int,
-              start=None) -> np.ndarray | None:
+              start=None, proof: bool = False):
     """A cheapest exact cover by the store columns ``ids`` within ``time_limit`` (store ids), or None.
 
     A fresh HiGHS MIP (``mip_rel_gap`` 0); ``start`` (store ids of a known
     cover) is passed with ``setSolution``. HiGHS's objective and bound are
     not used: the answer is returned only when it is an exact cover, and its
     cost is for the caller to recompute.
+
+    With ``proof=True`` (a cold solve: ``start`` must be None) returns
+    ``(selection, proven)``: ``proven`` is True when HiGHS ended optimal,
+    that is, no exact cover by ``ids`` costs less than ``selection``, or
+    (``selection`` None) none exists.
     """
     import highspy
 
+    if proof and start is not None:
+        raise ValueError("start: a proof needs a cold solve, expected None")
     ids = np.asarray(ids, dtype=np.int64)
     if len(ids) == 0 or time_limit <= 0:
-        return None
+        return (None, False) if proof else None
     h = new_highs()
     h.setOptionValue("time_limit", max(float(time_limit), 0.05))
     h.setOptionValue("random_seed", int(seed))
@@ -339,11 +346,15 @@ def cover_mip(store: ColumnStore, ids, n_trips: int, tau: float, time_limit: flo
             sol.value_valid = True
             h.setSolution(sol)
     h.run()
+    status = str(h.getModelStatus())
     info = h.getInfo()
-    if info.primal_solution_status != 2:  # kSolutionStatusFeasible
-        return None
-    x = np.array(h.getSolution().col_value)
-    sel = ids[x > 0.5]
-    if not is_exact_cover(store, sel, n_trips):
-        return None
-    return sel
+    sel = None
+    if info.primal_solution_status == 2:  # kSolutionStatusFeasible
+        x = np.array(h.getSolution().col_value)
+        sel = ids[x > 0.5]
+        if not is_exact_cover(store, sel, n_trips):
+            sel = None
+    if not proof:
+        return sel
+    proven = (status == "HighsModelStatus.kOptimal" and sel is not None) or status == "HighsModelStatus.kInfeasible"
+    return sel, proven

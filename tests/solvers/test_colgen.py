@@ -52,11 +52,12 @@ def _check_bounds(inst, res, best) -> None:
     assert res.raw["combined_bound"] <= (inst.timetable.n_trips + 1) * best[0] + best[1]
 
 
+@pytest.mark.parametrize("enum_cycles", [ColgenOptions().enum_cycles, 0], ids=["enumeration", "tree"])
 @pytest.mark.parametrize("name,make", SMALL, ids=[n for n, _ in SMALL])
-def test_colgen_optimum_equals_the_enumerated_ilp(name, make):
+def test_colgen_optimum_equals_the_enumerated_ilp(name, make, enum_cycles):
     inst = make()
     want = _ilp_optimum(inst)
-    res = run_colgen(inst, time_limit=60, gap=0.0)
+    res = run_colgen(inst, time_limit=60, gap=0.0, enum_cycles=enum_cycles)
     if want is None:
         assert res.status == Status.INFEASIBLE
         return
@@ -68,6 +69,35 @@ def test_colgen_optimum_equals_the_enumerated_ilp(name, make):
     assert rep.valid and rep.complete, rep.violations
     assert rep.empty_km == res.objective == res.metrics["empty_km"]
     assert res.metrics["trains"] == len(res.plan.cycles) == res.raw["trains"]
+
+
+@pytest.mark.parametrize("key", [(35, 4, 134), (43, 5, 144)], ids=["35x4-134", "43x5-144"])
+def test_reduced_cost_enumeration_proves_what_the_tree_proves(key):
+    """Root gaps of 17 % and 1.5 %: the tree closes them in 50-80 nodes, the enumeration's MIP right after the root."""
+    inst = generate_sized(key[0], key[1], seed=key[2])
+    tree = run_colgen(inst, time_limit=60, gap=0.0, enum_cycles=0)
+    res = run_colgen(inst, time_limit=60, gap=0.0)
+    assert tree.status == res.status == Status.OPTIMAL, (tree.termination, res.termination)
+    assert tree.raw["nodes"] > 10 and res.raw["nodes"] == 1
+    assert (res.objective, res.raw["trains"], res.bound) == (tree.objective, tree.raw["trains"], tree.bound)
+    mips = [e for e in res.raw["log"] if e["phase"] == "enumeration-mip"]
+    assert len(mips) == 1 and mips[0]["proven"] and 0 < mips[0]["kept"] <= 100 * key[0]
+    enum = next(e for e in res.raw["log"] if e["phase"] == "enumeration")
+    assert enum["cycles"] == enumerate_cycles(inst.timetable, inst.params, mode=2).n_cycles
+    # the root's last duals: the enumeration's exact least reduced costs give the pricing's bound
+    assert enum["lagrangian"] == pytest.approx(res.raw["root_bound"], rel=1e-9, abs=1e-6)
+    rep = validate(res.plan, inst.timetable, inst.params)
+    assert rep.valid and rep.complete and (rep.empty_km, rep.trains) == (res.objective, res.raw["trains"])
+
+
+def test_reduced_cost_enumeration_over_its_budget_leaves_the_tree_to_close():
+    inst = generate_sized(35, 4, seed=134)
+    res = run_colgen(inst, time_limit=60, gap=0.0, enum_cycles=100)
+    enum = [e for e in res.raw["log"] if e["phase"].startswith("enumeration")]
+    assert len(enum) == 1 and enum[0]["over_budget"] and enum[0]["cycles"] > 100
+    assert res.status == Status.OPTIMAL and res.raw["nodes"] > 10
+    best = run_colgen(inst, time_limit=60, gap=0.0)
+    assert (res.objective, res.raw["trains"]) == (best.objective, best.raw["trains"])
 
 
 def test_lp_bound_below_integer_optimum_with_a_gap_left():
@@ -221,20 +251,27 @@ def sigs():
                     out[name + "." + k] = len(f.signatures)
     return out
 
+from rsbench.formulations.enumerate import warm_up as enumeration_warm_up
+
 P.warm_up()
+enumeration_warm_up(("once",))  # run_colgen does both before its clock starts
 inst = generate_sized(40, 5, seed=0)
 before = sigs()
-res = run_colgen(inst, time_limit=60, gap=0.0)
+res = run_colgen(inst, time_limit=60, gap=0.0, enum_cycles=0)  # the tree alone
 nodes = res.raw["nodes"]
 res = run_colgen(generate_sized(12, 3, seed=1), time_limit=60, heuristic_labels=2, dive=False)
+res = run_colgen(inst, time_limit=60, gap=0.0)  # the reduced-cost enumeration after the root
+enumerated = any(e["phase"] == "enumeration-mip" for e in res.raw["log"])
 after = sigs()
 new = {k: [before.get(k, 0), v] for k, v in after.items() if v != before.get(k, 0)}
-print(json.dumps({"new": new, "nodes": nodes, "kernels": sum(1 for v in before.values() if v)}))
+print(json.dumps({"new": new, "nodes": nodes, "kernels": sum(1 for v in before.values() if v),
+                  "enumerated": enumerated}))
 """
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
     got = json.loads(out.stdout.strip().splitlines()[-1])
     assert got["nodes"] > 1 and got["kernels"] >= 5  # the tree was searched, the pricing kernels were loaded
+    assert got["enumerated"]  # and the reduced-cost enumeration ran
     assert got["new"] == {}, f"compiled inside the clock: {got['new']}"
 
 

@@ -1,6 +1,6 @@
 """Slow: colgen against full mode-2 enumeration + the partitioning ILP on 50 generated instances.
 
-Each must end OPTIMAL with the ILP's (empty km, trains) within 60 s, and a
+Each must end OPTIMAL (or INFEASIBLE) within 60 s, with the ILP's (empty km, trains) and a
 plan the validator accepts. ``make test-slow`` runs it; the benchmark
 ``bench/benchmarks/bench_colgen.py::test_exact_fifty`` records the times.
 """
@@ -23,9 +23,10 @@ FIFTY = [(40, 5, 0), (40, 5, 3)] + [
     for i, t, k in ((i, 20 + (i * 13) % 61, 2 + (i * 5) % 7) for i in range(48))
 ]
 LIMIT_S = 60.0
-#: cases colgen has not closed within LIMIT_S on this 2-core machine (load ~10): they must still end with a
-#: valid plan and a bound around the optimum, then count as an expected failure of the 60 s target
-OPEN = {(74, 5, 137): "0.85 % gap at 60 s", (67, 4, 113): "2,136 km against a bound of 1,958 at 60 s"}
+#: cases colgen has not closed within LIMIT_S on this 2-core machine: they must still end with a valid plan
+#: and a bound around the optimum, then count as an expected failure of the 60 s target. Empty since the
+#: reduced-cost enumeration closed the last two, (74, 5, 137) and (67, 4, 113) (issue 18).
+OPEN: dict = {}
 #: the oracle's own limit: on a few cases (67 trips on 4 stations: 423,207 cycles) the ILP proves nothing in 300 s
 ORACLE_LIMIT_S = 900.0
 
@@ -53,12 +54,17 @@ def ilp_optimum(inst):
 def test_colgen_reaches_the_enumerated_optimum(trips, stations, seed):
     inst = generate_sized(trips, stations, seed=seed)
     res = run_colgen(inst, time_limit=LIMIT_S, gap=0.0)
+    if (trips, stations, seed) not in OPEN:  # fails on a regression even where the oracle proves nothing
+        assert res.status in (Status.OPTIMAL, Status.INFEASIBLE), res.termination
     try:
         want = ilp_optimum(inst)
     except OracleOpen as exc:  # no oracle: the two must still agree where both proved something
         ilp_obj, ilp_bound = exc.args
         assert res.bound <= (ilp_obj if ilp_obj is not None else res.bound)
         assert ilp_bound is None or res.objective >= ilp_bound
+        if res.plan is not None:
+            rep = validate(res.plan, inst.timetable, inst.params)
+            assert rep.valid and rep.complete and rep.empty_km == res.objective
         pytest.skip(f"the ILP oracle proved nothing in {ORACLE_LIMIT_S:g} s (incumbent {ilp_obj}, bound {ilp_bound}); "
                     f"colgen: {res.status.value} {res.objective} >= {res.bound}")
     if want is None:

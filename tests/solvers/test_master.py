@@ -107,6 +107,27 @@ def test_cover_mip_answer_is_an_exact_cover_whatever_the_solver_reports(lying_hi
     assert cost <= float(st.empty_km[start].sum() + bp.tau * len(start)) + 1e-9
 
 
+def test_enumeration_proof_exact_whatever_the_solver_reports(lying_highs):
+    """The reduced-cost enumeration's cold MIP: its status is the proof, its objective and bound never read."""
+    inst = generate_sized(35, 4, seed=134)  # a root gap of 17 %
+    res = run_colgen(inst, time_limit=60, gap=0.0)
+    assert any(e["phase"] == "enumeration-mip" and e["proven"] for e in res.raw["log"])
+    assert res.status == Status.OPTIMAL and res.raw["nodes"] == 1
+    tree = run_colgen(inst, time_limit=60, gap=0.0, enum_cycles=0)  # the tree: a proof by duals only
+    assert (res.objective, res.raw["trains"], res.bound) == (tree.objective, tree.raw["trains"], tree.bound)
+    rep = validate(res.plan, inst.timetable, inst.params)
+    assert rep.valid and rep.complete and rep.empty_km == res.objective
+
+
+def test_cover_mip_proof_refuses_a_warm_start():
+    inst = generate_sized(12, 3, seed=1)
+    bp = _store_and_master(inst)
+    with pytest.raises(ValueError, match="start"):
+        cover_mip(bp.store, np.arange(len(bp.store)), bp.n, bp.tau, 5, 0, start=bp.trivial, proof=True)
+    sel, proven = cover_mip(bp.store, np.arange(len(bp.store)), bp.n, bp.tau, 5, 0, proof=True)
+    assert proven and is_exact_cover(bp.store, sel, bp.n)
+
+
 def test_master_lp_objective_is_recomputed_from_the_values(lying_highs):
     inst = generate_sized(20, 4, seed=1)
     bp = _store_and_master(inst)
