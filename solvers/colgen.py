@@ -10,7 +10,8 @@ The model (README "Problem semantics", mode 2) orders complete plans by
     \sum_{j \ni t} x_j = 1 \;\; \forall t, \qquad x_j \in \{0, 1\},
 
 over *every* feasible mode-2 cycle ``j`` (``e_j`` its empty km), which is
-never enumerated; ``tau = 1/(N+1)`` for ``N`` trips (0 with
+not enumerated (except, within a budget, by the reduced-cost enumeration
+below); ``tau = 1/(N+1)`` for ``N`` trips (0 with
 ``tie_break_trains=False``). A plan of ``E`` empty km and ``T`` trains costs
 ``E + tau T`` and ``1 <= T <= N``, so the integer ``C = (N+1) E + T``
 orders plans exactly by (E, T); any lower bound ``B`` on the cost gives
@@ -55,6 +56,18 @@ an integer plan of the LP's cost. Node selection ``"depth"`` continues with
 the forcing child and restarts from the best bound when a node closes;
 ``"best"`` always takes the best bound. The global bound is the least bound
 of the open nodes.
+
+Reduced-cost enumeration
+------------------------
+When the root has converged with a gap, the full mode-2 enumeration is run
+once within ``enum_cycles`` cycles (and a tenth of the time left). At the
+root's duals ``pi`` every plan no worse than the incumbent ``z`` uses only
+cycles of reduced cost at most ``z - LB(pi)``; a cold partitioning MIP over
+those proves the optimum when it ends optimal (its status is the proof;
+the plan's cost is recomputed, no objective or bound is read). It runs only
+while the filter keeps at most ``ENUM_KEEP * N`` cycles (tried again when the
+incumbent improves); otherwise, or over the budget, the tree goes on
+(:meth:`BranchAndPrice.enumerate_gap`).
 
 Incumbents
 ----------

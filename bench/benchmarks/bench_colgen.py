@@ -78,7 +78,9 @@ def test_exact_fifty(benchmark):
     load = _load()
     benchmark.pedantic(run_all, rounds=1, iterations=1)
     rows = {f"{t}x{k}-{d}": {"status": r.status.value, "empty_km": r.objective, "trains": r.raw.get("trains"),
-                             "want": want[(t, k, d)], "seconds": round(r.seconds, 3), "nodes": r.raw.get("nodes")}
+                             "want": want[(t, k, d)], "seconds": round(r.seconds, 3), "nodes": r.raw.get("nodes"),
+                             "proof": "enumeration" if any(e["phase"] == "enumeration-mip" and e.get("proven")
+                                                           for e in r.raw.get("log", [])) else "tree"}
             for (t, k, d), r in got.items()}
     exact = [key for key, r in got.items()
              if (r.status.value == "optimal" and (r.objective, r.raw.get("trains")) == want[key])
