@@ -567,7 +567,8 @@ class BranchAndPrice:
         entry = {"phase": "enumeration-mip", "t": round(self.elapsed(), 3), "kept": int(len(keep))}
         self.log.append(entry)
         self.enum_z = z
-        if len(keep) > ENUM_KEEP * self.n:
+        if len(keep) > ENUM_KEEP * self.n:  # later filters only shrink (z falls, LB stays): keep these alone
+            self.enum = (pool.select(keep), rc[keep], lb)
             return False
         self.enum = False  # one MIP per run
         cols = [PricedColumn(int(pool.start[i]), tuple(int(c) for c in pool.legs_of(i)), int(pool.maint_stop[i]),
