@@ -56,7 +56,7 @@ import numpy as np
 
 from ..instances.args import one_of
 
-__all__ = ["OBJECTIVES", "EXACT_LIMIT", "Objective", "ObjectiveCosts"]
+__all__ = ["OBJECTIVES", "EXACT_LIMIT", "Objective", "ObjectiveCosts", "CombinedForm"]
 
 OBJECTIVES = ("empty-km", "trains", "cost")
 
@@ -102,13 +102,44 @@ class ObjectiveCosts:
 
     def value_bound(self, combined_bound: float | None) -> float | None:
         """A proven lower bound on the objective's value from one on ``C`` (None stays None)."""
-        if combined_bound is None or not math.isfinite(combined_bound):
-            return None
-        if not self.exact:
-            return max(0.0, float(combined_bound))
-        b = math.ceil(combined_bound - 1e-6)  # C is whole: a bound within tolerance rounds up
-        num = b - int(self.tie_max)
-        return float(max(0, -((-num) // int(self.scale))))
+        return _value_bound(combined_bound, self.scale, self.tie_max, self.exact)
+
+
+def _value_bound(combined_bound, scale: float, tie_max: float, exact: bool) -> float | None:
+    """``ceil((B - t_max) / s)`` for a whole-number ``C`` (module docstring), ``B`` itself otherwise."""
+    if combined_bound is None or not math.isfinite(combined_bound):
+        return None
+    if not exact:
+        return max(0.0, float(combined_bound))
+    b = math.ceil(combined_bound - 1e-6)  # C is whole: a bound within tolerance rounds up
+    num = b - int(tie_max)
+    return float(max(0, -((-num) // int(scale))))
+
+
+@dataclass(frozen=True)
+class CombinedForm:
+    r"""The combined value as a linear form of a plan's totals: :math:`C = k\,E + b\,T`.
+
+    ``km`` (:math:`k`) and ``train`` (:math:`b`) are whole numbers when
+    ``exact``; ``C = scale * value + tie`` with ``0 <= tie <= tie_max``, as
+    in :class:`ObjectiveCosts` (whose per-cycle cost is ``km * e_j +
+    train``). Column generation, which never holds a pool, prices with it.
+    """
+
+    km: float
+    train: float
+    scale: float
+    tie_max: float
+    tie: str | None
+    exact: bool
+
+    def combined(self, empty_km: float, trains: float) -> float:
+        """``C`` of a plan with ``trains`` cycles and ``empty_km`` empty km."""
+        return self.km * empty_km + self.train * trains
+
+    def value_bound(self, combined_bound: float | None) -> float | None:
+        """A proven lower bound on the objective's value from one on ``C`` (None stays None)."""
+        return _value_bound(combined_bound, self.scale, self.tie_max, self.exact)
 
 
 @dataclass(frozen=True)
@@ -174,29 +205,44 @@ class Objective:
             return cls()
         return cls(d.get("objective", "empty-km"), d.get("train_cost"), d.get("km_cost"))
 
+    def form(self, n_trips: int, empty_cap: float) -> CombinedForm:
+        """The combined value's linear form for ``n_trips`` trips when no plan has more than ``empty_cap`` empty km.
+
+        ``empty_cap`` (a whole number) matters for ``trains`` only, whose
+        tie-break scale is ``empty_cap + 1``. Raises ValueError when a
+        plan's combined value could pass 2**53.
+        """
+        n, cap = int(n_trips), int(empty_cap)
+        if self.name == "empty-km":
+            out = CombinedForm(float(n + 1), 1.0, float(n + 1), float(n), "trains", True)
+        elif self.name == "trains":
+            out = CombinedForm(1.0, float(cap + 1), float(cap + 1), float(cap), "empty-km", True)
+        elif self.integral:
+            tc, kc = int(self.train_cost), int(self.km_cost)
+            _check_exact((n + 1) * (tc * n + kc * cap) + n, "objective 'cost'")
+            out = CombinedForm(float((n + 1) * kc), float((n + 1) * tc + 1), float(n + 1), float(n), "trains", True)
+        else:
+            return CombinedForm(self.km_cost, self.train_cost, 1.0, 0.0, None, False)
+        _check_exact(out.combined(cap, n), f"objective {self.name!r}")
+        return out
+
     def costs(self, empty_km: np.ndarray, n_trips: int) -> ObjectiveCosts:
         """The per-cycle costs of the partitioning model (module docstring) for cycles with ``empty_km``.
 
-        Raises ValueError when a cover's combined value could pass 2**53.
+        ``cost[j] = km * e_j + train`` of :meth:`form` with the cap
+        :math:`E_N`. Raises ValueError when a cover's combined value could
+        pass 2**53.
         """
         e = np.asarray(empty_km, dtype=np.int64)
         n = int(n_trips)
-        if self.name == "empty-km":
-            cost = ((n + 1) * e + 1).astype(np.float64)  # today's model, bit for bit
-            out = ObjectiveCosts(cost, float(n + 1), float(n), "trains", True)
-        elif self.name == "trains":
-            e_n = int(_top_sum(e, n))
-            cost = ((e_n + 1) + e).astype(np.float64)
-            out = ObjectiveCosts(cost, float(e_n + 1), float(e_n), "empty-km", True)
-        elif self.integral:
-            tc, kc = int(self.train_cost), int(self.km_cost)
-            _check_exact((n + 1) * (tc * n + kc * _top_sum(e, n)) + n, "objective 'cost'")
-            cost = ((n + 1) * (tc + kc * e) + 1).astype(np.float64)
-            out = ObjectiveCosts(cost, float(n + 1), float(n), "trains", True)
+        f = self.form(n, _top_sum(e, n) if self.name != "empty-km" else 0)
+        if f.exact:
+            cost = (int(f.km) * e + int(f.train)).astype(np.float64)  # whole numbers, computed in int64
         else:
-            cost = self.train_cost + self.km_cost * e.astype(np.float64)
-            return ObjectiveCosts(cost, 1.0, 0.0, None, False)
-        _check_exact(_top_sum(out.cost, n), f"objective {self.name!r}")
+            cost = f.train + f.km * e.astype(np.float64)
+        out = ObjectiveCosts(cost, f.scale, f.tie_max, f.tie, f.exact)
+        if f.exact:
+            _check_exact(_top_sum(out.cost, n), f"objective {self.name!r}")
         return out
 
     def packing_weights(self, pool) -> np.ndarray:

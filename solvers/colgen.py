@@ -77,8 +77,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..formulations.objective import CombinedForm, Objective
 from ..formulations.pool import CyclePool
-from ..instances.args import fraction, one_of, seconds, whole
+from ..instances.args import fraction, one_of, optional_whole, seconds, whole
 from ..instances.model import Instance
 from . import branching
 from ._highs import new_highs
@@ -90,6 +91,8 @@ from .result import Result, Status
 __all__ = ["ColgenOptions", "run_colgen", "priced_pool", "BranchAndPrice"]
 
 NODE_SELECTIONS = ("depth", "best")
+#: the fleet-size row: ``sum x = fleet`` or ``sum x <= fleet``
+FLEET_ROWS = ("eq", "le")
 IPM = False
 #: a dive stops generating columns once its LP is within this relative gap of its Lagrangian bound
 DIVE_TOLERANCE = 1e-3
@@ -149,6 +152,19 @@ class ColgenOptions(Options):
         Column-generation rounds between two periodic MIPs (doubled after
         each MIP that found nothing better); rounds, not seconds, so that
         the same seed gives the same plan whenever no time limit binds.
+    objective : {"empty-km", "trains", "cost"}
+        What the plan minimises, with the ILPs' semantics
+        (:mod:`rsbench.formulations.objective`): empty km then trains (the
+        default), trains then empty km, or ``train_cost * trains + km_cost *
+        empty_km`` (ties by trains for whole-number weights). ``gap`` is
+        relative to that objective's combined value ``C``.
+    train_cost, km_cost : float or None
+        The weights of ``objective="cost"`` (finite, >= 0, not both 0;
+        refused with the other objectives).
+    fleet : int or None
+        The fleet-size row in the master (None: none): plans of exactly
+        ``fleet`` trains (``fleet_row="eq"``) or at most that many (``"le"``).
+    fleet_row : {"eq", "le"}
     """
 
     time_limit: float = 60.0
@@ -164,6 +180,11 @@ class ColgenOptions(Options):
     threads: int = 0
     mip_seconds: float = 5.0
     mip_rounds: int = 20
+    objective: str = "empty-km"
+    train_cost: float | None = None
+    km_cost: float | None = None
+    fleet: int | None = None
+    fleet_row: str = "eq"
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="whole run")
@@ -177,6 +198,15 @@ class ColgenOptions(Options):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name}: expected True or False, got {getattr(self, name)!r}")
         one_of(self.node_selection, "node_selection", NODE_SELECTIONS)
+        obj = self.objective_spec()  # checks objective, train_cost and km_cost
+        if not self.tie_break_trains and obj.name != "empty-km":
+            raise ValueError(f"tie_break_trains: False is only for objective 'empty-km', got {obj.name!r}")
+        optional_whole(self.fleet, "fleet", 1)
+        one_of(self.fleet_row, "fleet_row", FLEET_ROWS)
+
+    def objective_spec(self) -> Objective:
+        """The :class:`~rsbench.formulations.objective.Objective` of these options."""
+        return Objective(self.objective, self.train_cost, self.km_cost)
 
 
 @dataclass
@@ -200,16 +230,25 @@ class BranchAndPrice:
         self.net = PricingNetwork.from_instance(instance)
         n, k = self.net.n_trips, self.net.n_stations
         self.n, self.k = n, k
-        tie = options.tie_break_trains
-        self.tau = 1.0 / (n + 1) if tie else 0.0
-        self.scale = n + 1 if tie else 1
+        self.objective = options.objective_spec()
+        #: no plan has more empty km: at most N cycles of at most l_max km each (rule "once")
+        self.empty_cap = n * int(instance.params.l_max_km)
+        # C = km E + train T; the LP's units are C / scale (km, or trains when an empty km costs nothing)
+        self.form = (self.objective.form(n, self.empty_cap) if options.tie_break_trains
+                     else CombinedForm(1.0, 0.0, 1.0, 0.0, None, True))
+        self.scale = self.form.km if self.form.km > 0 else self.form.scale
+        self.km_cost = self.form.km / self.scale  # 1.0 whenever an empty km costs
+        self.tau = self.form.train / self.scale  # the cost of a column (default: 1 / (N+1))
+        self.fleet = options.fleet
         self.threads = options.threads or (os.cpu_count() or 1)
         self.max_cols = options.max_columns or max(300, n // 2)
         self.store = ColumnStore(n, k)
         # artificial cost near two empty legs: keeps the duals on the scale of empty km (raised when needed)
         art = float(min(2 * instance.params.l_max_km, 2 * int(instance.network.km.max())) + 1)
+        art = max(art * self.km_cost + (self.tau if self.tau >= 1 else 0.0), 2 * self.tau)  # above any column's cost
         self.master = RestrictedMaster(self.store, self.tau, art_cost=art,
-                                       max_lp_columns=options.max_lp_columns or max(3000, 6 * n))
+                                       max_lp_columns=options.max_lp_columns or max(3000, 6 * n),
+                                       km_cost=self.km_cost, fleet=options.fleet, fleet_row=options.fleet_row)
         caps = self.net.origin_count.astype(np.float64).copy()
         caps[self.net.maint_station] = n
         self.caps = np.minimum(caps, n)
@@ -230,6 +269,7 @@ class BranchAndPrice:
         self.last_mip_round = 0
         self.mip_interval = options.mip_rounds
         self.last_duals = None
+        self.last_mu = 0.0
         self.stop_reason = ""
 
     # ------------------------------------------------------------------ time
@@ -241,14 +281,31 @@ class BranchAndPrice:
 
     # ------------------------------------------------------------------ units
     def combined(self, e: float, t: float) -> float:
-        return self.scale * e + (t if self.options.tie_break_trains else 0)
+        """The combined value ``C`` of a plan with ``e`` empty km and ``t`` trains."""
+        return self.form.combined(e, t)
 
     def int_bound(self, b: float) -> float:
-        """Least integer combined value ``C`` not excluded by the objective bound ``b``."""
+        """Least combined value ``C`` not excluded by the bound ``b`` in LP units (whole when the form is exact)."""
         if math.isinf(b):
             return b
         v = b * self.scale
+        if not self.form.exact:
+            return v
         return float(math.ceil(v - 1e-6 - 1e-12 * abs(v)))
+
+    def fleet_ok(self, trains: int) -> bool:
+        """Whether a plan of ``trains`` cycles satisfies the fleet-size row (always without one)."""
+        if self.fleet is None:
+            return True
+        return trains == self.fleet if self.options.fleet_row == "eq" else trains <= self.fleet
+
+    def col_cost(self, y: np.ndarray) -> float:
+        """The pricing's column cost at duals ``y`` (``tau - mu`` with a fleet row, ``mu = y[N]``)."""
+        return self.tau if self.fleet is None else self.tau - float(y[self.n])
+
+    def reduced_cost(self, c, y: np.ndarray) -> float:
+        """Reduced cost of column ``c`` at duals ``y`` (trip duals, then ``mu`` with a fleet row)."""
+        return self.km_cost * c.empty_km + self.col_cost(y) - float(y[list(c.trips)].sum())
 
     @property
     def inc_combined(self) -> float:
@@ -272,7 +329,7 @@ class BranchAndPrice:
         if ids is None:
             return False
         ids = np.unique(np.asarray(ids, dtype=np.int64))
-        if not is_exact_cover(self.store, ids, self.n):
+        if not is_exact_cover(self.store, ids, self.n) or not self.fleet_ok(len(ids)):
             return False
         e = float(self.store.empty_km[ids].sum())  # recomputed from the columns, never from a solver
         t = float(len(ids))
@@ -376,10 +433,28 @@ class BranchAndPrice:
 
     # ------------------------------------------------------------------ bounds
     def lagrangian(self, pi: np.ndarray, station_min: np.ndarray) -> float:
-        """``sum pi + sum_s n_s min(0, rc_s)`` at the worst ``n_s <= U_s``, ``sum n_s <= N``."""
+        r"""``sum pi + sum_s n_s min(0, rc_s)`` at the worst ``n_s <= U_s``, ``sum n_s <= N``.
+
+        With a fleet row (``pi[N] = mu``, the row's dual, ``<= 0`` for
+        ``"le"``): ``sum_t pi_t + m mu + sum_s n_s min(0, rc_s)`` at the
+        worst ``n_s <= U_s``, ``sum n_s <= m``, the ``rc_s`` priced with
+        column cost ``tau - mu``. Valid: a plan ``x`` of the node with
+        ``sum x = m`` (or ``<= m``) costs
+
+        .. math:: \sum_j c_j x_j = \sum_t \pi_t + \mu \sum_j x_j + \sum_j rc_j x_j
+                  \ge \sum_t \pi_t + \mu m + \sum_s n_s \min(0, rc_s),
+
+        since ``rc_j = c_j - mu - sum_{t in j} pi_t >= rc_s`` for a column
+        from ``s``, ``mu sum x = mu m`` (equality) or ``>= mu m`` (``mu <=
+        0``, ``sum x <= m``), and the ``n_s`` columns from ``s`` number at
+        most ``U_s`` and ``m`` in all.
+        """
         rc = np.minimum(station_min, 0.0)
-        lb = float(pi.sum())
+        lb = float(pi[: self.n].sum())
         left = float(self.n)
+        if self.fleet is not None:
+            lb += self.fleet * float(pi[self.n])
+            left = float(min(self.fleet, self.n))
         for s in np.argsort(rc, kind="stable"):
             if rc[s] >= 0 or left <= 0:
                 break
@@ -411,10 +486,14 @@ class BranchAndPrice:
             lp = sol
             if true_node:
                 self.last_duals = sol.duals
+                self.last_mu = sol.fleet_dual
             self.rounds += 1
             if true_node and self.rounds % ROUNDING_ROUNDS == 1:
                 self.round_lp(sol)
             pi = sol.duals if allowed is None else np.where(allowed, sol.duals, 0.0)
+            if self.fleet is not None:  # mu last; <= 0 for "le" (HiGHS's sign; clipped, the bound needs it)
+                mu = sol.fleet_dual if self.options.fleet_row == "eq" else min(sol.fleet_dual, 0.0)
+                pi = np.append(pi, mu)
             if self.elapsed() >= deadline:
                 return _NodeLP(lp, node_lb, False, False)
             exact = not heuristic
@@ -422,8 +501,8 @@ class BranchAndPrice:
             t_pr = time.perf_counter()
             while True:
                 pis = pi if alpha == 0 else alpha * center + (1 - alpha) * pi
-                res = price(self.net, pis, allowed=allowed, max_labels=0 if exact else opt.heuristic_labels,
-                            max_columns=self.max_cols, km_cost=1.0, col_cost=self.tau, rules=rules,
+                res = price(self.net, pis[: self.n], allowed=allowed, max_labels=0 if exact else opt.heuristic_labels,
+                            max_columns=self.max_cols, km_cost=self.km_cost, col_cost=self.col_cost(pis), rules=rules,
                             threads=self.threads)
                 if exact:
                     lb = self.lagrangian(pis, res.station_min_rc)
@@ -431,8 +510,7 @@ class BranchAndPrice:
                         center, center_lb = pis.copy(), lb
                     if true_node:
                         node_lb = max(node_lb, lb)
-                cols = [c for c in res.columns
-                        if c.empty_km + self.tau - float(pi[list(c.trips)].sum()) < -1e-6]
+                cols = [c for c in res.columns if self.reduced_cost(c, pi) < -1e-6]
                 if cols or alpha == 0:
                     break
                 alpha = 0.0  # mis-price: retry at the LP duals
@@ -448,15 +526,15 @@ class BranchAndPrice:
             if true_node and self.closed(node_lb):
                 return _NodeLP(lp, node_lb, False, True)
             tail = 0.25 * opt.gap if true_node else max(0.25 * opt.gap, DIVE_TOLERANCE)
-            if (exact and alpha == 0 and sol.artificial.max() <= 1e-9
-                    and -self.lagrangian(np.zeros(1), res.station_min_rc) <= tail * abs(sol.objective)):
+            if (exact and alpha == 0 and sol.art_max <= 1e-9
+                    and -self.lagrangian(np.zeros(len(pi)), res.station_min_rc) <= tail * abs(sol.objective)):
                 # converged within a quarter of the target gap: the LP value minus its Lagrangian bound
                 return _NodeLP(lp, node_lb, True, False)
             if added == 0:
                 if not exact:
                     heuristic = False  # confirm with an exact round
                     continue
-                if true_node and sol.artificial.max() > 1e-9 and self.master.art_cost < 1e9:
+                if true_node and sol.art_max > 1e-9 and self.master.art_cost < 1e9:
                     # artificial columns in the optimum: make them dearer (the bound stays valid)
                     self.master.set_art_cost(4 * self.master.art_cost)
                     self.stats["art_raises"] += 1
@@ -472,7 +550,9 @@ class BranchAndPrice:
         if not len(st):
             return np.zeros(0)
         sums = np.add.reduceat(pi[st.trip_idx], st.trip_ptr[:-1]) if len(st.trip_idx) else np.zeros(len(st))
-        return st.empty_km + self.tau - sums
+        if self.fleet is not None:
+            sums = sums + self.last_mu
+        return self.km_cost * st.empty_km + self.tau - sums
 
     def periodic_heuristic(self, force: bool = False) -> None:
         """A restricted-master MIP, every ``mip_interval`` rounds (doubled after each MIP that found nothing).
@@ -496,7 +576,8 @@ class BranchAndPrice:
             ids = np.argsort(rc, kind="stable")[: 4 * self.n]
             if self.incumbent is not None:
                 ids = np.union1d(ids, self.incumbent)
-        sel = cover_mip(self.store, np.sort(ids), self.n, self.tau, limit, self.seed, start=self.incumbent)
+        sel = cover_mip(self.store, np.sort(ids), self.n, self.tau, limit, self.seed, start=self.incumbent,
+                        km_cost=self.km_cost, fleet=self.fleet, fleet_row=opt.fleet_row)
         self.stats["mip_runs"] += 1
         better = self.offer(sel, "mip")
         self.mip_interval = opt.mip_rounds if better else 2 * self.mip_interval
@@ -524,7 +605,7 @@ class BranchAndPrice:
                 if res.lp is None or not res.converged:
                     break
                 lp = res.lp
-            if np.any(lp.artificial[allowed] > 1e-6):
+            if np.any(lp.artificial[allowed] > 1e-6) or lp.fleet_art > 1e-6:
                 break
             ids, x = lp.support()
             frac = (x > 1e-6) & (x < 1 - 1e-6)
@@ -699,14 +780,15 @@ def run_colgen(instance: Instance, *, seed: int = 0, options: ColgenOptions | No
     Returns
     -------
     Result
-        ``objective`` the plan's empty km, ``bound`` a proven lower bound on
-        them; status OPTIMAL when the combined gap is within ``gap``, LIMIT
+        ``objective`` the plan's value of ``options.objective`` (empty km
+        by default; trains; or the weighted cost), ``bound`` a proven lower
+        bound on it; status OPTIMAL when the combined gap is within ``gap``, LIMIT
         when the time ran out first (with the best plan and the bound),
         INFEASIBLE when a trip is in no feasible cycle. ``raw``: ``trains``,
         ``trains_bound`` (fewest trains a plan of the incumbent's empty km
         can have, when those are proven optimal), ``combined`` /
         ``combined_bound`` (``C``), ``root_bound`` (the root's Lagrangian
-        bound, objective units ``E + tau T``), ``lagrangian_bound`` (the
+        bound, in the LP's units ``C / scale``: ``E + tau T`` by default), ``lagrangian_bound`` (the
         run's final bound in those units: the least over the open nodes, at
         most the incumbent's value), ``lp_bound`` (the root master LP value
         at convergence, which is within ``gap / 4`` of its Lagrangian bound
@@ -740,7 +822,8 @@ def _result(bp: BranchAndPrice, instance: Instance, wall0: float, cpu0: float) -
     res.raw.update(
         log=bp.log, n_columns=len(bp.store), purged=bp.master.purged, source=bp.inc_source,
         root_bound=bp.root_bound,
-        lagrangian_bound=min(bp.global_bound, bp.inc_cost[0] + bp.tau * bp.inc_cost[1]),
+        lagrangian_bound=min(bp.global_bound, bp.km_cost * bp.inc_cost[0] + bp.tau * bp.inc_cost[1]),
+        plan_objective=bp.objective.to_dict(), fleet=opts.fleet, fleet_row=opts.fleet_row if opts.fleet else None,
         lp_bound=bp.root_lp.objective if (bp.converged_root and bp.root_lp is not None) else None,
         threads=bp.threads, max_columns=bp.max_cols, tau=bp.tau, **bp.stats,
     )
@@ -757,25 +840,24 @@ def _result(bp: BranchAndPrice, instance: Instance, wall0: float, cpu0: float) -
         e, t = bp.inc_cost
         c_inc = bp.inc_combined
         c_lb = min(bp.int_bound(bp.global_bound), c_inc)  # global_bound = inf: the tree is exhausted
-        if opts.tie_break_trains:
-            e_lb = math.ceil((c_lb - bp.n) / bp.scale) if math.isfinite(c_lb) else 0
-        else:
-            e_lb = c_lb if math.isfinite(c_lb) else 0
-        res.objective = float(e)
-        res.bound = float(min(max(e_lb, 0), e))
+        value = bp.objective.value(int(t), e)
+        v_lb = bp.form.value_bound(c_lb) if math.isfinite(c_lb) else 0
+        res.objective = float(value)
+        res.bound = float(min(max(v_lb, 0), value))
         cols = [bp.store.columns[int(j)] for j in bp.incumbent]
         pool = CyclePool.from_cycles(instance.timetable, 2, [(c.start, c.legs, c.maint_stop) for c in cols])
         res.plan = pool.to_plan(range(len(cols)))
         res.metrics = _metrics(res.plan, instance)
         gap_c = 0.0 if c_lb >= c_inc else ((c_inc - c_lb) / c_inc if math.isfinite(c_lb) else math.inf)
-        res.raw.update(trains=int(t), combined=c_inc, combined_bound=c_lb if math.isfinite(c_lb) else None,
+        res.raw.update(trains=int(t), empty_km=int(e), combined=c_inc,
+                       combined_bound=c_lb if math.isfinite(c_lb) else None,
                        combined_gap=gap_c if math.isfinite(gap_c) else None)
-        if opts.tie_break_trains and res.bound >= e:
+        if opts.tie_break_trains and bp.objective.name == "empty-km" and res.bound >= e:
             res.raw["trains_bound"] = int(max(1, c_lb - bp.scale * e))
         nodes = f"{bp.stats['nodes']} nodes"
         if gap_c <= opts.gap:
             res.status = Status.OPTIMAL
-            what = "empty km, then trains" if opts.tie_break_trains else "empty km"
+            what = bp.objective.name.replace("-", " ") + (f", then {bp.form.tie.replace('-', ' ')}" if bp.form.tie else "")
             res.termination = f"optimal in {what} (combined gap {gap_c:.2e} <= {opts.gap:g}; {nodes})"
         elif not opts.branching and bp.converged_root and bp.stop_reason != "time":
             res.termination = f"combined gap {gap_c:.2e} > {opts.gap:g} after the root (branching off; {nodes})"
@@ -823,7 +905,7 @@ def priced_pool(instance: Instance, *, seed: int = 0, time_limit: float = 60.0, 
     ids = np.arange(len(st))
     if max_columns is not None and len(ids) > max_columns:
         pi = bp.root_lp.duals if bp.root_lp is not None else np.zeros(bp.n)
-        rc = np.array([c.empty_km + bp.tau - pi[list(c.trips)].sum() for c in st.columns])
+        rc = np.array([bp.km_cost * c.empty_km + bp.tau - pi[list(c.trips)].sum() for c in st.columns])
         ids = np.sort(np.argsort(rc, kind="stable")[:max_columns])
     cols = [st.columns[int(j)] for j in ids]
     return CyclePool.from_cycles(instance.timetable, 2, [(c.start, c.legs, c.maint_stop) for c in cols])

@@ -11,9 +11,14 @@ LP (:class:`RestrictedMaster`, HiGHS) is
     \min \sum_j c_j x_j + A \sum_t a_t \quad \text{s.t.} \quad
     \sum_{j \ni t} x_j + a_t = 1 \;\; \forall t, \qquad x, a \ge 0,
 
-over a subset of the store, ``c_j = e_j + tau`` (empty km plus the train
-tie-break weight) and one artificial ``a_t`` per trip of cost ``A``. The
-artificials only relax the master, so every Lagrangian bound computed from
+over a subset of the store, ``c_j = k e_j + tau`` (``k`` the cost of an
+empty km, 1 but for objectives without one, and ``tau`` the cost of a
+train: the tie-break weight of the default objective) and one artificial
+``a_t`` per trip of cost ``A``. With a fleet size ``m`` the master has one
+more row, ``sum_j x_j + f_+ - f_- = m`` (``<= m`` with ``fleet_row="le"``),
+whose two artificials ``f_+, f_-`` (cost ``A``) keep it feasible at every
+node; its dual ``mu`` enters the pricing as a column cost ``tau - mu``.
+The artificials only relax the master, so every Lagrangian bound computed from
 its duals is valid; a column is switched off in a branch-and-price node by
 an upper bound of 0.
 
@@ -115,15 +120,22 @@ class ColumnStore:
 class LPSolution:
     """An optimal restricted-master LP: objective, row duals and the column values."""
 
-    __slots__ = ("objective", "duals", "ids", "values", "artificial", "iterations")
+    __slots__ = ("objective", "duals", "ids", "values", "artificial", "iterations", "fleet_dual", "fleet_art")
 
-    def __init__(self, objective, duals, ids, values, artificial, iterations):
+    def __init__(self, objective, duals, ids, values, artificial, iterations, fleet_dual=0.0, fleet_art=0.0):
         self.objective = float(objective)
         self.duals = duals  #: (N,) row duals pi
         self.ids = ids  #: store ids of the LP's columns
         self.values = values  #: their values
         self.artificial = artificial  #: (N,) artificial values
         self.iterations = int(iterations)
+        self.fleet_dual = float(fleet_dual)  #: dual mu of the fleet-size row (0 without one)
+        self.fleet_art = float(fleet_art)  #: value of its artificials f_+ + f_-
+
+    @property
+    def art_max(self) -> float:
+        """The largest artificial value (trip rows and the fleet row)."""
+        return max(float(self.artificial.max()) if len(self.artificial) else 0.0, self.fleet_art)
 
     def support(self, tol: float = 1e-9):
         """(store ids, values) of the columns above ``tol``."""
@@ -132,14 +144,24 @@ class LPSolution:
 
 
 class RestrictedMaster:
-    """The restricted master LP in HiGHS: rows = trips, artificial columns first, then store columns."""
+    """The restricted master LP in HiGHS: rows = trips (then the fleet row), artificial columns first, then store columns.
 
-    def __init__(self, store: ColumnStore, tau: float, art_cost: float, max_lp_columns: int = 0):
+    ``tau`` is the cost of a column (a train), ``km_cost`` that of an empty
+    km; ``fleet`` (None: no row) the fleet size ``m`` of the row
+    ``sum x = m`` (``fleet_row="eq"``) or ``sum x <= m`` (``"le"``).
+    """
+
+    def __init__(self, store: ColumnStore, tau: float, art_cost: float, max_lp_columns: int = 0,
+                 km_cost: float = 1.0, fleet: int | None = None, fleet_row: str = "eq"):
         import highspy
 
         self.store = store
         self.n = store.n
         self.tau = float(tau)
+        self.km_cost = float(km_cost)
+        self.fleet = None if fleet is None else int(fleet)
+        #: LP columns before the store's: one artificial per trip, two for the fleet row
+        self.n_art = self.n + (2 if fleet is not None else 0)
         self.art_cost = float(art_cost)
         self.max_lp_columns = int(max_lp_columns)
         self.in_lp: list[int] = []  #: store id at LP position n + i
@@ -157,12 +179,17 @@ class RestrictedMaster:
             n, np.full(n, self.art_cost), np.zeros(n), np.full(n, highspy.kHighsInf), n,
             np.arange(n, dtype=np.int32), np.arange(n, dtype=np.int32), np.ones(n),
         )
+        if self.fleet is not None:
+            lo = float(self.fleet) if fleet_row == "eq" else -highspy.kHighsInf
+            self.h.addRow(lo, float(self.fleet), 0, np.zeros(0, dtype=np.int32), np.zeros(0))
+            self.h.addCols(2, np.full(2, self.art_cost), np.zeros(2), np.full(2, highspy.kHighsInf), 2,
+                           np.arange(2, dtype=np.int32), np.full(2, n, dtype=np.int32), np.array([1.0, -1.0]))
         self._mask = None  #: allowed(store id array) -> bool array, the current node's rule
         self._bounds_changed = False
 
     # columns ---------------------------------------------------------------
     def cost(self, ids) -> np.ndarray:
-        return self.store.empty_km[np.asarray(ids, dtype=np.int64)] + self.tau
+        return self.km_cost * self.store.empty_km[np.asarray(ids, dtype=np.int64)] + self.tau
 
     def add(self, ids) -> int:
         """Put store columns ``ids`` into the LP (those not in it yet); returns how many."""
@@ -176,12 +203,15 @@ class RestrictedMaster:
         for j in new:
             starts.append(len(idx))
             idx += sorted(st.columns[j].trips)
+            if self.fleet is not None:
+                idx.append(self.n)  # the fleet row
         m = len(new)
         ub = np.full(m, highspy.kHighsInf)
         if self._mask is not None:
             ub[~self._mask(np.array(new, dtype=np.int64))] = 0.0
         self.h.addCols(
-            m, np.array([st.columns[j].empty_km + self.tau for j in new], dtype=np.float64), np.zeros(m), ub,
+            m, np.array([self.km_cost * st.columns[j].empty_km + self.tau for j in new], dtype=np.float64),
+            np.zeros(m), ub,
             len(idx), np.array(starts, dtype=np.int32), np.array(idx, dtype=np.int32), np.ones(len(idx)),
         )
         for j in new:
@@ -217,13 +247,14 @@ class RestrictedMaster:
         sol = self.h.getSolution()
         info = self.h.getInfo()
         self.iterations = int(info.simplex_iteration_count) + int(info.ipm_iteration_count)
-        n = self.n
+        n, na = self.n, self.n_art
         val = np.array(sol.col_value, dtype=np.float64)
         ids = np.array(self.in_lp, dtype=np.int64)
         # the objective recomputed from the values, never read from the solver
-        objective = self.art_cost * float(val[:n].sum()) + float(self.cost(ids) @ val[n:])
-        out = LPSolution(objective, np.array(sol.row_dual, dtype=np.float64), ids, val[n:], val[:n],
-                         self.iterations)
+        objective = self.art_cost * float(val[:na].sum()) + float(self.cost(ids) @ val[na:])
+        dual = np.array(sol.row_dual, dtype=np.float64)
+        out = LPSolution(objective, dual[:n], ids, val[na:], val[:n], self.iterations,
+                         fleet_dual=dual[n] if na > n else 0.0, fleet_art=float(val[n:na].sum()))
         if self.max_lp_columns and len(self.in_lp) > self.max_lp_columns:
             self._purge(val, np.array(sol.col_dual, dtype=np.float64))
         return out
@@ -234,7 +265,7 @@ class RestrictedMaster:
         They stay in the store (the MIP sees them) and come back if priced
         again; the basis stays valid (only nonbasic columns at 0 go).
         """
-        n = self.n
+        n = self.n_art
         pos = np.arange(len(self.in_lp))
         cand = pos[(val[n:] <= 1e-9) & (dual[n:] > 1e-6) & (self.lower <= 0)]
         n_drop = min(len(cand), len(self.in_lp) - (2 * self.max_lp_columns) // 3)
@@ -253,14 +284,15 @@ class RestrictedMaster:
     # bounds ----------------------------------------------------------------
     def set_art_cost(self, cost: float) -> None:
         self.art_cost = float(cost)
-        n = self.n
+        n = self.n_art
         self.h.changeColsCost(n, np.arange(n, dtype=np.int32), np.full(n, self.art_cost))
 
     def _apply(self, lower: np.ndarray, upper: np.ndarray) -> None:
         changed = np.flatnonzero((lower != self.lower) | (upper != self.upper))
         if len(changed):
             self._bounds_changed = True
-            self.h.changeColsBounds(len(changed), (self.n + changed).astype(np.int32), lower[changed], upper[changed])
+            self.h.changeColsBounds(len(changed), (self.n_art + changed).astype(np.int32), lower[changed],
+                                    upper[changed])
         self.lower, self.upper = lower, upper
 
     def restrict(self, mask) -> None:
@@ -295,10 +327,11 @@ def is_exact_cover(store: ColumnStore, ids, n_trips: int) -> bool:
 
 
 def cover_mip(store: ColumnStore, ids, n_trips: int, tau: float, time_limit: float, seed: int,
-              start=None) -> np.ndarray | None:
+              start=None, km_cost: float = 1.0, fleet: int | None = None, fleet_row: str = "eq") -> np.ndarray | None:
     """A cheapest exact cover by the store columns ``ids`` within ``time_limit`` (store ids), or None.
 
-    A fresh HiGHS MIP (``mip_rel_gap`` 0); ``start`` (store ids of a known
+    Column cost ``km_cost * e_j + tau``; ``fleet``: the fleet-size row of
+    :class:`RestrictedMaster`. A fresh HiGHS MIP (``mip_rel_gap`` 0); ``start`` (store ids of a known
     cover) is passed with ``setSolution``. HiGHS's objective and bound are
     not used: the answer is returned only when it is an exact cover, and its
     cost is for the caller to recompute.
@@ -316,11 +349,16 @@ def cover_mip(store: ColumnStore, ids, n_trips: int, tau: float, time_limit: flo
     n = len(ids)
     ones = np.ones(n_trips)
     h.addRows(n_trips, ones, ones, 0, np.zeros(1, dtype=np.int32), np.zeros(0, dtype=np.int32), np.zeros(0))
+    if fleet is not None:
+        h.addRow(float(fleet) if fleet_row == "eq" else -highspy.kHighsInf, float(fleet), 0,
+                 np.zeros(0, dtype=np.int32), np.zeros(0))
     starts, idx = [], []
     for j in ids:
         starts.append(len(idx))
         idx += sorted(store.columns[int(j)].trips)
-    cost = store.empty_km[ids] + float(tau)
+        if fleet is not None:
+            idx.append(n_trips)
+    cost = float(km_cost) * store.empty_km[ids] + float(tau)
     h.addCols(n, cost.astype(np.float64), np.zeros(n), np.ones(n), len(idx), np.array(starts, dtype=np.int32),
               np.array(idx, dtype=np.int32), np.ones(len(idx)))
     h.changeColsIntegrality(n, np.arange(n, dtype=np.int32), np.array([highspy.HighsVarType.kInteger] * n))
@@ -345,5 +383,7 @@ def cover_mip(store: ColumnStore, ids, n_trips: int, tau: float, time_limit: flo
     x = np.array(h.getSolution().col_value)
     sel = ids[x > 0.5]
     if not is_exact_cover(store, sel, n_trips):
+        return None
+    if fleet is not None and (len(sel) > fleet or (fleet_row == "eq" and len(sel) != fleet)):
         return None
     return sel
