@@ -88,7 +88,7 @@ from .master import ColumnStore, RestrictedMaster, cover_mip, is_exact_cover
 from .pricing import ArcRules, PricingNetwork, check_maintenance_rule, price, single_trip_columns, warm_up
 from .result import Result, Status
 
-__all__ = ["ColgenOptions", "run_colgen", "priced_pool", "BranchAndPrice"]
+__all__ = ["ColgenOptions", "run_colgen", "solve_colgen", "priced_pool", "BranchAndPrice"]
 
 NODE_SELECTIONS = ("depth", "best")
 #: the fleet-size row: ``sum x = fleet`` or ``sum x <= fleet``
@@ -220,9 +220,16 @@ class _NodeLP:
 
 
 class BranchAndPrice:
-    """One run over an instance (see the module docstring)."""
+    """One run over an instance (see the module docstring).
 
-    def __init__(self, instance: Instance, options: ColgenOptions, seed: int = 0):
+    ``store``: a :class:`~rsbench.solvers.master.ColumnStore` of an earlier
+    run over the same instance to start from (its columns are feasible
+    cycles whatever the objective or fleet size); ``warm``: store ids to put
+    into the master LP at the start.
+    """
+
+    def __init__(self, instance: Instance, options: ColgenOptions, seed: int = 0, store: ColumnStore | None = None,
+                 warm=()):
         self.t0 = time.perf_counter()
         self.instance = instance
         self.options = options
@@ -242,13 +249,16 @@ class BranchAndPrice:
         self.fleet = options.fleet
         self.threads = options.threads or (os.cpu_count() or 1)
         self.max_cols = options.max_columns or max(300, n // 2)
-        self.store = ColumnStore(n, k)
+        if store is not None and (store.n, store.k) != (n, k):
+            raise ValueError(f"store: holds columns of {store.n} trips and {store.k} stations, expected {n} and {k}")
+        self.store = ColumnStore(n, k) if store is None else store
         # artificial cost near two empty legs: keeps the duals on the scale of empty km (raised when needed)
         art = float(min(2 * instance.params.l_max_km, 2 * int(instance.network.km.max())) + 1)
         art = max(art * self.km_cost + (self.tau if self.tau >= 1 else 0.0), 2 * self.tau)  # above any column's cost
         self.master = RestrictedMaster(self.store, self.tau, art_cost=art,
                                        max_lp_columns=options.max_lp_columns or max(3000, 6 * n),
                                        km_cost=self.km_cost, fleet=options.fleet, fleet_row=options.fleet_row)
+        self.master.add(warm)
         caps = self.net.origin_count.astype(np.float64).copy()
         caps[self.net.maint_station] = n
         self.caps = np.minimum(caps, n)
@@ -309,7 +319,7 @@ class BranchAndPrice:
 
     @property
     def inc_combined(self) -> float:
-        return self.combined(*self.inc_cost)
+        return math.inf if self.incumbent is None else self.combined(*self.inc_cost)
 
     def closed(self, bound: float) -> bool:
         """Whether a node (or the run) with objective bound ``bound`` cannot improve the incumbent enough.
@@ -795,10 +805,19 @@ def run_colgen(instance: Instance, *, seed: int = 0, options: ColgenOptions | No
         and exact with ``gap=0``; None if the root did not converge), ``n_columns``, ``nodes``, ``source``, ``log``.
     """
     _check_instance(instance)
-    opts = make_options(ColgenOptions, options, overrides)
+    return solve_colgen(instance, make_options(ColgenOptions, options, overrides), seed)[0]
+
+
+def solve_colgen(instance: Instance, opts: ColgenOptions, seed: int = 0, store: ColumnStore | None = None,
+                 warm=()) -> tuple[Result, BranchAndPrice]:
+    """:func:`run_colgen` starting from an earlier run's columns; returns the result and the run.
+
+    ``store`` and ``warm`` as for :class:`BranchAndPrice` (the fleet-size
+    frontier reuses one store over every point).
+    """
     warm_up()  # numba kernels compiled or loaded before any clock starts
     wall0, cpu0 = time.perf_counter(), time.process_time()
-    bp = BranchAndPrice(instance, opts, seed)
+    bp = BranchAndPrice(instance, opts, seed, store=store, warm=warm)
     bp.t0 = wall0
     trivial = bp.trivial_plan()
     if trivial is None:
@@ -810,10 +829,10 @@ def run_colgen(instance: Instance, *, seed: int = 0, options: ColgenOptions | No
                          termination=f"trip {bad[0]!r} is in no feasible cycle ({len(bad)} such trips)")
             res.seconds = time.perf_counter() - wall0
             res.cpu_seconds = time.process_time() - cpu0
-            return res
+            return res, bp
     bp.offer(trivial, "trivial")
     bp.search()
-    return _result(bp, instance, wall0, cpu0)
+    return _result(bp, instance, wall0, cpu0), bp
 
 
 def _result(bp: BranchAndPrice, instance: Instance, wall0: float, cpu0: float) -> Result:

@@ -30,11 +30,27 @@ Scope: over the *full* mode-2 pool the frontier is the instance's (mode-2
 enumeration lists every feasible cycle, so every plan is a partition of it);
 over any other pool (a pool file) it is the pool's only, and the points say
 so (``scope = "pool"``).
+
+Branch-and-price
+----------------
+Where the full mode-2 pool is too big to enumerate (paper-190 and DB 2019
+pass 20 million cycles), ``method="colgen"`` solves the same models over
+every mode-2 cycle without listing them (:func:`colgen_frontier`): the ends
+by column generation with ``objective="empty-km"`` and ``"trains"``, each
+point with the master's fleet-size row ``sum_j x_j = m`` (its dual priced as
+a column cost, :meth:`~rsbench.solvers.colgen.BranchAndPrice.lagrangian`),
+all with ``gap=0``. One column store serves every solve (a column is a
+feasible cycle whatever ``m``), and each solve starts its master LP from the
+previous one's LP columns. The scope is the instance's: a point proven
+optimal by branch-and-price is optimal over every cycle. ``method="auto"``
+(the default) takes the ILP when the full mode-2 pool enumerates within
+``max_cycles`` / ``max_seconds`` and column generation otherwise.
 """
 
 from __future__ import annotations
 
 import time
+import dataclasses
 from dataclasses import dataclass, field
 
 from ..formulations.objective import Objective
@@ -47,9 +63,12 @@ from .options import Options, make_options
 from .pipeline import DEFAULT_MAX_CYCLES, DEFAULT_MAX_SECONDS
 from .result import Result, Status, relative_gap
 
-__all__ = ["ParetoOptions", "FrontierPoint", "Frontier", "fleet_frontier", "mode2_pool"]
+__all__ = ["ParetoOptions", "FrontierPoint", "Frontier", "fleet_frontier", "colgen_frontier", "mode2_pool"]
 
 SCOPES = ("instance", "pool")
+METHODS = ("auto", "ilp", "colgen")
+#: seconds per column-generation solve when ``time_limit`` is None
+COLGEN_SECONDS = 600.0
 
 
 @dataclass(frozen=True)
@@ -73,6 +92,12 @@ class ParetoOptions(Options):
         Budgets of the mode-2 enumeration (:func:`mode2_pool`).
     seed : int
         The solvers' seed.
+    method : {"auto", "ilp", "colgen"}
+        The ILP over the full mode-2 pool, branch-and-price over every
+        mode-2 cycle (module docstring), or ``auto``: the ILP when the pool
+        enumerates within the budgets, branch-and-price otherwise. With
+        ``colgen``, ``time_limit`` is per point (None: ``COLGEN_SECONDS``),
+        ``threads`` the pricing threads (None: 1) and ``solver`` unused.
     """
 
     solver: str = "highs"
@@ -83,6 +108,7 @@ class ParetoOptions(Options):
     max_cycles: int | None = DEFAULT_MAX_CYCLES
     max_seconds: float | None = DEFAULT_MAX_SECONDS
     seed: int = 0
+    method: str = "auto"
 
     def __post_init__(self):
         one_of(self.solver, "solver", SOLVERS)
@@ -93,6 +119,7 @@ class ParetoOptions(Options):
         optional_whole(self.max_cycles, "max_cycles", 1)
         optional_seconds(self.max_seconds, "max_seconds")
         optional_whole(self.seed, "seed", 0, 2**63 - 1)
+        one_of(self.method, "method", METHODS)
 
 
 @dataclass
@@ -146,6 +173,7 @@ class Frontier:
     version: str
     seconds: float
     ends: dict
+    method: str = "ilp"
 
     @property
     def complete(self) -> bool:
@@ -188,7 +216,7 @@ class Frontier:
             "min_fleet": self.min_fleet, "fleet_at_min_km": self.fleet_at_min_km,
             "complete": self.complete, "monotone": self.monotone,
             "monotone_violations": [list(v) for v in self.violations],
-            "cardinality_row": "sum_j x_j = m (equality)",
+            "cardinality_row": "sum_j x_j = m (equality)", "method": self.method,
             "solver": self.solver, "version": self.version, "seconds": self.seconds, "ends": self.ends,
             "points": [p.to_dict(plans, name) for p in self.points],
         })
@@ -265,8 +293,19 @@ def fleet_frontier(instance: Instance, pool: CyclePool | None = None, *, scope: 
     opts = make_options(ParetoOptions, options, overrides)
     t0 = time.perf_counter()
     if pool is None:
-        pool = mode2_pool(instance, opts.max_cycles, opts.max_seconds)
+        if opts.method == "colgen":
+            return colgen_frontier(instance, options=opts)
+        from ..formulations.enumerate import EnumerationBudgetError
+
+        try:
+            pool = mode2_pool(instance, opts.max_cycles, opts.max_seconds)
+        except EnumerationBudgetError:
+            if opts.method == "ilp":
+                raise
+            return colgen_frontier(instance, options=opts)  # auto: the pool is too big to enumerate
         scope = scope or "instance"
+    elif opts.method == "colgen":
+        raise ValueError("method: 'colgen' prices every mode-2 cycle and takes no pool; expected pool=None")
     scope = one_of(scope or "pool", "scope", SCOPES)
     if pool.timetable.ids != instance.timetable.ids:
         raise ValueError("pool: its timetable is not the instance's")
@@ -274,28 +313,36 @@ def fleet_frontier(instance: Instance, pool: CyclePool | None = None, *, scope: 
                  mip_rel_gap=opts.mip_rel_gap, threads=opts.threads, seed=opts.seed, preset=opts.preset)
     by_trains = solve_pool(pool, objective=Objective("trains"), **solve)
     by_km = solve_pool(pool, objective=Objective("empty-km"), **solve)
-    ends = {name: {"status": "no plan" if r.status == Status.ERROR and stopped_by_limit(r.raw) else r.status.value,
+    frontier = Frontier([], scope, len(pool), pool.n_trips, None, None, opts.solver, by_km.version, 0.0, {})
+    return _fill(frontier, by_trains, by_km, lambda m: solve_pool(pool, cardinality=m, **solve), instance, t0)
+
+
+def _ends(by_trains: Result, by_km: Result) -> dict:
+    return {name: {"status": "no plan" if r.status == Status.ERROR and stopped_by_limit(r.raw) else r.status.value,
                    "objective": r.objective, "bound": r.bound,
                    "trains": r.raw.get("trains"), "empty_km": r.raw.get("empty_km"), "seconds": r.seconds,
                    "termination": r.termination}
             for name, r in (("min-fleet", by_trains), ("min-km", by_km))}
-    frontier = Frontier([], scope, len(pool), pool.n_trips, None, None, opts.solver, by_km.version,
-                        0.0, ends)
+
+
+def _fill(frontier: Frontier, by_trains: Result, by_km: Result, point, instance: Instance, t0: float) -> Frontier:
+    """The points from the ends' results and ``point(m)`` (the Result of one fleet size), judged and marked."""
+    scope = frontier.scope
+    frontier.ends = _ends(by_trains, by_km)
     if not (by_trains.status.has_solution and by_km.status.has_solution):
         frontier.seconds = time.perf_counter() - t0
         return frontier
     # the fleet range: from the proven minimum (or its bound) to the empty-km optimum's fleet
-    lo = int(by_trains.objective if by_trains.status == Status.OPTIMAL else max(1, by_trains.bound or 1))
-    hi = int(by_km.raw["trains"])
+    lo, hi = _lo(by_trains), int(by_km.raw["trains"])
     frontier.min_fleet, frontier.fleet_at_min_km = lo, hi
     for m in range(lo, max(lo, hi) + 1):
         if m == lo and by_trains.status == Status.OPTIMAL:
-            point = _judge(FrontierPoint(m, "", source="min-fleet"), by_trains, instance, scope)
+            p = _judge(FrontierPoint(m, "", source="min-fleet"), by_trains, instance, scope)
         elif m == hi and by_km.status == Status.OPTIMAL:
-            point = _judge(FrontierPoint(m, "", source="min-km"), by_km, instance, scope)
+            p = _judge(FrontierPoint(m, "", source="min-km"), by_km, instance, scope)
         else:
-            point = _judge(FrontierPoint(m, ""), solve_pool(pool, cardinality=m, **solve), instance, scope)
-        frontier.points.append(point)
+            p = _judge(FrontierPoint(m, ""), point(m), instance, scope)
+        frontier.points.append(p)
     best = None
     for p in frontier.points:
         if p.empty_km is None:
@@ -304,3 +351,49 @@ def fleet_frontier(instance: Instance, pool: CyclePool | None = None, *, scope: 
         best = p.empty_km if best is None else min(best, p.empty_km)
     frontier.seconds = time.perf_counter() - t0
     return frontier
+
+
+def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None, **overrides) -> Frontier:
+    """:func:`fleet_frontier` by branch-and-price over every mode-2 cycle (module docstring).
+
+    ``time_limit`` is per solve (None: ``COLGEN_SECONDS``), ``threads`` the
+    pricing threads (None: 1); every solve has ``gap=0``, so a point is
+    ``optimal`` only when proven. ``pool_size`` is the number of columns
+    generated over all solves.
+
+    Examples
+    --------
+    >>> from rsbench.instances.generator import generate_sized
+    >>> f = colgen_frontier(generate_sized(8, 4, seed=4, days=1))
+    >>> [(p.trains, p.empty_km, p.status) for p in f.points]
+    [(4, 3997, 'optimal'), (5, 3848, 'optimal')]
+    >>> f.complete, f.method
+    (True, 'colgen')
+    """
+    from .colgen import ColgenOptions, _check_instance, _version, solve_colgen
+
+    opts = make_options(ParetoOptions, options, overrides)
+    _check_instance(instance)
+    t0 = time.perf_counter()
+    base = ColgenOptions(time_limit=opts.time_limit or COLGEN_SECONDS, gap=0.0, threads=opts.threads or 1)
+    state = {"store": None, "warm": ()}
+
+    def run(**fields) -> Result:
+        res, bp = solve_colgen(instance, dataclasses.replace(base, **fields), opts.seed, store=state["store"],
+                               warm=state["warm"])
+        state["store"], state["warm"] = bp.store, tuple(bp.master.in_lp)
+        return res
+
+    by_km = run()
+    by_trains = run(objective="trains")
+    frontier = Frontier([], "instance", 0, instance.timetable.n_trips, None, None, "colgen", _version(), 0.0, {},
+                        method="colgen")
+    # each point starts from the LP columns of the solve before it (the ends, then its smaller neighbour)
+    frontier = _fill(frontier, by_trains, by_km, lambda m: run(fleet=m), instance, t0)
+    frontier.pool_size = len(state["store"]) if state["store"] is not None else 0
+    return frontier
+
+
+def _lo(by_trains: Result) -> int:
+    """The least fleet size :func:`_fill` takes from the min-fleet end."""
+    return int(by_trains.objective if by_trains.status == Status.OPTIMAL else max(1, by_trains.bound or 1))
