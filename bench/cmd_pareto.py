@@ -37,6 +37,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import shlex
 import sys
 
 __all__ = ["register", "run_pareto", "frontier_table"]
@@ -123,12 +125,16 @@ def run_pareto(args: argparse.Namespace) -> int:
                 print(f"rsbench pareto: the full mode-2 enumeration stopped ({exc}); branch-and-price instead",
                       file=sys.stderr)
         scope = "instance"
+    load0 = os.getloadavg()[0]
     if pool is None:
         frontier = colgen_frontier(inst, options=opts)
     else:
         frontier = fleet_frontier(inst, pool, scope=scope, options=opts)
     if args.out:
         obj = {"format": "rsbench-frontier", "version": 1, "instance": inst.name, "source": str(args.source),
+               "command": "rsbench " + " ".join(shlex.quote(a) for a in sys.argv[1:]),
+               "run_note": f"load average {load0:.1f} at the start, {os.getloadavg()[0]:.1f} at the end, "
+                           f"{os.cpu_count()} cores",
                **frontier.to_dict(plans=True, name=inst.name)}
         atomic_write_text(args.out, json.dumps(obj, indent=1) + "\n")
     if args.json:

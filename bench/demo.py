@@ -51,6 +51,10 @@ options = {mode = 1, max_seconds = 30, max_cycles = 2000000}
 """
 
 
+#: the committed fleet-size frontier of paper-190 seed 0 (the demo's instance), drawn in the demo's Fig. 2
+DEMO_FRONTIER = Path(__file__).resolve().parents[1] / "reports" / "paper-190" / "frontier.json"
+
+
 def sweep_and_report(out: str | Path = "rsbench-demo", workers: int = 2) -> int:
     """The demo sweep run afresh into ``out``, then its report there."""
     from .instances.io import atomic_write_text
@@ -66,9 +70,15 @@ def sweep_and_report(out: str | Path = "rsbench-demo", workers: int = 2) -> int:
     cfg = load_config(config)
     print(f"rsbench demo: sweep of {len(cfg.runs)} runs ({workers} workers) -> {results}", flush=True)
     s = run_sweep(cfg, results, workers=workers)
+    # the demo's instance is paper-190 seed 0: Fig. 2 reads its committed frontier (32 s of branch-and-price,
+    # made by `rsbench pareto --method colgen`; see reports/paper-190/README.md) instead of computing it
+    frontier = out / "frontier.json"
+    if not frontier.is_file() and DEMO_FRONTIER.is_file():
+        frontier = DEMO_FRONTIER
     readme = build_report(results, out, title="rsbench demo report",
                           command=f"python -m rsbench.demo --out {out} (rsbench sweep {config} --out {results} "
-                                  f"--workers {workers} && rsbench report {results} --out {out})")
+                                  f"--workers {workers} && rsbench report {results} --out {out})",
+                          frontier=frontier if frontier.is_file() else None)
     print(f"rsbench demo: {s.ran} runs in {s.seconds:.0f} s ({s.errors} errors, {s.unavailable} unavailable); "
           f"report in {readme}")
     return 0

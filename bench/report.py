@@ -4,7 +4,10 @@
 
 - ``fig2_empty_km_vs_trains.png``: the paper's Fig. 2 analogue, empty km
   against trains per method at ``k = 20`` (every run and the mean +- SEM),
-  with the best proven bound as a line;
+  with the best proven bound as a line and, given a frontier file
+  (``rsbench pareto --out``; by default ``frontier.json`` in ``out``), the
+  fleet-size frontier as the proven trade-off line under every method, with
+  its table and the command that made it;
 - ``fig3_empty_km_vs_k.png``: the Fig. 3 analogue, empty km against k with
   the exact subgraph solver and a least-squares line (slope, p, R^2; the
   paper: negative slope, p = 1.0e-9, R^2 = 0.122);
@@ -43,7 +46,8 @@ from .plots import mean_sem
 from .records import Record, canonical_json, git_commit, machine_info, package_versions, utc_now
 from .records import LineProblem, read_records
 
-__all__ = ["ReportData", "load_report_data", "build_report", "FIG2_K", "PAPER_FIG3", "instance_label"]
+__all__ = ["ReportData", "load_report_data", "load_frontier", "build_report", "FIG2_K", "PAPER_FIG3",
+           "instance_label", "FRONTIER_FILE"]
 
 #: subgraph size of the Fig. 2 analogue
 FIG2_K = 20
@@ -52,6 +56,8 @@ PAPER_FIG3 = {"slope": "negative", "p_value": 1.0e-9, "r2": 0.122}
 #: subgraph solvers whose runs make the Fig. 3 analogue, in order of preference
 EXACT_SOLVERS = ("exact-clique", "exact-ilp")
 OK_STATUSES = ("optimal", "feasible", "limit")
+#: the frontier file a report folder may hold (``rsbench pareto --out``)
+FRONTIER_FILE = "frontier.json"
 FAILED_STATUSES = ("unavailable", "error", "infeasible")
 
 
@@ -247,7 +253,54 @@ def _save(fig, files: dict, name: str) -> None:
     files[name] = buf.getvalue()
 
 
-def _fig2(data: ReportData, inst: str, out: dict) -> tuple[str | None, list[str]]:
+def load_frontier(path: str | os.PathLike) -> dict:
+    """A frontier file written by ``rsbench pareto --out`` (ValueError naming the file and field otherwise)."""
+    try:
+        obj = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"{path}: not a readable frontier file ({exc})") from None
+    if not isinstance(obj, dict) or obj.get("format") != "rsbench-frontier":
+        raise ValueError(f"{path}: format: expected 'rsbench-frontier'")
+    pts = obj.get("points")
+    if not isinstance(pts, list):
+        raise ValueError(f"{path}: points: expected a list")
+    for i, p in enumerate(pts):
+        if not isinstance(p, dict) or not isinstance(p.get("trains"), int) or isinstance(p.get("trains"), bool):
+            raise ValueError(f"{path}: points[{i}].trains: expected a whole number")
+        km = p.get("empty_km")
+        if km is not None and (not isinstance(km, (int, float)) or isinstance(km, bool)):
+            raise ValueError(f"{path}: points[{i}].empty_km: expected a number or null")
+    return obj
+
+
+def _frontier_table(fr: dict) -> list[str]:
+    rows = []
+    for p in fr["points"]:
+        gap = p.get("gap")
+        rows.append([str(p["trains"]), _fmt(p.get("empty_km"), 0), _fmt(p.get("bound"), 0),
+                     "-" if gap is None else f"{100 * gap:.2f}", p.get("status", "-"),
+                     "yes" if p.get("proven") else "no", "no" if p.get("dominated") else "yes",
+                     _fmt(p.get("seconds"), 1)])
+    return _table(["trains", "least empty km", "bound", "gap, %", "status", "proven", "pareto", "seconds"], rows)
+
+
+def _frontier_text(fr: dict, path: str) -> list[str]:
+    n = len(fr["points"])
+    proven = sum(bool(p.get("proven")) for p in fr["points"])
+    how = ("branch-and-price with the fleet-size row in the master" if fr.get("method") == "colgen"
+           else f"the partitioning ILP with the fleet-size row over the full mode-2 pool ({fr.get('solver')})")
+    lines = [f"Solid line: the fleet-size frontier of `{fr.get('instance')}`, the least empty km for every number "
+             f"of trains from the minimum fleet to the fleet of the empty-km optimum ({how}; every plan judged by "
+             f"the validator). {proven} of {n} points proven optimal"
+             + ("" if proven == n else " (hollow squares: a gap, in the table)") + "; "
+             + ("monotone" if fr.get("monotone") else "not monotone") + f". From `{path}`"
+             + (f", made by `{fr['command']}`" if fr.get("command") else "")
+             + (f" in {fr['seconds']:.0f} s" if isinstance(fr.get("seconds"), (int, float)) else "")
+             + (f" ({fr['run_note']})" if fr.get("run_note") else "") + ".", ""]
+    return lines + _frontier_table(fr)
+
+
+def _fig2(data: ReportData, inst: str, out: dict, frontier: dict | None = None) -> tuple[str | None, list[str]]:
     from .plots import plot_empty_km_vs_trains
 
     runs: dict[str, tuple[list, list]] = {}
@@ -271,7 +324,13 @@ def _fig2(data: ReportData, inst: str, out: dict) -> tuple[str | None, list[str]
         return None, []
     bound = data.best_bounds().get(inst)
     fig, ax = _new_axes()
-    plot_empty_km_vs_trains(runs, bound=bound[0] if bound else None,
+    pts = None
+    if frontier is not None:
+        pts = [(p["trains"], p["empty_km"], bool(p.get("proven"))) for p in frontier["points"]
+               if p.get("empty_km") is not None]
+    plot_empty_km_vs_trains(runs, bound=bound[0] if bound else None, frontier=pts,
+                            frontier_label="fleet-size frontier" + (" (proven)" if frontier and frontier.get("complete")
+                                                                    else ""),
                             title=f"Empty km against trains, k = {FIG2_K} ({inst})", ax=ax)
     name = "fig2_empty_km_vs_trains.png"
     _save(fig, out, name)
@@ -403,11 +462,14 @@ def build_report(
     title: str | None = None,
     command: str | None = None,
     notes: Sequence[str] = (),
+    frontier: str | os.PathLike | None = None,
 ) -> Path:
     """Write ``out/README.md`` and the PNG figures from a results file; returns the README path.
 
     ``notes`` are paragraphs placed under the title (for example the sweep
-    commands that made the records).
+    commands that made the records). ``frontier``: a frontier file of the
+    report's instance (``rsbench pareto --out``) drawn in Fig. 2; None:
+    ``out/frontier.json`` when it exists.
     """
     import matplotlib
 
@@ -424,6 +486,9 @@ def build_report(
     files: dict[str, bytes] = {}
     command = command or "rsbench " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     inst = data.main_instance()
+    if frontier is None and (out / FRONTIER_FILE).is_file():
+        frontier = out / FRONTIER_FILE
+    fr = load_frontier(frontier) if frontier is not None else None
     status = Counter(r.status for r in data.records)
     lines = [f"# {title or 'rsbench report: ' + out.name}", "",
              f"{len(data.records)} runs: " + ", ".join(f"{n} {s}" for s, n in status.most_common()) + ".", ""]
@@ -435,12 +500,15 @@ def build_report(
 
     lines += ["## Fig. 2 analogue: empty km against trains", ""]
     if inst:
-        name, tab = _fig2(data, inst, files)
+        name, tab = _fig2(data, inst, files, fr)
         if name:
             lines += [f"![Fig. 2 analogue]({name})", "",
                       f"Instance `{inst}`; divide-and-conquer at k = {FIG2_K} (a method that could not run at "
                       f"k = {FIG2_K} is shown at its largest k, labelled). Small dots: every run; large markers: "
                       f"the mean with its standard error; dashed: the best proven bound.", ""] + tab
+            if fr is not None:
+                shown = os.path.relpath(frontier, out)  # as seen from the report folder
+                lines += ["", "### The fleet-size frontier", ""] + _frontier_text(fr, shown)
     else:
         lines += ["No run with a plan.", ""]
 

@@ -136,3 +136,50 @@ def test_best_bound_prefers_colgen_even_without_a_plan(tmp_path):
     recs[2].status = "unavailable"
     res.write_text("".join(r.to_json() + "\n" for r in recs))
     assert load_report_data(res).best_bounds()["paper-190/s0"] == (500.0, "ilp-highs")
+
+
+def _frontier(points, **extra):
+    return {"format": "rsbench-frontier", "version": 1, "instance": "paper-190", "method": "colgen",
+            "complete": all(p[2] for p in points), "monotone": True, "seconds": 12.0,
+            "command": "rsbench pareto p.json --method colgen --out frontier.json",
+            "points": [{"trains": t, "empty_km": e, "bound": e if ok else e - 50, "gap": 0.0 if ok else 50 / e,
+                        "status": "optimal" if ok else "limit", "proven": ok, "dominated": False, "seconds": 1.0}
+                       for t, e, ok in points], **extra}
+
+
+def test_fig2_draws_the_frontier_file_beside_the_report(tmp_path):
+    import json
+
+    res = tmp_path / "r.jsonl"
+    res.write_text("\n".join(r.to_json() for r in fixture_records()) + "\n")
+    rep = tmp_path / "rep"
+    build_report(res, rep, command="x")
+    plain = (rep / "fig2_empty_km_vs_trains.png").read_bytes()
+    assert "fleet-size frontier" not in (rep / "README.md").read_text()
+    (rep / "frontier.json").write_text(json.dumps(_frontier([(27, 640, True), (28, 610, True), (29, 605, False)])))
+    text = build_report(res, rep, command="x").read_text()  # found in the report folder
+    assert "### The fleet-size frontier" in text and "2 of 3 points proven optimal" in text
+    assert "made by `rsbench pareto p.json --method colgen --out frontier.json`" in text
+    assert "| 29 | 605 | 555 | 8.26 | limit | no | yes | 1.0 |" in text
+    assert (rep / "fig2_empty_km_vs_trains.png").read_bytes() != plain  # the line is drawn
+    # the axes hold the frontier as a line under the runs
+    from matplotlib.figure import Figure
+
+    from rsbench.plots import plot_empty_km_vs_trains
+
+    ax = Figure().add_subplot(1, 1, 1)
+    plot_empty_km_vs_trains({"greedy": ([30], [900])}, frontier=[(28, 610, True), (27, 640, True)], ax=ax)
+    line = [ln for ln in ax.get_lines() if ln.get_label() == "proven frontier"][0]
+    assert list(line.get_xdata()) == [27, 28] and list(line.get_ydata()) == [640, 610]
+
+
+def test_a_bad_frontier_file_is_named(tmp_path):
+    res = tmp_path / "r.jsonl"
+    res.write_text("\n".join(r.to_json() for r in fixture_records()) + "\n")
+    bad = tmp_path / "f.json"
+    bad.write_text('{"format": "other"}')
+    with pytest.raises(ValueError, match="f.json: format: expected 'rsbench-frontier'"):
+        build_report(res, tmp_path / "rep", frontier=bad)
+    bad.write_text('{"format": "rsbench-frontier", "points": [{"trains": "7"}]}')
+    with pytest.raises(ValueError, match=r"f.json: points\[0\].trains: expected a whole number"):
+        build_report(res, tmp_path / "rep", frontier=bad)

@@ -209,11 +209,17 @@ def test_pareto_cli_end_to_end(tmp_path, capsys):
         plan = Plan.from_json(p["plan"])
         rep = validate(plan, inst.timetable, inst.params)
         assert rep.valid and rep.complete and rep.trains == p["trains"] and rep.empty_km == p["empty_km"]
-    # the output must not be the input; an enumeration budget gives no frontier; a bad solver is bad input
+    # the output must not be the input; an enumeration budget gives no ILP frontier; a bad solver is bad input
     assert main(["pareto", str(path), "--out", str(path)]) == 2
-    assert main(["pareto", str(path), "--max-cycles", "3"]) == 1
+    assert main(["pareto", str(path), "--max-cycles", "3", "--method", "ilp"]) == 1
     assert main(["pareto", str(path), "--solver", "gurobi"]) == 2
     assert "frontier" not in capsys.readouterr().out
+    # ... and method auto falls back to branch-and-price, with the same frontier
+    assert main(["pareto", str(path), "--max-cycles", "3", "--json"]) == 0
+    out = capsys.readouterr()
+    assert "branch-and-price instead" in out.err
+    got = json.loads(out.out)
+    assert got["method"] == "colgen" and {p["trains"]: p["empty_km"] for p in got["points"]} == brute_frontier(pool)
 
 
 def test_pareto_cli_on_a_pool_file_is_pool_only(tmp_path, capsys):
