@@ -127,7 +127,8 @@ def run_pareto(args: argparse.Namespace) -> int:
         scope = "instance"
     load0 = os.getloadavg()[0]
     if pool is None:
-        frontier = colgen_frontier(inst, options=opts)
+        frontier = colgen_frontier(inst, options=opts, progress=None if args.json else
+                                   (lambda line: print(f"rsbench pareto: {line}", file=sys.stderr, flush=True)))
     else:
         frontier = fleet_frontier(inst, pool, scope=scope, options=opts)
     if args.out:

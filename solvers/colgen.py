@@ -16,6 +16,21 @@ never enumerated; ``tau = 1/(N+1)`` for ``N`` trips (0 with
 orders plans exactly by (E, T); any lower bound ``B`` on the cost gives
 ``C >= ceil((N+1) B)`` and ``E >= ceil(((N+1) B - N) / (N+1))``.
 
+Objectives and the fleet row
+----------------------------
+``objective`` (``ColgenOptions``) chooses what the plan minimises, with the
+ILPs' semantics (:mod:`rsbench.formulations.objective`):
+:meth:`~rsbench.formulations.objective.Objective.form` gives the combined
+value as ``C = k E + b T`` (for ``empty-km``: ``k = N+1, b = 1``; for
+``trains``: ``k = 1, b = E_cap + 1`` with ``E_cap = N l_max`` above any
+plan's empty km; for ``cost``: ``k = (N+1) c_E, b = (N+1) c_T + 1``). The
+master and the pricing work in units of ``C / k`` (km; ``C / scale`` when
+``k = 0``): column cost ``e_j + tau`` with ``tau = b / k``, so the default
+is the model above, float for float. ``fleet = m`` adds the row ``sum_j x_j
+= m`` (or ``<= m``) to the master; its dual ``mu`` is a column cost in the
+pricing (``tau - mu``) and a term ``m mu`` in the bound
+(:meth:`BranchAndPrice.lagrangian`), and every incumbent must meet it.
+
 Column generation
 -----------------
 The restricted master LP (:mod:`rsbench.solvers.master`, HiGHS) starts from

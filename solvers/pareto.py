@@ -353,13 +353,15 @@ def _fill(frontier: Frontier, by_trains: Result, by_km: Result, point, instance:
     return frontier
 
 
-def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None, **overrides) -> Frontier:
+def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None, progress=None,
+                    **overrides) -> Frontier:
     """:func:`fleet_frontier` by branch-and-price over every mode-2 cycle (module docstring).
 
     ``time_limit`` is per solve (None: ``COLGEN_SECONDS``), ``threads`` the
     pricing threads (None: 1); every solve has ``gap=0``, so a point is
     ``optimal`` only when proven. ``pool_size`` is the number of columns
-    generated over all solves.
+    generated over all solves. ``progress``: called with one line of text
+    after each solve.
 
     Examples
     --------
@@ -382,6 +384,10 @@ def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None,
         res, bp = solve_colgen(instance, dataclasses.replace(base, **fields), opts.seed, store=state["store"],
                                warm=state["warm"])
         state["store"], state["warm"] = bp.store, tuple(bp.master.in_lp)
+        if progress is not None:
+            what = ", ".join(f"{k}={v}" for k, v in fields.items()) or "objective=empty-km"
+            progress(f"{what}: {res.status.value}, {res.raw.get('empty_km')} km, {res.raw.get('trains')} trains, "
+                     f"{res.seconds:.1f} s, {len(bp.store)} columns")
         return res
 
     by_km = run()
