@@ -90,6 +90,26 @@ def test_reduced_cost_enumeration_proves_what_the_tree_proves(key):
     assert rep.valid and rep.complete and (rep.empty_km, rep.trains) == (res.objective, res.raw["trains"])
 
 
+@pytest.mark.parametrize("kw", [dict(objective="trains"), dict(objective="cost", train_cost=300.0, km_cost=1.0),
+                                dict(fleet_row="eq", fleet_delta=-1), dict(fleet_row="le", fleet_delta=-2)],
+                         ids=["trains", "cost", "fleet-eq", "fleet-le"])
+def test_reduced_cost_enumeration_under_other_objectives_and_a_fleet_row(kw):
+    """The enumeration's filter and MIP use the chosen objective's costs and the fleet row's dual: same proof as the tree."""
+    inst = generate_sized(35, 4, seed=134)
+    kw = dict(kw)
+    delta = kw.pop("fleet_delta", None)
+    if delta is not None:
+        kw["fleet"] = run_colgen(inst, time_limit=60, gap=0.0).raw["trains"] + delta
+    tree = run_colgen(inst, time_limit=60, gap=0.0, enum_cycles=0, **kw)
+    res = run_colgen(inst, time_limit=60, gap=0.0, **kw)
+    assert tree.status == res.status == Status.OPTIMAL, (tree.termination, res.termination)
+    assert (res.objective, res.raw["trains"], res.bound) == (tree.objective, tree.raw["trains"], tree.bound)
+    mips = [e for e in res.raw["log"] if e["phase"] == "enumeration-mip"]
+    assert mips and mips[-1]["proven"] and res.raw["nodes"] == 1  # the enumeration proved it, not the tree
+    rep = validate(res.plan, inst.timetable, inst.params)
+    assert rep.valid and rep.complete and rep.trains == res.raw["trains"]
+
+
 def test_reduced_cost_enumeration_over_its_budget_leaves_the_tree_to_close():
     inst = generate_sized(35, 4, seed=134)
     res = run_colgen(inst, time_limit=60, gap=0.0, enum_cycles=100)
