@@ -403,8 +403,10 @@ def outer_loop(
                 r += 1
                 continue
             # no cycle can be kept: finish exactly by set partitioning, backtracking if needed
+            left = stop.remaining()
             tail, info_tail = _complete_by_partitioning(
-                instance, unserviced, cycles, cycle_trips, enumerate_fn, loop
+                instance, unserviced, cycles, cycle_trips, enumerate_fn, loop,
+                seconds=None if left is None else max(left, 0.0) + after_limit_grace(loop.time_limit or 0.0),
             )
             entry.update({"cycles": 0, "serviced": 0, "weight": 0, "mwis_seconds": mwis_s})
             entry.update({"released": released, "stranded": stranded0, "fallback": "partitioning", **info_tail})
@@ -532,7 +534,8 @@ def _repair(instance, pool, batch, unserviced, idx, check: bool):
     return np.asarray(keep, dtype=np.int64), released, first
 
 
-def _complete_by_partitioning(instance, unserviced, cycles, cycle_trips, enumerate_fn, loop: LoopOptions):
+def _complete_by_partitioning(instance, unserviced, cycles, cycle_trips, enumerate_fn, loop: LoopOptions,
+                              seconds: float | None = None):
     """Cover ``unserviced`` exactly: set partitioning over its mode-2 pool.
 
     When the trips have no exact cover (each one is serviceable, but two
@@ -541,15 +544,23 @@ def _complete_by_partitioning(instance, unserviced, cycles, cycle_trips, enumera
     The enumeration here keeps the time budget but not the cycle budget
     (an exact cover needs every cycle). Returns ``((cycles, cycle_trips),
     info)``.
+
+    ``seconds`` (the run's time left plus its grace, None without a time
+    limit) bounds the partitioning MIPs. A MIP stopped by it without a
+    cover is neither a proof of infeasibility nor a plan: the trips left
+    then go to column generation (:func:`~rsbench.solvers.colgen.run_colgen`
+    on their timetable, with the rest of ``seconds`` but at least one
+    second), whose every limit ends with a complete plan.
     """
     from ..formulations.enumerate import EnumerationBudgetError
-    from .ilp import solve_pool
+    from .ilp import solve_pool, stopped_by_limit
 
     enum = enumerate_fn or _default_enumerate()
     cycles, cycle_trips = list(cycles), list(cycle_trips)
     rest = np.sort(unserviced)
     backtracked = 0
     t0 = time.perf_counter()
+    clock = None if seconds is None else MaxRuntime(max(float(seconds), 0.0))
     while True:
         tt = instance.timetable.subset(rest)
         try:
@@ -559,8 +570,15 @@ def _complete_by_partitioning(instance, unserviced, cycles, cycle_trips, enumera
                 f"completing {len(rest)} trips by set partitioning: the mode-2 enumeration exceeded "
                 f"its time budget ({exc.found} cycles found); no complete plan found"
             ) from exc
-        res = solve_pool(pool, kind="partitioning", solver="highs")
-        if not res.status.has_solution and not cycles and res.status == Status.INFEASIBLE:
+        limit = None if clock is None else max(clock.remaining(), 0.5)
+        res = solve_pool(pool, kind="partitioning", solver="highs", time_limit=limit)
+        infeasible = res.status == Status.INFEASIBLE
+        if clock is not None and not res.status.has_solution and stopped_by_limit(res.raw):
+            done = _complete_by_colgen(instance, rest, cycles, cycle_trips, clock, backtracked, t0, len(pool))
+            if done is not None:
+                return done
+            infeasible = True  # column generation proved that these trips have no exact cover
+        if not res.status.has_solution and not cycles and infeasible:
             from .registry import InfeasibleError
 
             raise InfeasibleError(
@@ -585,6 +603,37 @@ def _complete_by_partitioning(instance, unserviced, cycles, cycle_trips, enumera
         cycles.pop()
         rest = np.union1d(rest, cycle_trips.pop())
         backtracked += 1
+
+
+def _complete_by_colgen(instance, rest, cycles, cycle_trips, clock, backtracked, t0, pool_size):
+    """:func:`_complete_by_partitioning`'s fallback: column generation over the trips ``rest``.
+
+    Returns ``((cycles, cycle_trips), info)``, or None when column
+    generation proves that ``rest`` has no exact cover (the caller then
+    releases a cycle).
+    """
+    from .colgen import run_colgen
+
+    sub = Instance(f"{instance.name}-rest", instance.timetable.subset(rest), instance.params)
+    res = run_colgen(sub, time_limit=max(clock.remaining(), 1.0), threads=1)
+    if res.status == Status.INFEASIBLE:
+        return None
+    if res.plan is None:
+        raise RuntimeError(f"completing {len(rest)} trips: the partitioning MIP stopped at its time limit "
+                           f"without a cover, and column generation ended {res.status.value} without a plan")
+    tt = instance.timetable
+    for c in res.plan.cycles:
+        cycles.append(c)
+        cycle_trips.append(np.array([tt.index_of(t) for t in c.trip_ids], dtype=np.int64))
+    info = {
+        "partition_trips": int(len(rest)),
+        "partition_pool": int(pool_size),
+        "partition_status": "limit",
+        "completion": f"colgen ({res.status.value})",
+        "backtracked": backtracked,
+        "partition_seconds": time.perf_counter() - t0,
+    }
+    return (cycles, cycle_trips), info
 
 
 def _through_stranded(instance, pool, batch, unserviced, stranded, max_tries: int = 500) -> np.ndarray:

@@ -105,6 +105,35 @@ def test_mode2_budget_halves_the_batch():
     assert tail and tail[0]["backtracked"] >= 1
 
 
+def test_partitioning_stopped_by_the_time_limit_hands_the_rest_to_colgen(monkeypatch):
+    """With a time limit the tail's partitioning MIP is bounded; stopped without a cover, colgen completes the plan."""
+    import rsbench.solvers.ilp as ilp
+    from rsbench.solvers.result import Result, Status
+
+    real, limits = ilp.solve_pool, []
+
+    def stopped(pool, kind="packing", **kw):
+        if kind != "partitioning":
+            return real(pool, kind=kind, **kw)
+        limits.append(kw.get("time_limit"))  # as HiGHS ends at its limit before any cover
+        return Result("ilp-highs", Status.ERROR, termination="time limit without a solution",
+                      raw={"selected": np.zeros(0, dtype=np.int64), "native_status": "kTimeLimit"})
+
+    monkeypatch.setattr(ilp, "solve_pool", stopped)
+    inst = generate_sized(24, 5, seed=1)
+    res = run_greedy(inst, threshold=1000, max_cycles=40, time_limit=120)
+    assert_complete(res, inst)
+    tail = [r for r in res.raw["rounds"] if r.get("fallback") == "partitioning"]
+    assert tail and tail[0]["completion"].startswith("colgen") and tail[0]["partition_status"] == "limit"
+    assert tail[0]["backtracked"] >= 1  # colgen proved the first tail had no exact cover: a cycle was released
+    assert limits and all(lim is not None and 0 < lim <= 120 + 60 for lim in limits)
+    # without a time limit the MIP is not bounded and is the one that completes the plan
+    monkeypatch.setattr(ilp, "solve_pool", real)
+    free = run_greedy(inst, threshold=1000, max_cycles=40)
+    tail = [r for r in free.raw["rounds"] if r.get("fallback") == "partitioning"]
+    assert tail and "completion" not in tail[0] and tail[0]["partition_status"] == "optimal"
+
+
 def test_unserviceable_trips_are_named_before_any_work():
     net = hub_network(5)
     # "long" alone is longer than l_max; "ok" there and back fits
