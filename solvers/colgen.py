@@ -211,11 +211,11 @@ class BranchAndPrice:
         self.master = RestrictedMaster(self.store, self.tau, art_cost=art,
                                        max_lp_columns=options.max_lp_columns or max(3000, 6 * n))
         caps = self.net.origin_count.astype(np.float64).copy()
-        caps[self.net.maint_station] = n
+        caps[self.net.maint_mask] = n  # a cycle from a maintenance station may start with empty legs
         self.caps = np.minimum(caps, n)
         self.no_rules = ArcRules.none(n, k)
-        #: combined value above every plan's: at most N cycles, each of at most l_max empty km (rule "once")
-        self.plan_cap = self.combined(n * float(instance.params.l_max_km), n)
+        #: combined value above every plan's: at most N cycles and :func:`_plan_empty_km_cap` empty km
+        self.plan_cap = self.combined(_plan_empty_km_cap(instance), n)
         self.incumbent: np.ndarray | None = None
         self.inc_cost = (math.inf, math.inf)  # (E, T)
         self.inc_source = ""
@@ -676,6 +676,22 @@ class BranchAndPrice:
         self.enter(())
 
 
+def _plan_empty_km_cap(instance: Instance) -> float:
+    """Empty km above every complete plan's (the cap that lets :meth:`BranchAndPrice.closed` prove a node empty).
+
+    Rule "once": at most ``N`` cycles of at most ``l_max`` km each. Rule
+    "interval" bounds the km between stops only, so a cycle's empty legs
+    are counted instead: at most two before each of its trips and two
+    after the last (README "Problem semantics"), so at most ``2 (N + C)
+    <= 4 N`` in a plan of ``C <= N`` cycles, each of at most the longest
+    distance of the network.
+    """
+    n = instance.timetable.n_trips
+    if instance.params.maintenance_rule == "interval":
+        return 4.0 * n * float(instance.network.km.max())
+    return n * float(instance.params.l_max_km)
+
+
 def _check_instance(instance) -> None:
     if not isinstance(instance, Instance):
         raise TypeError(f"instance: expected an Instance, got {type(instance).__name__}")
@@ -764,7 +780,7 @@ def _result(bp: BranchAndPrice, instance: Instance, wall0: float, cpu0: float) -
         res.objective = float(e)
         res.bound = float(min(max(e_lb, 0), e))
         cols = [bp.store.columns[int(j)] for j in bp.incumbent]
-        pool = CyclePool.from_cycles(instance.timetable, 2, [(c.start, c.legs, c.maint_stop) for c in cols])
+        pool = CyclePool.from_cycles(instance.timetable, 2, [(c.start, c.legs, c.stops) for c in cols])
         res.plan = pool.to_plan(range(len(cols)))
         res.metrics = _metrics(res.plan, instance)
         gap_c = 0.0 if c_lb >= c_inc else ((c_inc - c_lb) / c_inc if math.isfinite(c_lb) else math.inf)
@@ -826,7 +842,7 @@ def priced_pool(instance: Instance, *, seed: int = 0, time_limit: float = 60.0, 
         rc = np.array([c.empty_km + bp.tau - pi[list(c.trips)].sum() for c in st.columns])
         ids = np.sort(np.argsort(rc, kind="stable")[:max_columns])
     cols = [st.columns[int(j)] for j in ids]
-    return CyclePool.from_cycles(instance.timetable, 2, [(c.start, c.legs, c.maint_stop) for c in cols])
+    return CyclePool.from_cycles(instance.timetable, 2, [(c.start, c.legs, c.stops) for c in cols])
 
 
 def _metrics(plan, instance: Instance) -> dict:
