@@ -9,7 +9,7 @@ chosen so that the plans need the new rule: each is checked to be *invalid*
 under the rule ``"once"`` at KOE alone, so a method that silently planned
 under the old rule could not pass.
 
-Column generation is not here: its pricing does not know the rule yet.
+Column generation is checked under the rule in ``test_pricing_interval.py``.
 """
 
 from __future__ import annotations
