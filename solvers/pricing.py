@@ -49,10 +49,28 @@ label is ``(rc, km, flag)``: reduced cost so far, full + empty km so far
 elementary. Label ``A`` dominates ``B`` at the same node when ``rc_A <=
 rc_B``, ``km_A <= km_B`` and ``flag_A = flag_B``, and also across flags
 (``flag_A = 1``, ``flag_B = 0``) when the network satisfies ``km[a, b] <=
-km[a, H] + km[H, b]`` and ``min[a, b] <= min[a, H] + M + min[H, b]``. (A
-maintenance rule with a resource "km since the last maintenance" adds that
-resource to the label, to the connection table -- maintenance connections
-reset it -- and to the closure check; see ``_price_station``, ``_targets`` and ``_close``.)
+km[a, H] + km[H, b]`` and ``min[a, b] <= min[a, H] + M + min[H, b]``.
+
+Rule "interval"
+---------------
+Under ``maintenance_rule = "interval"`` (at most ``l_max`` km between
+consecutive maintenance stops, counted cyclically; README "Problem
+semantics") maintenance can happen at any station of
+``maintenance_stations``, as often as wanted. A label is ``(rc, tail,
+head, flag)``: ``tail`` the km since the last stop (all km so far while
+``flag = 0``), ``head`` the km before the first stop (``= tail`` while
+``flag = 0``). A connection or closure may hold up to three stops (before,
+between and after its empty legs); it is described by its empty km, the
+km before its first stop (``pre``) and after its last (``post``): a
+maintained connection needs ``tail + pre <= l_max`` and leaves ``tail =
+post``, ``head = tail + pre`` for a label without a stop. A cycle closes
+when ``post + head <= l_max`` (with a stop on the way home) or ``tail +
+empty + head <= l_max`` (without). ``A`` dominates ``B`` when ``rc_A <=
+rc_B``, ``tail_A <= tail_B``, ``head_A <= head_B`` and ``flag_A >= flag_B``:
+``A`` can make ``B``'s every later stop, and its stretches are no longer
+(for ``flag_B = 0`` both km of ``B`` are its total, against which ``A``'s
+first stretch and its stretch around the period's end compare). The
+completion bounds drop the km there (a stop resets them).
 
 Completion bounds
 -----------------
@@ -401,7 +419,8 @@ def _targets(d, a, h, k, mm, turn, km, mins, tx, tready, tekm, tkind, is_h, inte
                 continue
             e2 = km[v, x]
             t = a + mins[d, v] + mm + mins[v, x]
-            nt = _put(tx, tready, tekm, tkind, tvia, tpre, tpost, nt, x, t + turn, e1 + e2, EMPTY_MAINT_EMPTY, v, e1, e2)
+            nt = _put(tx, tready, tekm, tkind, tvia, tpre, tpost, nt, x, t + turn, e1 + e2, EMPTY_MAINT_EMPTY, v, e1,
+                      e2)
             if is_h[x] and e2 <= lmax:
                 nt = _put(tx, tready, tekm, tkind, tvia, tpre, tpost, nt, x, t + mt, e1 + e2, EMPTY_MAINT_EMPTY_MAINT,
                           v, e1, 0)
@@ -444,12 +463,17 @@ def _connections(n, k, h, mm, turn, km, mins, dest, arr, line_ptr, line_trips, l
     via = np.empty(n * cap, dtype=np.int64)
     pre = np.empty(n * cap, dtype=np.int64)
     post = np.empty(n * cap, dtype=np.int64)
+    tg = np.empty(cap, dtype=np.int64)
     m = 0
     for u in range(n):
         nt = _targets(dest[u], arr[u], h, k, mm, turn, km, mins, tx, tready, tekm, tkind, is_h, interval, lmax,
                       tvia, tpre, tpost)
         for z in range(nt):
-            g = _first_at(tx[z], tready[z], line_ptr, line_trips, line_deps, pos)
+            tg[z] = _first_at(tx[z], tready[z], line_ptr, line_trips, line_deps, pos)
+        if interval:
+            _drop_dominated(nt, tg, tx, tekm, tkind, tvia, tpre, tpost)
+        for z in range(nt):
+            g = tg[z]
             if g < 0:
                 continue
             node[m] = g; xs[m] = tx[z]; ekm[m] = tekm[z]; kind[m] = tkind[z]
@@ -458,6 +482,39 @@ def _connections(n, k, h, mm, turn, km, mins, dest, arr, line_ptr, line_trips, l
         ptr[u + 1] = m
     return (ptr, node[:m].copy(), xs[:m].copy(), ekm[:m].copy(), kind[:m].copy(), via[:m].copy(), pre[:m].copy(),
             post[:m].copy())
+
+
+@nb.njit(cache=True)
+def _drop_dominated(nt, tg, tx, tekm, tkind, tvia, tpre, tpost):
+    """Rule "interval": drop (``tg = -1``) each connection that another of the same legs into the same node beats.
+
+    Key ``(0, pre, post)`` with maintenance, ``(1, e, e)`` without (``e``
+    the empty km; ``pre, post <= e``): a key no larger in every entry gives
+    every label no more km since the last stop nor before the first, and a
+    maintenance flag no smaller, at the same reduced cost. Ties go to the
+    first connection, so the relation is a strict order and the kept ones
+    beat every dropped one.
+    """
+    for z in range(nt):
+        if tg[z] < 0:
+            continue
+        mz = _is_maint(tkind[z])
+        ez = _empties(tkind[z])
+        az = 0 if mz else 1
+        pz = tpre[z] if mz else tekm[z]
+        qz = tpost[z] if mz else tekm[z]
+        for y in range(nt):
+            if y == z or tg[y] != tg[z] or tx[y] != tx[z] or _empties(tkind[y]) != ez:
+                continue
+            if ez == 2 and tvia[y] != tvia[z]:
+                continue
+            my = _is_maint(tkind[y])
+            ay = 0 if my else 1
+            py = tpre[y] if my else tekm[y]
+            qy = tpost[y] if my else tekm[y]
+            if ay <= az and py <= pz and qy <= qz and (ay < az or py < pz or qy < qz or y < z):
+                tg[z] = -1
+                break
 
 
 @nb.njit(cache=True)
@@ -794,7 +851,7 @@ def _record(f, g, rc, km, hd, q_rc, q_km, q_hd, p_rc, p_km, p_hd):
 
 @nb.njit(cache=True)
 def _flag_after(kind, flag, interval):
-    """Maintenance flag after a connection of ``kind`` from a label with ``flag`` (-1: a second maintenance under "once")."""
+    """Flag after a connection of ``kind`` from a label with ``flag`` (-1: a second maintenance under "once")."""
     if _is_maint(kind):
         return 1 if (interval or flag == 0) else -1
     return flag
@@ -1013,10 +1070,6 @@ def _price_station(
                         break
                 if gone:
                     continue
-                if max_labels > 0:
-                    if kept >= max_labels:
-                        continue
-                    kept += 1
             elif not sspec[perm[q]]:
                 f = l_flag[lab]
                 kv = l_km[lab]
@@ -1028,10 +1081,10 @@ def _price_station(
                     if min0 <= kv or (cross and min1 <= kv):
                         continue
                     min0 = kv
-                if max_labels > 0:
-                    if kept >= max_labels:
-                        continue
-                    kept += 1
+            if not sspec[perm[q]] and max_labels > 0:
+                if kept >= max_labels:
+                    continue
+                kept += 1
             buf[ns] = lab
             spec[ns] = sspec[perm[q]]
             ns += 1
@@ -1156,7 +1209,7 @@ def _price_station(
 
 @nb.njit(cache=True)
 def _best_close(row, flag, tail, head, lmax, cl_ptr, cl_ekm, cl_pre, cl_post, cl_maint, cl_code):
-    """Rule "interval": the cheapest way home open to label ``(flag, tail, head)`` after a trip: (empty km, code) or (-1, -1).
+    """Rule "interval": the cheapest way home open to label ``(flag, tail, head)``: (empty km, code) or (-1, -1).
 
     With maintenance on the way: ``tail + pre <= l_max`` and ``post`` plus
     the km before the first stop (``head``, or ``tail + pre`` for a label
@@ -1562,11 +1615,13 @@ def warm_up() -> None:
 
     net = Network(("A", "H"), [[0, 100], [100, 0]], [[0, 60], [60, 0]])
     tt = Timetable.from_trips(net, [Trip("a", "H", "A", 200, 260, 100), Trip("b", "A", "H", 300, 360, 100)], 1)
-    pn = PricingNetwork.from_instance(Instance("warm-up", tt, Params(maintenance_station="H")))
-    price(pn, np.full(2, 500.0), max_columns=5)
-    price(pn, np.full(2, 500.0), max_columns=5, max_labels=1,
-          rules=ArcRules.from_decisions(2, 2, pn.pos, [(0, 1, 1), (2 + 1, 0, 0)]))
-    single_trip_columns(pn)
+    for rule in ("once", "interval"):  # the same kernels; "interval" adds its tables and the stop lists
+        pn = PricingNetwork.from_instance(Instance("warm-up", tt, Params(maintenance_station="H",
+                                                                         maintenance_rule=rule)))
+        price(pn, np.full(2, 500.0), max_columns=5)
+        price(pn, np.full(2, 500.0), max_columns=5, max_labels=1,
+              rules=ArcRules.from_decisions(2, 2, pn.pos, [(0, 1, 1), (2 + 1, 0, 0)]))
+        single_trip_columns(pn)
     _WARM = True
 
 

@@ -92,6 +92,34 @@ def test_exact_pricing_equals_the_pool_minimum(seed):
         _check_columns(inst, net, pool, res.columns[:40], pi)
 
 
+def test_plan_cap_is_above_every_plan():
+    """colgen's ``plan_cap`` under "interval": each cycle has at most ``2 (trips + 1)`` empty legs (the cap's proof).
+
+    Checked on every cycle of the pools, and the cap against the old one
+    (``N l_max``), which some of these pools' plans exceed.
+    """
+    from rsbench.solvers.colgen import _plan_empty_km_cap
+
+    above_old = False
+    for seed in SEEDS:
+        inst = interval_instance(seed)
+        pool = enumerate_cycles(inst.timetable, inst.params, 2)
+        longest = int(inst.network.km.max())
+        assert np.all(pool.empty_km <= 2 * (pool.n_full.astype(np.int64) + 1) * longest)
+        n = inst.timetable.n_trips
+        assert _plan_empty_km_cap(inst) == 4 * n * longest
+        # a plan of single-trip cycles, the costliest of each trip: beyond N l_max on some instances
+        worst = {}
+        for j in range(len(pool)):
+            if pool.n_full[j] == 1:
+                t = int(pool.trips_of(j)[0])
+                worst[t] = max(worst.get(t, 0), int(pool.empty_km[j]))
+        if len(worst) == n:
+            assert sum(worst.values()) <= _plan_empty_km_cap(inst)
+            above_old = above_old or sum(worst.values()) > n * inst.params.l_max_km
+    assert above_old
+
+
 def test_the_cases_need_the_rule():
     """The instances above are not "once" instances in disguise: most of their cycles have several stops."""
     multi = total = stations = 0
@@ -105,7 +133,10 @@ def test_the_cases_need_the_rule():
     assert multi > total // 2
 
 
-@pytest.mark.parametrize("seed, n", [(0, 4)] + [pytest.param(s, n, marks=pytest.mark.slow) for n in (4, 5) for s in range(1 if n == 4 else 0, 6)])
+BRUTE_SLOW = [pytest.param(s, n, marks=pytest.mark.slow) for n in (4, 5) for s in range(1 if n == 4 else 0, 6)]
+
+
+@pytest.mark.parametrize("seed, n", [(0, 4)] + BRUTE_SLOW)
 def test_pricing_agrees_with_the_brute_force_oracle(seed, n):
     """On 4-5 trips, the brute-force oracle (README rules read apart from the enumerator) as the reference."""
     inst = interval_instance(seed, n=n)
