@@ -2,9 +2,10 @@
 
 Rows (two-day part): the real DB Fernverkehr 2019 timetable of 2019-05-14/15
 between 5, 9 and 13 hubs, and ``generate_sized(n, 13, days=2)`` for ``n`` =
-400, 800, 1,600, 3,200 and 6,400 trips. The 3-, 4- and 7-day rows of the
-``"interval"`` maintenance rule are listed as pending until the pricing has
-that rule (:data:`PENDING`).
+400, 800, 1,600, 3,200 and 6,400 trips. Week-long part: the same feed
+between the 5 hubs from 2019-05-14 over 3, 4 and 7 days under the
+maintenance rule ``"interval"`` at HAM and MUC, built as in README
+"Week-long instances" (:data:`WEEK`).
 
 Each row runs in its own interpreter (``python -m rsbench.scale_report
 --row NAME``) under a wall-clock timeout, so that its peak RSS is its own;
@@ -43,9 +44,14 @@ ROWS = {
     "gen-1600": ("sized", 1600),
     "gen-3200": ("sized", 3200),
     "gen-6400": ("sized", 6400),
+    "db-5hub-3d-interval": ("week", 3),
+    "db-5hub-4d-interval": ("week", 4),
+    "db-5hub-7d-interval": ("week", 7),
 }
-#: the week-long rows of issue 12.3/12.4, waiting for the "interval" rule in the pricing
-PENDING = ["db-5hub-3d-interval", "db-5hub-4d-interval", "db-5hub-7d-interval"]
+#: the week-long rows of issue 12.3/12.4 (README "Week-long instances"): hubs, rule, maintenance stations
+WEEK = {"hubs": "KOE,MUC,BER,FRA,HAM", "maintenance_rule": "interval", "maintenance_stations": ["HAM", "MUC"]}
+#: rows listed in the report without a run (none left: the pricing has the rule "interval")
+PENDING: list[str] = []
 COLGEN_LIMIT_S = 600.0
 PIPELINE_TIMEOUT_S = 600.0
 
@@ -56,10 +62,21 @@ def _instance(name: str, feed: Path):
     from rsbench.instances.networks import HUBS_13
 
     kind, size = ROWS[name]
+    if kind == "week":
+        return _week_instance(feed, size)
     if kind == "gtfs":
         inst, _ = import_gtfs(feed, ",".join(HUBS_13[:size]), DATES, name=name)
         return inst
     return generate_sized(size, 13, seed=0, days=2, name=name)
+
+
+def _week_instance(feed: Path, days: int):
+    """DB 2019, 5 hubs, ``days`` days from 2019-05-14, rule "interval" at HAM and MUC (README "Week-long instances")."""
+    from rsbench.instances.gtfs import import_gtfs_entry
+
+    inst, _ = import_gtfs_entry({"feed": str(feed), "dates": f"2019-05-14..2019-05-{13 + days}",
+                                 "name": f"db-2019-5hub-{days}d", **WEEK})
+    return inst
 
 
 def _peak_rss_mib() -> float:
@@ -86,6 +103,10 @@ def run_row(name: str, feed: Path, method: str = "colgen", time_limit: float = C
     if method == "colgen":
         rec.update(bound=res.bound, gap=res.gap, columns=res.raw.get("n_columns"), lp_bound=res.raw.get("lp_bound"),
                    root_bound=res.raw.get("root_bound"), nodes=res.raw.get("nodes"))
+        log = res.raw.get("log") or []  # where the time went: pricing against the restricted master LP
+        rec.update(rounds=len(log), price_s=round(sum(e.get("price_s", 0.0) for e in log), 2),
+                   lp_s=round(sum(e.get("lp_s", 0.0) for e in log), 2),
+                   max_labels=max((e.get("labels", 0) for e in log), default=0))
     return rec
 
 
@@ -226,7 +247,7 @@ def main(argv=None) -> int:
     load = " ".join(f"{v:.2f}" for v in os.getloadavg())
     records = []
     for name in rows:
-        if ROWS[name][0] == "gtfs" and not a.feed.is_dir():
+        if ROWS[name][0] in ("gtfs", "week") and not a.feed.is_dir():
             records.append({"row": name, "method": "colgen", "status": f"skipped: no feed at {a.feed}"})
             continue
         for method in ("colgen",) + (("greedy", "dnc") if a.pipelines else ()):

@@ -15,17 +15,22 @@ def _records():
                      "lp_bound": n - 0.5, "peak_rss_mib": 100.0})
         recs.append({"row": f"gen-{n}", "method": "greedy", "trips": n, "status": "feasible", "seconds": 2.0,
                      "empty_km": 2 * n, "trains": n // 4})
+    recs.append({"row": "db-5hub-7d-interval", "method": "colgen", "trips": 2237, "status": "limit", "seconds": 600.0,
+                 "empty_km": 9000, "trains": 300, "valid": True, "bound": 8000, "gap": 0.1, "columns": 10,
+                 "lp_bound": None, "peak_rss_mib": 100.0})
     return recs
 
 
 def test_exponent_of_a_power_law():
-    assert sr._exponent([r for r in _records() if r["method"] == "colgen"]) == pytest.approx(1.5)
+    assert sr._exponent([r for r in _records() if r["method"] == "colgen" and r["status"] == "optimal"]) == \
+        pytest.approx(1.5)
 
 
 def test_markdown_has_every_row_the_pending_ones_and_the_command():
     md = sr._markdown(_records(), "make report-scale", "1.00 1.00 1.00")
     for n in (400, 800, 1600):
         assert f"| gen-{n} | {n:,} |" in md
+    assert "| db-5hub-7d-interval | 2,237 |" in md and "9,000 / 300" in md and "10.00 %" in md
     assert all(p in md for p in sr.PENDING) and "make report-scale" in md and "exponent" in md
     assert "not run" in md  # dnc was not run in these records
 
@@ -34,3 +39,15 @@ def test_unknown_rows_are_refused(capsys, tmp_path):
     with pytest.raises(SystemExit):
         sr.main(["--out", str(tmp_path), "--rows", "gen-400,nope"])
     assert "nope" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_week_rows_are_the_readme_instances():
+    """The 3-day row: DB 2019 between the 5 hubs from 2019-05-14, rule "interval" at HAM and MUC."""
+    if not sr.FEED.is_dir():
+        pytest.skip(f"no feed at {sr.FEED}")
+    inst = sr._instance("db-5hub-3d-interval", sr.FEED)
+    assert inst.timetable.days == 3
+    assert inst.params.maintenance_rule == "interval"
+    assert inst.params.maintenance_stations == ("HAM", "MUC")
+    assert set(inst.network.codes) == {"KOE", "MUC", "BER", "FRA", "HAM"}
