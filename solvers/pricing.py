@@ -1408,16 +1408,18 @@ def _cycle_ok(start, legs, mark, k, is_h, interval, mm, turn, period, lmax, orig
     head = -1  # km before the first stop (-1: none yet)
     empties = 0
     any_trip = False
-    for i in range(L):
-        c = legs[i]
-        if mark[i]:
-            if not is_h[st]:
+    for i in range(L + 1):
+        if mark[i]:  # a stop with maintenance (i = L: the final stop, ending >= M before the period's end)
+            if not is_h[st] or (i == L and period - t < mm):
                 return False
             if head < 0:
                 head = seg
             elif seg > lmax:
                 return False
             seg = 0
+        if i == L:
+            break
+        c = legs[i]
         if c >= 0:
             any_trip = True
             if origin[c] != st:
@@ -1457,14 +1459,6 @@ def _cycle_ok(start, legs, mark, k, is_h, interval, mm, turn, period, lmax, orig
             seg += km[a, b]
     if not any_trip or st != start or t > period:
         return False
-    if mark[L]:
-        if not is_h[st] or period - t < mm:
-            return False
-        if head < 0:
-            head = seg
-        elif seg > lmax:
-            return False
-        seg = 0
     if not interval:
         return total <= lmax
     return seg + head <= lmax

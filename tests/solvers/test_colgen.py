@@ -126,21 +126,35 @@ def test_purging_the_master_keeps_the_optimum():
     _check_bounds(inst, res, want)
 
 
-@pytest.mark.parametrize("field,value", [("maintenance_rule", "interval"), ("maintenance_stations", ["HAM", "X"])])
-def test_maintenance_rules_beyond_the_paper_refused(field, value):
-    """Until the pricing has the km-since-maintenance resource, colgen refuses them, naming the field."""
-    import dataclasses
-
-    if field not in {f.name for f in dataclasses.fields(Params)}:
-        pytest.skip(f"Params has no field {field} yet (branch rules)")
+def test_once_with_several_maintenance_stations_refused():
+    """The pricing has the rule "once" at one station only: colgen refuses more, naming the field."""
     inst = generate_sized(10, 3, seed=0)
-    if field == "maintenance_stations":
-        home = inst.params.maintenance_station
-        value = [home, next(c for c in inst.timetable.network.codes if c != home)]
-    params = dataclasses.replace(inst.params, **{field: value})
-    bad = Instance(inst.name, inst.timetable, params)
-    with pytest.raises(ValueError, match=field):
+    home = inst.params.maintenance_station
+    other = next(c for c in inst.timetable.network.codes if c != home)
+    bad = inst.replace(params=inst.params.replace(maintenance_stations=(home, other)))
+    with pytest.raises(ValueError, match="maintenance_stations"):
         run_colgen(bad, time_limit=5)
+
+
+def test_interval_rule_with_two_stations_is_planned():
+    """The rule "interval" at two stations, l_max 1500 km over 2 days: the optimum of the ILP over the pool.
+
+    The plan needs the rule: under "once" at the first station alone it is
+    not valid.
+    """
+    inst = generate_sized(10, 3, seed=3)
+    home = inst.params.maintenance_station
+    other = next(c for c in inst.timetable.network.codes if c != home)
+    params = inst.params.replace(maintenance_rule="interval", maintenance_stations=(home, other), l_max_km=1500)
+    inst = inst.replace(params=params)
+    want = solve_pool(enumerate_cycles(inst.timetable, params, 2), "partitioning").objective
+    res = run_colgen(inst, time_limit=30)
+    assert res.status == Status.OPTIMAL, res.termination
+    rep = validate(res.plan, inst.timetable, params)
+    assert rep.valid and rep.complete, rep.violations[:3]
+    assert rep.empty_km == res.objective == want
+    once = params.replace(maintenance_rule="once", maintenance_stations=(home,))
+    assert not validate(res.plan, inst.timetable, once).valid
 
 
 def test_maintenance_guard_reads_fields_that_params_may_not_have_yet():
@@ -151,8 +165,11 @@ def test_maintenance_guard_reads_fields_that_params_may_not_have_yet():
     check_maintenance_rule(SimpleNamespace(maintenance_station="H"))  # before the fields exist: the paper's rule
     check_maintenance_rule(SimpleNamespace(maintenance_station="H", maintenance_rule="once",
                                            maintenance_stations=["H"]))
+    check_maintenance_rule(SimpleNamespace(maintenance_station="H", maintenance_rule="interval"))
+    check_maintenance_rule(SimpleNamespace(maintenance_station="H", maintenance_rule="interval",
+                                           maintenance_stations=["H", "A"]))
     with pytest.raises(ValueError, match="maintenance_rule"):
-        check_maintenance_rule(SimpleNamespace(maintenance_station="H", maintenance_rule="interval"))
+        check_maintenance_rule(SimpleNamespace(maintenance_station="H", maintenance_rule="weekly"))
     with pytest.raises(ValueError, match="maintenance_stations"):
         check_maintenance_rule(SimpleNamespace(maintenance_station="H", maintenance_stations=["H", "A"]))
 
