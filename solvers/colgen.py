@@ -692,8 +692,10 @@ class BranchAndPrice:
             self.enum = (pool.select(keep), rc[keep], lb)
             return False
         self.enum = False  # one MIP per run
+        interval = self.net.interval
         cols = [PricedColumn(int(pool.start[i]), tuple(int(c) for c in pool.legs_of(i)), int(pool.maint_stop[i]),
-                             int(pool.empty_km[i]), float(rc[i])) for i in keep]
+                             int(pool.empty_km[i]), float(rc[i]), pool.stops_of(i) if interval else ())
+                for i in keep]
         ids = np.union1d(np.array(self.store.add(cols), dtype=np.int64), self.incumbent)
         t = self.elapsed()
         sel, proven = cover_mip(self.store, ids, self.n, self.tau, ENUM_MIP_SHARE * self.left(), self.seed,
