@@ -77,6 +77,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..formulations.bounds import transport_bound
 from ..formulations.pool import CyclePool
 from ..instances.args import fraction, one_of, seconds, whole
 from ..instances.model import Instance
@@ -97,6 +98,8 @@ DIVE_TOLERANCE = 1e-3
 ROUNDING_ROUNDS = 5
 #: pricing rounds of the greedy start at most
 GREEDY_ROUNDS = 10
+#: exact pricings of each scaled-dual bound probe (:meth:`BranchAndPrice.scaled_bound`)
+PROBE_STEPS = 4
 
 
 def _version() -> str:
@@ -149,6 +152,16 @@ class ColgenOptions(Options):
         Column-generation rounds between two periodic MIPs (doubled after
         each MIP that found nothing better); rounds, not seconds, so that
         the same seed gives the same plan whenever no time limit binds.
+    dual_box : float
+        Boxstep stabilisation: the artificial columns' cost (an upper bound
+        on every dual ``pi_t``) starts at ``dual_box * E_inc / N``, the
+        incumbent's empty km per trip after the greedy start, and is
+        multiplied by 4 whenever the LP converges with an artificial column
+        above 0 (0: off, the cost starts near two empty legs).
+    probe_rounds : int
+        A scaled-dual bound probe (:meth:`BranchAndPrice.scaled_bound`) in
+        the root's first exact round and then every this many exact rounds
+        while the bound is weak (0: off).
     """
 
     time_limit: float = 60.0
@@ -164,13 +177,17 @@ class ColgenOptions(Options):
     threads: int = 0
     mip_seconds: float = 5.0
     mip_rounds: int = 20
+    dual_box: float = 1.0
+    probe_rounds: int = 10
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="whole run")
         fraction(self.gap, "gap")
         fraction(self.smoothing, "smoothing")
         seconds(self.mip_seconds, "mip_seconds")
-        for name in ("max_columns", "heuristic_labels", "max_lp_columns", "threads"):
+        if not (isinstance(self.dual_box, (int, float)) and math.isfinite(self.dual_box) and self.dual_box >= 0):
+            raise ValueError(f"dual_box: expected a finite number >= 0, got {self.dual_box!r}")
+        for name in ("max_columns", "heuristic_labels", "max_lp_columns", "threads", "probe_rounds"):
             whole(getattr(self, name), name, 0)
         whole(self.mip_rounds, "mip_rounds", 1)
         for name in ("dive", "branching", "tie_break_trains"):
@@ -375,6 +392,18 @@ class BranchAndPrice:
         self.offer(self.complete(chosen), source)
 
     # ------------------------------------------------------------------ bounds
+    def relaxation_bound(self) -> float:
+        """The transportation bound before any LP (objective units): ``E_lb + tau``, a plan having ``T >= 1``.
+
+        See :func:`~rsbench.formulations.bounds.transport_bound`; valid at
+        every node (a node only removes plans).
+        """
+        t = self.elapsed()
+        e_lb = transport_bound(self.instance.timetable)
+        self.log.append({"phase": "transport", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
+                         "empty_km": e_lb})
+        return float(e_lb) + self.tau
+
     def lagrangian(self, pi: np.ndarray, station_min: np.ndarray) -> float:
         """``sum pi + sum_s n_s min(0, rc_s)`` at the worst ``n_s <= U_s``, ``sum n_s <= N``."""
         rc = np.minimum(station_min, 0.0)
@@ -388,6 +417,39 @@ class BranchAndPrice:
             left -= take
         return lb
 
+    def scaled_bound(self, pi: np.ndarray, rules: ArcRules, at_one: float | None = None,
+                     steps: int = 0) -> tuple[float, np.ndarray]:
+        r"""The best Lagrangian bound along the ray ``lambda * pi``, ``0 < lambda <= 1``, and its duals.
+
+        ``L(pi)`` (:meth:`lagrangian` at exact pricing) is concave in ``pi``,
+        so ``l(lambda) = L(lambda pi)`` is concave on ``[0, 1]`` with ``l(0)
+        = 0`` (every column costs ``e_j + tau > 0``). Far from convergence the
+        LP duals overshoot (``l(1) \ll 0``) while a shorter step of the same
+        direction often bounds well: ``steps`` exact pricings (one column
+        each, so the pruning is tight) each bisect the larger interval next
+        to the best point found. Valid for every node whose rules the
+        pricing respects, like any Lagrangian bound. ``at_one``: ``l(1)``
+        when already priced.
+        """
+        steps = steps or PROBE_STEPS
+
+        def value(lam: float) -> float:
+            res = price(self.net, lam * pi, max_columns=1, km_cost=1.0, col_cost=self.tau, rules=rules,
+                        threads=self.threads)
+            return self.lagrangian(lam * pi, res.station_min_rc)
+
+        pts = {0.0: 0.0, 1.0: value(1.0) if at_one is None else float(at_one)}
+        for _ in range(steps):
+            xs = sorted(pts)
+            i = max(range(len(xs)), key=lambda z: (pts[xs[z]], -z))
+            cand = [(xs[i] - xs[i - 1], 0.5 * (xs[i] + xs[i - 1]))] if i > 0 else []
+            if i + 1 < len(xs):
+                cand.append((xs[i + 1] - xs[i], 0.5 * (xs[i] + xs[i + 1])))
+            x = max(cand)[1]
+            pts[x] = value(x)
+        best = max(pts, key=lambda x: (pts[x], x))
+        return pts[best], best * pi
+
     # ------------------------------------------------------------------ column generation
     def generate(self, rules: ArcRules, decisions=(), allowed=None, deadline: float | None = None,
                  phase: str = "root") -> _NodeLP:
@@ -399,6 +461,7 @@ class BranchAndPrice:
         node_lb = -math.inf
         lp = None
         true_node = allowed is None
+        n_exact = 0  # exact pricing rounds at this node (the bound probes' clock)
         while True:
             self.periodic_heuristic()
             if self.elapsed() >= deadline:
@@ -437,6 +500,14 @@ class BranchAndPrice:
                     break
                 alpha = 0.0  # mis-price: retry at the LP duals
             t_pr = time.perf_counter() - t_pr
+            t_pb, plb = time.perf_counter(), None
+            if exact and true_node:
+                n_exact += 1
+                if (phase == "root" and opt.probe_rounds and (n_exact - 1) % opt.probe_rounds == 0
+                        and node_lb < (1 - 0.25 * opt.gap) * sol.objective):
+                    plb, _ = self.scaled_bound(pi, rules, at_one=lb if alpha == 0 else None)
+                    node_lb = max(node_lb, plb)  # a bound only: the smoothing center stays the LP duals' best
+            t_pb = time.perf_counter() - t_pb
             added = self.master.add(self.store.add(cols))
             entry = {"phase": phase, "t": round(self.elapsed(), 3), "lp": sol.objective, "exact": exact,
                      "alpha": alpha, "min_rc": res.min_rc, "added": added, "columns": len(self.store),
@@ -444,6 +515,8 @@ class BranchAndPrice:
                      "price_s": round(t_pr, 4)}
             if exact and true_node:
                 entry["lagrangian"] = lb
+            if plb is not None:
+                entry.update(probe=plb, probe_s=round(t_pb, 4))
             self.log.append(entry)
             if true_node and self.closed(node_lb):
                 return _NodeLP(lp, node_lb, False, True)
@@ -607,7 +680,11 @@ class BranchAndPrice:
         self.offer(self.greedy_cover(deadline=t + 0.25 * opt.time_limit), "greedy")
         self.log.append({"phase": "greedy", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
                          "columns": len(self.store)})
-        root = branching.Node(-math.inf, 0)
+        if opt.dual_box > 0 and self.incumbent is not None:
+            # a dual box: the artificial cost caps every dual (raised x4 while artificials stay in the LP optimum)
+            self.master.set_art_cost(max(1.0, opt.dual_box * self.inc_cost[0] / self.n))
+        root = branching.Node(self.relaxation_bound(), 0)
+        self.root_bound = max(self.root_bound, root.bound)
         self.global_bound = -math.inf
         self.tolerance_bound = math.inf  # least bound of the nodes closed by the gap tolerance only
         counter = 1

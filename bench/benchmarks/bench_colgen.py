@@ -30,7 +30,7 @@ import pytest
 from rsbench.instances.generator import generate, generate_sized
 from rsbench.solvers.colgen import run_colgen
 
-FEED = Path(__file__).resolve().parents[2] / "shared" / "data" / "gtfs" / "db-fv-2019"
+FEED = Path(__file__).resolve().parents[3] / "shared" / "data" / "gtfs" / "db-fv-2019"
 ENUM_BUDGET_S = 20.0
 ENUM_BUDGET_CYCLES = 2_000_000
 
@@ -147,3 +147,42 @@ def test_growing_sizes(benchmark, n_trips, n_stations, limit):
     benchmark.extra_info.update(enum, n_trips=n_trips, n_stations=n_stations, time_limit=limit)
     assert res.plan is not None and res.metrics["valid"]
     assert res.bound <= res.objective
+
+
+#: the root-LP options of the committed figures (before the dual box and the bound probes of issue 12.2/12.3)
+REFERENCE = {"dual_box": 0.0, "probe_rounds": 0}
+
+
+def _versus_reference(benchmark, inst, limit: float, **kw):
+    """Default options against :data:`REFERENCE` on ``inst`` in this process: both records and the time ratio."""
+    load = _load()
+    ref = run_colgen(inst, time_limit=limit, threads=1, **REFERENCE, **kw)
+    res = benchmark.pedantic(run_colgen, args=(inst,), kwargs={"time_limit": limit, "threads": 1, **kw}, rounds=1,
+                             iterations=1)
+    _record(benchmark, res)
+    benchmark.extra_info.update(load_before=load, load_after=_load(), reference=REFERENCE,
+                                reference_seconds=ref.seconds, reference_status=ref.status.value,
+                                reference_objective=ref.objective, reference_trains=ref.raw.get("trains"),
+                                ratio_new_over_reference=res.seconds / ref.seconds)
+    for r in (ref, res):
+        assert r.plan is not None and r.metrics["valid"] and r.metrics["complete"]
+    return ref, res
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_paper190_versus_reference(benchmark, seed):
+    """paper-190 optimal with both option sets; the time ratio recorded (issue 12.5: faster than committed)."""
+    ref, res = _versus_reference(benchmark, generate("paper-190", seed=seed), 60.0, seed=seed)
+    assert (res.objective, res.raw["trains"]) == (ref.objective, ref.raw["trains"])
+    assert res.status.value == ref.status.value == "optimal"
+
+
+@pytest.mark.skipif(not FEED.is_dir(), reason=f"real GTFS feed not found at {FEED}")
+def test_db2019_five_hubs_versus_reference(benchmark):
+    """DB 2019, 5 hubs, 2 days: optimal at 12,205 empty km with both option sets, time ratio recorded."""
+    from rsbench.instances.gtfs import import_gtfs
+
+    inst, _ = import_gtfs(FEED, "KOE,MUC,BER,FRA,HAM", "2019-05-14,2019-05-15")
+    ref, res = _versus_reference(benchmark, inst, 600.0)
+    assert res.objective == ref.objective == 12205
+    assert res.status.value == "optimal", res.termination
