@@ -72,6 +72,7 @@ def run_row(name: str, feed: Path, method: str = "colgen", time_limit: float = C
     from rsbench.solvers.api import solve
     from rsbench.solvers.warmup import warm_up
 
+    load = " ".join(f"{v:.1f}" for v in os.getloadavg())
     inst = _instance(name, feed)
     opts = {"time_limit": time_limit}
     warm_up(method, opts)
@@ -79,7 +80,8 @@ def run_row(name: str, feed: Path, method: str = "colgen", time_limit: float = C
     res = solve(inst, method, seed=0, **opts)
     secs = time.perf_counter() - t0
     rec = {"row": name, "method": method, "trips": inst.timetable.n_trips, "status": res.status.value,
-           "seconds": round(secs, 2), "peak_rss_mib": round(_peak_rss_mib(), 1), "termination": res.termination}
+           "seconds": round(secs, 2), "peak_rss_mib": round(_peak_rss_mib(), 1), "termination": res.termination,
+           "load": load}
     if res.plan is not None:
         rep = validate(res.plan, inst.timetable, inst.params)
         rec.update(empty_km=rep.empty_km, trains=rep.trains, valid=bool(rep.valid and rep.complete))
@@ -120,8 +122,8 @@ def _markdown(records: list[dict], command: str, load: str) -> str:
         f"pipelines: `greedy`, `dnc` with the same time limit and a run timeout. Each row in its own process "
         "(peak RSS is that process's). Every plan checked by `rsbench.formulations.validate`.", "",
         "| row | trips | columns | root LP | bound | best plan (empty km / trains) | gap | seconds | peak RSS MiB "
-        "| greedy | dnc |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| load (1/5/15 min) | greedy | dnc |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name in ROWS:
         r = cg.get(name)
@@ -141,9 +143,10 @@ def _markdown(records: list[dict], command: str, load: str) -> str:
         lp = r.get("lp_bound")
         lines.append(f"| {name} | {_fmt(r.get('trips'))} | {_fmt(r.get('columns'))} | "
                      f"{_fmt(lp, 1) if lp is not None else '-'} | {_fmt(r.get('bound'))} | {plan} | {gap} | "
-                     f"{_fmt(r.get('seconds'), 1)} | {_fmt(r.get('peak_rss_mib'))} | {cells[0]} | {cells[1]} |")
+                     f"{_fmt(r.get('seconds'), 1)} | {_fmt(r.get('peak_rss_mib'))} | {r.get('load', '-')} | "
+                     f"{cells[0]} | {cells[1]} |")
     for name in PENDING:
-        lines.append(f"| {name} | pending: the `interval` maintenance rule is not in the pricing yet | | | | | | | | | |")
+        lines.append(f"| {name} | pending: the `interval` maintenance rule is not in the pricing yet | | | | | | | | | | |")
     done = [r for r in cg.values() if r.get("status") == "optimal" and r.get("trips") and r.get("seconds")]
     exp = _exponent(done)
     fit = (f"Fitted exponent of seconds against trips (least squares in log-log over the {len(done)} rows "

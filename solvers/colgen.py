@@ -157,11 +157,15 @@ class ColgenOptions(Options):
         on every dual ``pi_t``) starts at ``dual_box * E_inc / N``, the
         incumbent's empty km per trip after the greedy start, and is
         multiplied by 4 whenever the LP converges with an artificial column
-        above 0 (0: off, the cost starts near two empty legs).
+        above 0, and restored once the root converges (0: off, the cost
+        starts near two empty legs).
     probe_rounds : int
         A scaled-dual bound probe (:meth:`BranchAndPrice.scaled_bound`) in
         the root's first exact round and then every this many exact rounds
         while the bound is weak (0: off).
+    transport : bool
+        Start the root with the transportation bound
+        (:func:`~rsbench.formulations.bounds.transport_bound`).
     """
 
     time_limit: float = 60.0
@@ -177,8 +181,9 @@ class ColgenOptions(Options):
     threads: int = 0
     mip_seconds: float = 5.0
     mip_rounds: int = 20
-    dual_box: float = 1.0
+    dual_box: float = 0.0
     probe_rounds: int = 10
+    transport: bool = True
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="whole run")
@@ -190,7 +195,7 @@ class ColgenOptions(Options):
         for name in ("max_columns", "heuristic_labels", "max_lp_columns", "threads", "probe_rounds"):
             whole(getattr(self, name), name, 0)
         whole(self.mip_rounds, "mip_rounds", 1)
-        for name in ("dive", "branching", "tie_break_trains"):
+        for name in ("dive", "branching", "tie_break_trains", "transport"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name}: expected True or False, got {getattr(self, name)!r}")
         one_of(self.node_selection, "node_selection", NODE_SELECTIONS)
@@ -524,6 +529,7 @@ class BranchAndPrice:
             if (exact and alpha == 0 and sol.artificial.max() <= 1e-9
                     and -self.lagrangian(np.zeros(1), res.station_min_rc) <= tail * abs(sol.objective)):
                 # converged within a quarter of the target gap: the LP value minus its Lagrangian bound
+                self.unbox()
                 return _NodeLP(lp, node_lb, True, False)
             if added == 0:
                 if not exact:
@@ -535,8 +541,20 @@ class BranchAndPrice:
                     self.stats["art_raises"] += 1
                     center, center_lb = None, -math.inf
                     continue
+                if true_node:
+                    self.unbox()
                 return _NodeLP(lp, node_lb, True, False)
             heuristic = opt.heuristic_labels > 0
+
+    def unbox(self) -> None:
+        """After a converged true node: the artificial cost back to at least its unboxed value.
+
+        The box stabilises the root only; dives and branch nodes stop at
+        artificial columns, which a low cost would make cheap. Raising the
+        cost of columns at 0 keeps the LP optimal.
+        """
+        if self.master.art_cost < getattr(self, "art_unboxed", 0.0):
+            self.master.set_art_cost(self.art_unboxed)
 
     # ------------------------------------------------------------------ heuristics
     def reduced_costs(self, pi: np.ndarray) -> np.ndarray:
@@ -680,10 +698,11 @@ class BranchAndPrice:
         self.offer(self.greedy_cover(deadline=t + 0.25 * opt.time_limit), "greedy")
         self.log.append({"phase": "greedy", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
                          "columns": len(self.store)})
+        self.art_unboxed = self.master.art_cost
         if opt.dual_box > 0 and self.incumbent is not None:
             # a dual box: the artificial cost caps every dual (raised x4 while artificials stay in the LP optimum)
-            self.master.set_art_cost(max(1.0, opt.dual_box * self.inc_cost[0] / self.n))
-        root = branching.Node(self.relaxation_bound(), 0)
+            self.master.set_art_cost(min(self.art_unboxed, max(1.0, opt.dual_box * self.inc_cost[0] / self.n)))
+        root = branching.Node(self.relaxation_bound() if opt.transport else -math.inf, 0)
         self.root_bound = max(self.root_bound, root.bound)
         self.global_bound = -math.inf
         self.tolerance_bound = math.inf  # least bound of the nodes closed by the gap tolerance only

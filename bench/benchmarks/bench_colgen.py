@@ -150,7 +150,7 @@ def test_growing_sizes(benchmark, n_trips, n_stations, limit):
 
 
 #: the root-LP options of the committed figures (before the dual box and the bound probes of issue 12.2/12.3)
-REFERENCE = {"dual_box": 0.0, "probe_rounds": 0}
+REFERENCE = {"probe_rounds": 0, "transport": False}
 
 
 def _versus_reference(benchmark, inst, limit: float, **kw):

@@ -114,7 +114,41 @@ def test_result_carries_bound_gap_and_round_log():
     rounds = [e for e in res.raw["log"] if e["phase"] == "root"]
     assert rounds and all(e["exact"] for e in rounds)
     assert np.isfinite(res.raw["lagrangian_bound"])
-    assert max(e["lagrangian"] for e in rounds) == res.raw["root_bound"]
+    # the root bound is the best of the exact rounds' Lagrangian bounds, the probes and the transportation bound
+    tau = 1.0 / (inst.timetable.n_trips + 1)
+    found = [e["lagrangian"] for e in rounds] + [e["probe"] for e in rounds if "probe" in e]
+    found += [e["empty_km"] + tau for e in res.raw["log"] if e["phase"] == "transport"]
+    assert max(found) == res.raw["root_bound"]
+
+
+def _pool_lp(inst: Instance) -> float:
+    """The partitioning LP over the full mode-2 pool, costs ``e_j + 1/(N+1)``, by scipy's HiGHS (independent)."""
+    from scipy.optimize import linprog
+    from scipy.sparse import csc_matrix
+
+    pool = enumerate_cycles(inst.timetable, inst.params, mode=2)
+    n = inst.timetable.n_trips
+    a = csc_matrix((np.ones(len(pool.trip_idx)), pool.trip_idx, pool.trip_ptr), shape=(n, pool.n_cycles))
+    res = linprog(pool.empty_km + 1.0 / (n + 1), A_eq=a, b_eq=np.ones(n), bounds=(0, None), method="highs")
+    assert res.status == 0
+    return float(res.fun)
+
+
+@pytest.mark.parametrize("name,make", SMALL[:4], ids=[n for n, _ in SMALL[:4]])
+def test_scaled_dual_probe_is_below_the_pool_lp(name, make):
+    """The probe of the first (overshooting) LP duals: at least their own Lagrangian bound, at most the LP."""
+    from rsbench.solvers.colgen import BranchAndPrice
+    from rsbench.solvers.pricing import price
+
+    inst = make()
+    bp = BranchAndPrice(inst, ColgenOptions(), 0)
+    bp.offer(bp.trivial_plan(), "trivial")
+    pi = bp.master.solve().duals
+    at_one = bp.lagrangian(pi, price(bp.net, pi, max_columns=1, col_cost=bp.tau).station_min_rc)
+    value, duals = bp.scaled_bound(pi, bp.no_rules, steps=6)
+    assert 0.0 <= value and at_one <= value <= _pool_lp(inst) + 1e-7
+    assert value == pytest.approx(bp.lagrangian(duals, price(bp.net, duals, max_columns=1,
+                                                             col_cost=bp.tau).station_min_rc))
 
 
 def test_purging_the_master_keeps_the_optimum():
