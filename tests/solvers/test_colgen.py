@@ -301,3 +301,25 @@ def test_priced_pool_holds_feasible_distinct_cycles_and_a_complete_plan():
     assert got.status == Status.OPTIMAL and (got.objective, got.raw["trains"]) >= best
     small = priced_pool(inst, time_limit=30, max_columns=40)
     assert small.n_cycles == 40
+
+
+@pytest.mark.parametrize("name,make", SMALL[3:], ids=[n for n, _ in SMALL[3:]])
+def test_dual_box_keeps_the_optimum(name, make):
+    """Boxstep (artificial cost a quarter of the incumbent's km per trip, raised x4) proves the same optimum."""
+    inst = make()
+    want = _ilp_optimum(inst)
+    res = run_colgen(inst, time_limit=60, gap=0.0, dual_box=0.25)
+    assert res.raw["art_raises"] >= 1  # the box bound the duals at least once
+    assert res.status == Status.OPTIMAL and (res.objective, res.raw["trains"]) == want
+    _check_bounds(inst, res, want)
+    with pytest.raises(ValueError, match="dual_box"):
+        ColgenOptions(dual_box=-1.0)
+
+
+def test_transport_bound_switch_and_log():
+    inst = tiny_instance(3, n=9, k=4)
+    on = run_colgen(inst, time_limit=30)
+    off = run_colgen(inst, time_limit=30, transport=False, probe_rounds=0)
+    assert [e["phase"] for e in on.raw["log"]].count("transport") == 1
+    assert "transport" not in [e["phase"] for e in off.raw["log"]]
+    assert (on.objective, on.raw["trains"]) == (off.objective, off.raw["trains"])
