@@ -17,6 +17,11 @@
   finished within its budget and how many cycles it found, next to the
   column-generation gap.
 
+- ``*_versus_reference``: paper-190 and DB 2019 (5 hubs) with the default
+  options and with :data:`REFERENCE` (the committed root: no bound probes,
+  no transportation bound) in one process, ``threads=1``; the time ratio
+  goes into ``extra_info`` (issue 12.5: faster than the committed figures).
+
 Quality goes into ``extra_info`` (objective, bound, gap, columns, rounds);
 the gap targets are asserted, wall times only recorded.
 """
@@ -149,7 +154,7 @@ def test_growing_sizes(benchmark, n_trips, n_stations, limit):
     assert res.bound <= res.objective
 
 
-#: the root-LP options of the committed figures (before the dual box and the bound probes of issue 12.2/12.3)
+#: the root options of the committed figures (before the bound probes and the transportation bound of issue 12.3)
 REFERENCE = {"probe_rounds": 0, "transport": False}
 
 
