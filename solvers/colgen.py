@@ -108,6 +108,7 @@ import numpy as np
 from ..formulations.enumerate import EnumerationBudgetError, enumerate_cycles
 from ..formulations.enumerate import warm_up as warm_up_enumeration
 from ..formulations.objective import CombinedForm, Objective
+from ..formulations.bounds import transport_bound
 from ..formulations.pool import CyclePool
 from ..instances.args import fraction, one_of, optional_whole, seconds, whole
 from ..instances.model import Instance
@@ -135,6 +136,8 @@ ENUM_SHARE, ENUM_MIP_SHARE = 0.1, 0.75
 #: the enumeration's MIP runs only over at most this many cycles per trip (measured: 63 N closed in 7 s,
 #: 616 N not in 48 s; the tree closed that case in 2 nodes)
 ENUM_KEEP = 100
+#: exact pricings of each scaled-dual bound probe (:meth:`BranchAndPrice.scaled_bound`)
+PROBE_STEPS = 4
 
 
 def _version() -> str:
@@ -203,6 +206,20 @@ class ColgenOptions(Options):
         The fleet-size row in the master (None: none): plans of exactly
         ``fleet`` trains (``fleet_row="eq"``) or at most that many (``"le"``).
     fleet_row : {"eq", "le"}
+    dual_box : float
+        Boxstep stabilisation: the artificial columns' cost (an upper bound
+        on every dual ``pi_t``) starts at ``dual_box * E_inc / N``, the
+        incumbent's empty km per trip after the greedy start, and is
+        multiplied by 4 whenever the LP converges with an artificial column
+        above 0, and restored once the root converges (0: off, the cost
+        starts near two empty legs).
+    probe_rounds : int
+        A scaled-dual bound probe (:meth:`BranchAndPrice.scaled_bound`) in
+        the root's first exact round and then every this many exact rounds
+        while the bound is weak (0: off).
+    transport : bool
+        Start the root with the transportation bound
+        (:func:`~rsbench.formulations.bounds.transport_bound`).
     """
 
     time_limit: float = 60.0
@@ -224,16 +241,21 @@ class ColgenOptions(Options):
     km_cost: float | None = None
     fleet: int | None = None
     fleet_row: str = "eq"
+    dual_box: float = 0.0
+    probe_rounds: int = 10
+    transport: bool = True
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="whole run")
         fraction(self.gap, "gap")
         fraction(self.smoothing, "smoothing")
         seconds(self.mip_seconds, "mip_seconds")
-        for name in ("max_columns", "heuristic_labels", "max_lp_columns", "threads", "enum_cycles"):
+        if not (isinstance(self.dual_box, (int, float)) and math.isfinite(self.dual_box) and self.dual_box >= 0):
+            raise ValueError(f"dual_box: expected a finite number >= 0, got {self.dual_box!r}")
+        for name in ("max_columns", "heuristic_labels", "max_lp_columns", "threads", "enum_cycles", "probe_rounds"):
             whole(getattr(self, name), name, 0)
         whole(self.mip_rounds, "mip_rounds", 1)
-        for name in ("dive", "branching", "tie_break_trains"):
+        for name in ("dive", "branching", "tie_break_trains", "transport"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name}: expected True or False, got {getattr(self, name)!r}")
         one_of(self.node_selection, "node_selection", NODE_SELECTIONS)
@@ -495,6 +517,22 @@ class BranchAndPrice:
         self.offer(self.complete(chosen), source)
 
     # ------------------------------------------------------------------ bounds
+    def relaxation_bound(self) -> float:
+        """The transportation bound before any LP (objective units): ``km_cost E_lb + tau T_lb``.
+
+        ``T_lb`` is 1 (a plan has a train), or ``fleet`` with the row
+        ``sum x = fleet``. See :func:`~rsbench.formulations.bounds.transport_bound`;
+        valid at every node (a node only removes plans) and for every
+        objective (its cost is ``km_cost E + tau T`` in these units, both
+        weights >= 0).
+        """
+        t = self.elapsed()
+        e_lb = transport_bound(self.instance.timetable)
+        self.log.append({"phase": "transport", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
+                         "empty_km": e_lb})
+        t_lb = self.fleet if (self.fleet is not None and self.options.fleet_row == "eq") else 1
+        return self.km_cost * float(e_lb) + self.tau * t_lb
+
     def lagrangian(self, pi: np.ndarray, station_min: np.ndarray) -> float:
         r"""``sum pi + sum_s n_s min(0, rc_s)`` at the worst ``n_s <= U_s``, ``sum n_s <= N``.
 
@@ -526,6 +564,40 @@ class BranchAndPrice:
             left -= take
         return lb
 
+    def scaled_bound(self, pi: np.ndarray, rules: ArcRules, at_one: float | None = None,
+                     steps: int = 0) -> tuple[float, np.ndarray]:
+        r"""The best Lagrangian bound along the ray ``lambda * pi``, ``0 < lambda <= 1``, and its duals.
+
+        ``L(pi)`` (:meth:`lagrangian` at exact pricing) is concave in ``pi``,
+        so ``l(lambda) = L(lambda pi)`` is concave on ``[0, 1]`` with ``l(0)
+        = 0`` (every column costs ``km_cost e_j + tau > 0``). Far from convergence the
+        LP duals overshoot (``l(1) \ll 0``) while a shorter step of the same
+        direction often bounds well: ``steps`` exact pricings (one column
+        each, so the pruning is tight) each bisect the larger interval next
+        to the best point found. Valid for every node whose rules the
+        pricing respects, like any Lagrangian bound. ``at_one``: ``l(1)``
+        when already priced.
+        """
+        steps = steps or PROBE_STEPS
+
+        def value(lam: float) -> float:
+            y = lam * pi
+            res = price(self.net, y[: self.n], max_columns=1, km_cost=self.km_cost, col_cost=self.col_cost(y),
+                        rules=rules, threads=self.threads)
+            return self.lagrangian(y, res.station_min_rc)
+
+        pts = {0.0: 0.0, 1.0: value(1.0) if at_one is None else float(at_one)}
+        for _ in range(steps):
+            xs = sorted(pts)
+            i = max(range(len(xs)), key=lambda z: (pts[xs[z]], -z))
+            cand = [(xs[i] - xs[i - 1], 0.5 * (xs[i] + xs[i - 1]))] if i > 0 else []
+            if i + 1 < len(xs):
+                cand.append((xs[i + 1] - xs[i], 0.5 * (xs[i] + xs[i + 1])))
+            x = max(cand)[1]
+            pts[x] = value(x)
+        best = max(pts, key=lambda x: (pts[x], x))
+        return pts[best], best * pi
+
     # ------------------------------------------------------------------ column generation
     def generate(self, rules: ArcRules, decisions=(), allowed=None, deadline: float | None = None,
                  phase: str = "root") -> _NodeLP:
@@ -537,6 +609,7 @@ class BranchAndPrice:
         node_lb = -math.inf
         lp = None
         true_node = allowed is None
+        n_exact = 0  # exact pricing rounds at this node (the bound probes' clock)
         while True:
             self.periodic_heuristic()
             if self.elapsed() >= deadline:
@@ -578,6 +651,14 @@ class BranchAndPrice:
                     break
                 alpha = 0.0  # mis-price: retry at the LP duals
             t_pr = time.perf_counter() - t_pr
+            t_pb, plb = time.perf_counter(), None
+            if exact and true_node:
+                n_exact += 1
+                if (phase == "root" and opt.probe_rounds and (n_exact - 1) % opt.probe_rounds == 0
+                        and node_lb < (1 - 0.25 * opt.gap) * sol.objective):
+                    plb, _ = self.scaled_bound(pi, rules, at_one=lb if alpha == 0 else None)
+                    node_lb = max(node_lb, plb)  # a bound only: the smoothing center stays the LP duals' best
+            t_pb = time.perf_counter() - t_pb
             added = self.master.add(self.store.add(cols))
             entry = {"phase": phase, "t": round(self.elapsed(), 3), "lp": sol.objective, "exact": exact,
                      "alpha": alpha, "min_rc": res.min_rc, "added": added, "columns": len(self.store),
@@ -585,6 +666,8 @@ class BranchAndPrice:
                      "price_s": round(t_pr, 4)}
             if exact and true_node:
                 entry["lagrangian"] = lb
+            if plb is not None:
+                entry.update(probe=plb, probe_s=round(t_pb, 4))
             self.log.append(entry)
             if true_node and self.closed(node_lb):
                 return _NodeLP(lp, node_lb, False, True)
@@ -592,6 +675,7 @@ class BranchAndPrice:
             if (exact and alpha == 0 and sol.art_max <= 1e-9
                     and -self.lagrangian(np.zeros(len(pi)), res.station_min_rc) <= tail * abs(sol.objective)):
                 # converged within a quarter of the target gap: the LP value minus its Lagrangian bound
+                self.unbox()
                 return _NodeLP(lp, node_lb, True, False)
             if added == 0:
                 if not exact:
@@ -603,8 +687,20 @@ class BranchAndPrice:
                     self.stats["art_raises"] += 1
                     center, center_lb = None, -math.inf
                     continue
+                if true_node:
+                    self.unbox()
                 return _NodeLP(lp, node_lb, True, False)
             heuristic = opt.heuristic_labels > 0
+
+    def unbox(self) -> None:
+        """After a converged true node: the artificial cost back to at least its unboxed value.
+
+        The box stabilises the root only; dives and branch nodes stop at
+        artificial columns, which a low cost would make cheap. Raising the
+        cost of columns at 0 keeps the LP optimal.
+        """
+        if self.master.art_cost < getattr(self, "art_unboxed", 0.0):
+            self.master.set_art_cost(self.art_unboxed)
 
     # ------------------------------------------------------------------ heuristics
     def reduced_costs(self, pi: np.ndarray) -> np.ndarray:
@@ -831,7 +927,12 @@ class BranchAndPrice:
         self.offer(self.greedy_cover(deadline=t + 0.25 * opt.time_limit), "greedy")
         self.log.append({"phase": "greedy", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
                          "columns": len(self.store)})
-        root = branching.Node(-math.inf, 0)
+        self.art_unboxed = self.master.art_cost
+        if opt.dual_box > 0 and self.incumbent is not None:
+            # a dual box: the artificial cost caps every dual (raised x4 while artificials stay in the LP optimum)
+            self.master.set_art_cost(min(self.art_unboxed, max(1.0, opt.dual_box * self.lp_value(*self.inc_cost) / self.n)))
+        root = branching.Node(self.relaxation_bound() if opt.transport else -math.inf, 0)
+        self.root_bound = max(self.root_bound, root.bound)
         self.global_bound = -math.inf
         self.tolerance_bound = math.inf  # least bound of the nodes closed by the gap tolerance only
         counter = 1
