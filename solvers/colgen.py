@@ -131,6 +131,9 @@ DIVE_TOLERANCE = 1e-3
 ROUNDING_ROUNDS = 5
 #: pricing rounds of the greedy start at most
 GREEDY_ROUNDS = 10
+#: label cap per node of the greedy start's pricing (a heuristic: no bound is read from it). Exact, one call
+#: on generate_sized(3200, 13) took 90 s and 4.7 GiB (154.7 M labels); capped at 64, 9.8 s and 0.7 GiB
+GREEDY_LABELS = 64
 #: shares of the time left that the reduced-cost enumeration may spend enumerating, and on its MIP
 ENUM_SHARE, ENUM_MIP_SHARE = 0.1, 0.75
 #: the enumeration's MIP runs only over at most this many cycles per trip (measured: 63 N closed in 7 s,
@@ -493,7 +496,7 @@ class BranchAndPrice:
             if not allowed.any() or self.elapsed() >= deadline:
                 break
             res = price(self.net, np.where(allowed, pi, 0.0), allowed=allowed, max_columns=self.max_cols,
-                        threads=self.threads)
+                        max_labels=GREEDY_LABELS, threads=self.threads)
             if not res.columns:
                 break
             ids = self.store.add(res.columns)
