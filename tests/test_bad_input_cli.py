@@ -19,6 +19,7 @@ import pytest
 
 from rsbench.cli import main
 from tests.bench.fakes import write_inputs
+from tests.gtfs_feeds import feeds_dir
 
 ROOT = Path(__file__).resolve().parents[1]
 CSV_FLAGS = ["--stations", "HAM,BER", "--days", "1"]
@@ -244,7 +245,7 @@ def test_an_output_folder_that_cannot_be_written(files, locked_dir, capsys, comm
         "generate": ["generate", "--out", locked_dir / "g.json"],
         "sweep": ["sweep", files / "sweep.toml", "--out", locked_dir / "r.jsonl", "--no-progress"],
         "report": ["report", res, "--out", locked_dir / "rep"],
-        "import-gtfs": ["import-gtfs", ROOT / "tests/data/gtfs/mini", "--hubs", "KOE,FRA,HAM",
+        "import-gtfs": ["import-gtfs", feeds_dir() / "mini", "--hubs", "KOE,FRA,HAM",
                         "--dates", "2019-05-14", "--out", locked_dir / "g.json", "--quiet"],
     }[command]
     if command == "report":
@@ -304,7 +305,7 @@ def test_an_output_that_is_an_input_is_refused(files, capsys, how):
     refused(capsys, files, "sweep", cfg, "--out", alias(cfg, "c.jsonl"), says=("is the config",))
     refused(capsys, files, "sweep", cfg, "--out", alias(inst, "d.jsonl"), says=("is the instance file",))
     feed = files / "feed"
-    shutil.copytree(ROOT / "tests/data/gtfs/mini", feed)
+    shutil.copytree(feeds_dir() / "mini", feed)
     refused(capsys, files, "import-gtfs", feed, "--hubs", "KOE,FRA,HAM", "--dates", "2019-05-14",
             "--out", alias(feed / "stops.txt", "e.txt"), says=("is the feed file",))
     refused(capsys, files, "import-gtfs", feed, "--hubs", "KOE,FRA,HAM", "--dates", "2019-05-14",

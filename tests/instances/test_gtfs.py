@@ -23,17 +23,18 @@ from rsbench.instances.gtfs import (
 from rsbench.instances.io import load_instance
 from rsbench.instances.model import Params
 from rsbench.instances.networks import HUB_NAMES, hub_network
+from tests.gtfs_feeds import feeds_dir
 from tests.oracles.gtfs_ref import reference_legs
 
 REPO = Path(__file__).resolve().parents[2]
-FIX = REPO / "tests" / "data" / "gtfs"
+FIX = feeds_dir()  # our own feeds, written at test time (tests/gtfs_feeds.py)
 MINI = FIX / "mini"
 HUBS = "KOE,MUC,BER,FRA,HAM"
 DATES = "2019-05-14,2019-05-15"
 REAL = (REPO / ".." / "shared" / "data" / "gtfs" / "db-fv-2019").resolve()
 
 #: the legs of the mini feed for 2019-05-14,15, worked out by hand from its
-#: stop_times (see tests/data/gtfs/mini/README.md): (id, o, d, dep, arr)
+#: stop_times (see tests/gtfs_feeds.py): (id, o, d, dep, arr)
 MINI_LEGS = [
     ("0513-ICE2-KOE-FRA", "KOE", "FRA", 180, 270),  # T6 of Monday, after midnight: 27:00 -> 28:30
     ("0514-T4-BER-HAM", "BER", "HAM", 370, 466),  # 06:10:30 rounded down, 07:45:10 up; no route name
