@@ -133,6 +133,7 @@ import numpy as np
 
 from ..instances.model import Params, Timetable
 from . import _enumerate_core as core
+from .bounds import shortest_km
 from .pool import CyclePool
 
 __all__ = ["enumerate_cycles", "EnumerationBudgetError", "STEP_SLICE", "SLICE_SECONDS", "warm_up"]
@@ -221,10 +222,7 @@ def _lower_bounds(timetable: Timetable, mode: int) -> np.ndarray:
     if mode == 2:
         off = ~np.eye(K, dtype=bool)
         w[off] = np.minimum(w[off], net.km[off])
-    np.fill_diagonal(w, 0)
-    for k in range(K):  # Floyd-Warshall
-        w = np.minimum(w, w[:, k : k + 1] + w[k : k + 1, :])
-    return np.minimum(w, big)
+    return np.minimum(shortest_km(w), big)
 
 
 def _max_depth(timetable: Timetable, params: Params, mode: int) -> int:
