@@ -534,7 +534,7 @@ class BranchAndPrice:
         self.log.append({"phase": "transport", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
                          "empty_km": e_lb})
         t_lb = self.fleet if (self.fleet is not None and self.options.fleet_row == "eq") else 1
-        return self.km_cost * float(e_lb) + self.tau * t_lb
+        return self.lp_value(float(e_lb), t_lb)
 
     def lagrangian(self, pi: np.ndarray, station_min: np.ndarray) -> float:
         r"""``sum pi + sum_s n_s min(0, rc_s)`` at the worst ``n_s <= U_s``, ``sum n_s <= N``.
