@@ -1065,17 +1065,21 @@ def run_colgen(instance: Instance, *, seed: int = 0, options: ColgenOptions | No
 
 
 def solve_colgen(instance: Instance, opts: ColgenOptions, seed: int = 0, store: ColumnStore | None = None,
-                 warm=()) -> tuple[Result, BranchAndPrice]:
+                 warm=(), start=None, make=None) -> tuple[Result, BranchAndPrice]:
     """:func:`run_colgen` starting from an earlier run's columns; returns the result and the run.
 
     ``store`` and ``warm`` as for :class:`BranchAndPrice` (the fleet-size
-    frontier reuses one store over every point).
+    frontier reuses one store over every point); ``start``: store ids of a
+    plan offered as an incumbent after the trivial plan (judged like every
+    incumbent: an exact cover meeting the fleet row, its cost recomputed);
+    ``make``: the :class:`BranchAndPrice` class to run (a subclass, for
+    example one that records every cover it is offered).
     """
     warm_up()  # numba kernels compiled or loaded before any clock starts
     if opts.enum_cycles:
         warm_up_enumeration((instance.params.maintenance_rule,))
     wall0, cpu0 = time.perf_counter(), time.process_time()
-    bp = BranchAndPrice(instance, opts, seed, store=store, warm=warm)
+    bp = (make or BranchAndPrice)(instance, opts, seed, store=store, warm=warm)
     bp.t0 = wall0
     trivial = bp.trivial_plan()
     if trivial is None:
@@ -1089,6 +1093,7 @@ def solve_colgen(instance: Instance, opts: ColgenOptions, seed: int = 0, store: 
             res.cpu_seconds = time.process_time() - cpu0
             return res, bp
     bp.offer(trivial, "trivial")
+    bp.offer(start, "start")
     bp.search()
     return _result(bp, instance, wall0, cpu0), bp
 

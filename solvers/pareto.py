@@ -49,9 +49,12 @@ optimal by branch-and-price is optimal over every cycle. ``method="auto"``
 
 from __future__ import annotations
 
-import time
 import dataclasses
+import math
+import time
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from ..formulations.objective import Objective
 from ..formulations.plan import Plan
@@ -63,7 +66,8 @@ from .options import Options, make_options
 from .pipeline import DEFAULT_MAX_CYCLES, DEFAULT_MAX_SECONDS
 from .result import Result, Status, relative_gap
 
-__all__ = ["ParetoOptions", "FrontierPoint", "Frontier", "fleet_frontier", "colgen_frontier", "mode2_pool"]
+__all__ = ["ParetoOptions", "FrontierPoint", "Frontier", "FleetCut", "fleet_frontier", "colgen_frontier",
+           "fleet_lower_bound", "km_floor", "mode2_pool"]
 
 SCOPES = ("instance", "pool")
 METHODS = ("auto", "ilp", "colgen")
@@ -230,6 +234,118 @@ def mode2_pool(instance: Instance, max_cycles: int | None = DEFAULT_MAX_CYCLES,
     return enumerate_cycles(instance.timetable, instance.params, 2, max_cycles=max_cycles, max_seconds=max_seconds)
 
 
+def fleet_lower_bound(instance: Instance) -> int:
+    r"""Fewest trains of any complete plan, by the least chain cover of the trips (km limit and maintenance ignored).
+
+    Let ``G`` be the graph on the trips with an arc ``i -> j`` when a train
+    arriving from ``i`` can still leave on ``j``: :math:`a_i + \delta(d_i,
+    o_j) \le s_j`, with :math:`a_i` the arrival, :math:`s_j` the departure
+    and :math:`\delta` the shortest-path travel minutes between the stations
+    (0 at the same station; Floyd-Warshall over ``network.minutes``). The
+    trips of one cycle, in their order, are a path of ``G``: the train stays
+    (at least ``min_turnaround >= 0`` minutes) or goes by empty legs, each
+    taking at least :math:`\delta` in all (through the maintenance station
+    or not). ``G`` is acyclic (:math:`s_j \ge a_i > s_i`), and a complete
+    plan of ``T`` cycles covers the trips by ``T`` vertex-disjoint paths,
+    so (König: a least path cover of a DAG has ``N - nu`` paths, ``nu`` a
+    maximum matching of the bipartite graph of the arcs, out-copy to
+    in-copy)
+
+    .. math::  T \;\ge\; N - \nu(G).
+
+    Every fleet size below it has no plan.
+
+    Examples
+    --------
+    >>> from rsbench.instances.generator import generate_sized
+    >>> fleet_lower_bound(generate_sized(8, 4, seed=4, days=1))
+    4
+    """
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import maximum_bipartite_matching
+
+    from ..formulations.bounds import shortest_km
+
+    tt = instance.timetable
+    n = tt.n_trips
+    if n == 0:
+        return 0
+    delta = shortest_km(tt.network.minutes)  # Floyd-Warshall: any square matrix, diagonal 0
+    rows, cols = [], []
+    for i in range(n):
+        j = np.flatnonzero(tt.arrival[i] + delta[tt.destination[i], tt.origin] <= tt.departure)
+        rows.append(np.full(len(j), i))
+        cols.append(j)
+    r, c = np.concatenate(rows), np.concatenate(cols)
+    graph = csr_matrix((np.ones(len(r), dtype=np.int8), (r, c)), shape=(n, n))
+    match = maximum_bipartite_matching(graph, perm_type="column")
+    return int(n - np.count_nonzero(match >= 0))
+
+
+@dataclass(frozen=True)
+class FleetCut:
+    r"""A Lagrangian lower bound on the empty km of a plan of exactly ``m`` trains, for every ``m`` at once.
+
+    From duals :math:`\pi` (one per trip) and :math:`\mu` (of a fleet-size
+    row; 0 without one) and, per start station ``s``, the least reduced cost
+    :math:`r_s` of any mode-2 cycle from ``s`` (exact pricing, no branching
+    rules), with column cost :math:`c_j = \kappa e_j + \tau` and
+    :math:`\bar c_j = c_j - \mu - \sum_{t \in j} \pi_t \ge r_{s(j)}`. A
+    complete plan ``x`` of exactly ``m`` cycles, ``n_s`` of them from ``s``
+    (:math:`n_s \le U_s`, :attr:`caps`), has
+
+    .. math::  \kappa E + \tau m = \sum_j c_j x_j = \sum_t \pi_t + \mu m + \sum_j \bar c_j x_j
+               \ge \sum_t \pi_t + \mu m + G(m), \qquad
+               G(m) = \min_{n \le U,\ \sum_s n_s \le m} \sum_s n_s \min(0, r_s),
+
+    ``G`` filled greedily, most negative :math:`r_s` first. Nothing here
+    asks :math:`\mu` for a sign or ``m`` to be the fleet size the duals came
+    from: ``sum x = m`` holds exactly for the plans of point ``m``, so
+    :meth:`bound` is valid at *every* fleet size, and one pricing bounds
+    the whole frontier (the LP duals of the solve at ``m'`` usually bound
+    best near ``m'``). It bounds the plans of *exactly* ``m`` trains only.
+    """
+
+    pi_sum: float
+    mu: float
+    rc: np.ndarray  #: the negative least reduced costs per station, ascending
+    caps: np.ndarray  #: the matching ``U_s``
+    tau: float
+    km_cost: float
+    source: str = ""
+
+    @classmethod
+    def from_duals(cls, bp, y: np.ndarray, source: str = "") -> "FleetCut":
+        """Price ``y`` (trip duals, then ``mu`` when ``bp`` has a fleet row) exactly once over every cycle."""
+        from .pricing import price
+
+        n = bp.n
+        mu = float(y[n]) if len(y) > n else 0.0
+        res = price(bp.net, y[:n], max_columns=1, km_cost=bp.km_cost, col_cost=bp.tau - mu, rules=bp.no_rules,
+                    threads=bp.threads)
+        r = np.minimum(np.asarray(res.station_min_rc, dtype=np.float64), 0.0)
+        order = np.argsort(r, kind="stable")
+        keep = order[r[order] < 0]
+        return cls(float(np.sum(y[:n])), mu, r[keep], np.asarray(bp.caps, dtype=np.float64)[keep], float(bp.tau),
+                   float(bp.km_cost), source)
+
+    def bound(self, m: int) -> float:
+        """The lower bound on ``E`` (km, not rounded) of the plans of exactly ``m`` trains."""
+        g, left = 0.0, float(m)
+        for r, cap in zip(self.rc, self.caps):
+            if left <= 0:
+                break
+            take = min(cap, left)
+            g += take * r
+            left -= take
+        return (self.pi_sum + self.mu * m + g - self.tau * m) / self.km_cost
+
+
+def km_floor(bound: float) -> float:
+    """The least whole number of empty km not below ``bound`` (a float tolerance of 1e-6)."""
+    return float(math.ceil(bound - 1e-6 - 1e-12 * abs(bound)))
+
+
 def _judge(point: FrontierPoint, res: Result, instance: Instance, scope: str) -> FrontierPoint:
     from ..formulations.validate import validate
 
@@ -343,25 +459,47 @@ def _fill(frontier: Frontier, by_trains: Result, by_km: Result, point, instance:
         else:
             p = _judge(FrontierPoint(m, ""), point(m), instance, scope)
         frontier.points.append(p)
-    best = None
-    for p in frontier.points:
-        if p.empty_km is None:
-            continue
-        p.dominated = best is not None and p.empty_km >= best
-        best = p.empty_km if best is None else min(best, p.empty_km)
+    _mark_dominated(frontier.points)
     frontier.seconds = time.perf_counter() - t0
     return frontier
 
 
 def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None, progress=None,
                     **overrides) -> Frontier:
-    """:func:`fleet_frontier` by branch-and-price over every mode-2 cycle (module docstring).
+    r""":func:`fleet_frontier` by branch-and-price over every mode-2 cycle (module docstring).
 
     ``time_limit`` is per solve (None: ``COLGEN_SECONDS``), ``threads`` the
-    pricing threads (None: 1); every solve has ``gap=0``, so a point is
-    ``optimal`` only when proven. ``pool_size`` is the number of columns
-    generated over all solves. ``progress``: called with one line of text
-    after each solve.
+    pricing threads (None: 1); every solve has ``gap=0``. ``pool_size`` is
+    the number of columns generated over all solves. ``progress``: called
+    with one line of text after each solve.
+
+    The order and the proofs (:math:`E(m)` the least empty km with exactly
+    ``m`` trains, :math:`E^*` the least without a fleet row, :math:`m_E` the
+    fewest trains at :math:`E^*`):
+
+    1. the empty-km end (``objective="empty-km"``): :math:`E^*`, :math:`m_E`
+       and a bound :math:`\underline E^* \le E^*`, which bounds every point
+       (:math:`E(m) \ge E^*`: a plan of ``m`` trains is a plan);
+    2. the fleet lower bound :math:`m_{lb}` (:func:`fleet_lower_bound`):
+       no plan has fewer trains, so the points below it are not solved;
+    3. the points :math:`m = m_E - 1, m_E - 2, \dots, m_{lb}`, each by
+       branch-and-price with the row ``sum x = m`` from the previous solve's
+       columns (the empty-km end first: its LP is the tightest, and its
+       columns are near every point's); a cover of any train count that any
+       solve is offered is kept (the best per count) and starts the solve of
+       its point;
+    4. after every solve, a :class:`FleetCut` from its root LP duals bounds
+       every fleet size; a point's bound is the largest of its own solve's,
+       :math:`\underline E^*` and every cut's at ``m``, and a point whose
+       plan meets that bound (rounded up to whole km) is proven optimal,
+       whichever solve found the plan or the bound. A point ``m`` is never
+       bounded by the *optimum of another point*: :math:`E(m+1)` does not
+       bound :math:`E(m)` (with exactly ``m`` trains the values need not be
+       monotone, :attr:`Frontier.monotone`); only bounds on plans of
+       exactly ``m`` trains or on all plans (:math:`E^*`) are used;
+    5. the minimum fleet is the least ``m`` with a plan; it is proven when
+       every point below it down to :math:`m_{lb}` is proven infeasible
+       (then no plan has fewer trains), and such points are dropped.
 
     Examples
     --------
@@ -378,26 +516,149 @@ def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None,
     _check_instance(instance)
     t0 = time.perf_counter()
     base = ColgenOptions(time_limit=opts.time_limit or COLGEN_SECONDS, gap=0.0, threads=opts.threads or 1)
-    state = {"store": None, "warm": ()}
+    side: dict[int, tuple[int, np.ndarray, str]] = {}  # trains -> (empty km, store ids, source): best cover seen
+    cuts: list[FleetCut] = []
+    state = {"store": None, "warm": (), "bp": None}
+    make = _recorder(side)
 
     def run(**fields) -> Result:
+        m = fields.get("fleet")
         res, bp = solve_colgen(instance, dataclasses.replace(base, **fields), opts.seed, store=state["store"],
-                               warm=state["warm"])
-        state["store"], state["warm"] = bp.store, tuple(bp.master.in_lp)
+                               warm=state["warm"], start=side[m][1] if m in side else None, make=make)
+        state["store"], state["warm"], state["bp"] = bp.store, tuple(bp.master.in_lp), bp
+        what = ", ".join(f"{k}={v}" for k, v in fields.items()) or "objective=empty-km"
+        if bp.root_lp is not None and bp.converged_root:
+            cuts.append(FleetCut.from_duals(bp, bp.root_duals(), f"the root LP duals of the solve {what}"))
         if progress is not None:
-            what = ", ".join(f"{k}={v}" for k, v in fields.items()) or "objective=empty-km"
             progress(f"{what}: {res.status.value}, {res.raw.get('empty_km')} km, {res.raw.get('trains')} trains, "
                      f"{res.seconds:.1f} s, {len(bp.store)} columns")
         return res
 
     by_km = run()
-    by_trains = run(objective="trains")
     frontier = Frontier([], "instance", 0, instance.timetable.n_trips, None, None, "colgen", _version(), 0.0, {},
                         method="colgen")
-    # each point starts from the LP columns of the solve before it (the ends, then its smaller neighbour)
-    frontier = _fill(frontier, by_trains, by_km, lambda m: run(fleet=m), instance, t0)
-    frontier.pool_size = len(state["store"]) if state["store"] is not None else 0
+    lo = fleet_lower_bound(instance)
+    ends = {"min-km": _ends(by_km, by_km)["min-km"]}
+    frontier.ends = ends
+    if not by_km.status.has_solution:
+        ends["min-fleet"] = _fleet_end(None, lo)
+        frontier.seconds = time.perf_counter() - t0
+        return frontier
+    e_lb = float(by_km.bound) if by_km.bound is not None else 0.0  # bounds E(m) at every m
+    hi = int(by_km.raw["trains"])
+    points = {hi: _judge(FrontierPoint(hi, "", source="min-km"), by_km, instance, "instance")}
+    for m in range(hi - 1, lo - 1, -1):  # from the empty-km end toward fewer trains
+        if m in side and side[m][0] <= km_floor(max([e_lb] + [c.bound(m) for c in cuts])):
+            points[m] = FrontierPoint(m, "", source="cover")  # proven by the bounds alone: no solve
+        else:
+            points[m] = _judge(FrontierPoint(m, ""), run(fleet=m), instance, "instance")
+    store = state["store"]
+    for m, p in points.items():
+        _tighten(p, m, side, store, cuts, e_lb, instance)
+    have = [m for m in sorted(points) if points[m].empty_km is not None]
+    low = have[0] if have else None
+    below = [points[m] for m in sorted(points) if low is None or m < low]
+    proven_low = low is not None and all(p.status == Status.INFEASIBLE.value for p in below)
+    if proven_low:
+        for p in below:  # proven: no plan of that many trains, and none of fewer (fleet_lower_bound)
+            del points[p.trains]
+    frontier.points = [points[m] for m in sorted(points)]
+    frontier.min_fleet, frontier.fleet_at_min_km = (low if proven_low else lo), hi
+    ends["min-fleet"] = _fleet_end(points.get(low) if low is not None else None, lo, proven_low)
+    _mark_dominated(frontier.points)
+    frontier.pool_size = len(store) if store is not None else 0
+    frontier.seconds = time.perf_counter() - t0
     return frontier
+
+
+def _recorder(side: dict):
+    """A :class:`~rsbench.solvers.colgen.BranchAndPrice` that keeps, per train count, the best cover it is offered.
+
+    ``side[T] = (empty km, store ids, source)``; the cover is checked to be
+    exact and its km recomputed from the store (the offer itself goes on
+    unchanged: the run's incumbent must still meet its fleet row).
+    """
+    from .colgen import BranchAndPrice
+    from .master import is_exact_cover
+
+    class CoverRecorder(BranchAndPrice):
+        def offer(self, ids, source: str) -> bool:
+            if ids is not None:
+                u = np.unique(np.asarray(ids, dtype=np.int64))
+                if len(u) and is_exact_cover(self.store, u, self.n):
+                    t, e = int(len(u)), int(self.store.empty_km[u].sum())
+                    if t not in side or e < side[t][0]:
+                        side[t] = (e, u, source)
+            return super().offer(ids, source)
+
+    return CoverRecorder
+
+
+def _cover_result(store, ids, instance: Instance, bound: float, why: str) -> Result:
+    """A Result for the cover ``ids`` (store ids), OPTIMAL when its km meets ``bound`` (LIMIT otherwise)."""
+    from .colgen import _metrics, _version
+
+    cols = [store.columns[int(j)] for j in ids]
+    pool = CyclePool.from_cycles(instance.timetable, 2, [(c.start, c.legs, c.stops) for c in cols])
+    e = int(store.empty_km[np.asarray(ids, dtype=np.int64)].sum())
+    proven = bound >= e
+    res = Result("colgen", Status.OPTIMAL if proven else Status.LIMIT, version=_version(), objective=float(e),
+                 bound=float(min(bound, e)), plan=pool.to_plan(range(len(cols))))
+    res.metrics = _metrics(res.plan, instance)
+    res.raw.update(empty_km=e, trains=len(cols))
+    res.termination = (f"proven by {why}" if proven else f"a cover found by another solve; bound from {why}")
+    return res
+
+
+def _tighten(p: FrontierPoint, m: int, side: dict, store, cuts: list, e_lb: float, instance: Instance) -> None:
+    """Point ``m`` with the best cover of ``m`` trains seen and the best bound on plans of exactly ``m`` trains.
+
+    Sound bounds only (:func:`colgen_frontier`, step 4): the point's own, the
+    empty-km end's (every plan) and each :class:`FleetCut` at ``m``.
+    """
+    cands = [(e_lb, "the empty-km end's bound (every plan)")] + [(c.bound(m), f"a fleet cut from {c.source}")
+                                                                 for c in cuts]
+    if p.bound is not None:
+        cands.append((p.bound, "its own solve"))
+    b, why = max(cands, key=lambda bw: bw[0])
+    b = km_floor(b)
+    if m in side and (p.empty_km is None or side[m][0] < p.empty_km or (not p.proven and side[m][0] <= b)):
+        seconds = p.seconds
+        q = _judge(FrontierPoint(m, "", source=side[m][2] if p.empty_km is None or side[m][0] < p.empty_km
+                                 else p.source), _cover_result(store, side[m][1], instance, b, why), instance,
+                   "instance")
+        if q.valid:
+            q.seconds = seconds
+            p.__dict__.update(q.__dict__)
+    if p.valid and p.empty_km is not None and not p.proven and b >= p.empty_km:
+        p.status, p.proven, p.bound = Status.OPTIMAL.value, True, float(p.empty_km)
+        p.termination = f"{p.termination}; closed by {why}"
+    elif p.empty_km is not None and (p.bound is None or b > p.bound):
+        p.bound = min(b, float(p.empty_km))
+
+
+def _fleet_end(point: FrontierPoint | None, lo: int, proven: bool = False) -> dict:
+    """The min-fleet end from :func:`fleet_lower_bound` and the least fleet with a plan."""
+    if point is None:
+        return {"status": "no plan", "objective": None, "bound": float(lo), "trains": None, "empty_km": None,
+                "seconds": 0.0, "termination": f"no plan found; no plan has fewer than {lo} trains (chain cover)"}
+    return {"status": "optimal" if proven else "limit", "objective": float(point.trains), "bound": float(
+            point.trains if proven else lo), "trains": point.trains, "empty_km": point.empty_km,
+            "seconds": point.seconds,
+            "termination": (f"a plan of {point.trains} trains; no plan has fewer than {lo} (chain cover)"
+                            + ("" if point.trains == lo else
+                               (", and every fleet size from there to it is proven infeasible" if proven
+                                else ", fleet sizes between not proven infeasible")))}
+
+
+def _mark_dominated(points: list[FrontierPoint]) -> None:
+    """Mark each point that a smaller fleet matches or beats in empty km."""
+    best = None
+    for p in points:
+        if p.empty_km is None:
+            continue
+        p.dominated = best is not None and p.empty_km >= best
+        best = p.empty_km if best is None else min(best, p.empty_km)
 
 
 def _lo(by_trains: Result) -> int:
