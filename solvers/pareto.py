@@ -73,6 +73,10 @@ SCOPES = ("instance", "pool")
 METHODS = ("auto", "ilp", "colgen")
 #: seconds per column-generation solve when ``time_limit`` is None
 COLGEN_SECONDS = 600.0
+#: the order of the points after the empty-km end: "up" from the fleet bound, "down" from the end
+ORDER = "up"
+#: seconds of the min-fleet end (``objective="trains"``) at most; the fleet-size rows take over after it
+TRAINS_SECONDS = 20.0
 
 
 @dataclass(frozen=True)
@@ -527,7 +531,7 @@ def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None,
                                warm=state["warm"], start=side[m][1] if m in side else None, make=make)
         state["store"], state["warm"], state["bp"] = bp.store, tuple(bp.master.in_lp), bp
         what = ", ".join(f"{k}={v}" for k, v in fields.items()) or "objective=empty-km"
-        if bp.root_lp is not None and bp.converged_root:
+        if bp.root_lp is not None and bp.converged_root and fields.get("objective", "empty-km") == "empty-km":
             cuts.append(FleetCut.from_duals(bp, bp.root_duals(), f"the root LP duals of the solve {what}"))
         if progress is not None:
             progress(f"{what}: {res.status.value}, {res.raw.get('empty_km')} km, {res.raw.get('trains')} trains, "
@@ -537,17 +541,25 @@ def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None,
     by_km = run()
     frontier = Frontier([], "instance", 0, instance.timetable.n_trips, None, None, "colgen", _version(), 0.0, {},
                         method="colgen")
-    lo = fleet_lower_bound(instance)
+    lo = chain = fleet_lower_bound(instance)
     ends = {"min-km": _ends(by_km, by_km)["min-km"]}
     frontier.ends = ends
     if not by_km.status.has_solution:
-        ends["min-fleet"] = _fleet_end(None, lo)
+        ends["min-fleet"] = _fleet_end(None, chain, lo, False)
         frontier.seconds = time.perf_counter() - t0
         return frontier
     e_lb = float(by_km.bound) if by_km.bound is not None else 0.0  # bounds E(m) at every m
     hi = int(by_km.raw["trains"])
     points = {hi: _judge(FrontierPoint(hi, "", source="min-km"), by_km, instance, "instance")}
-    for m in range(hi - 1, lo - 1, -1):  # from the empty-km end toward fewer trains
+    if lo < hi:  # the min-fleet end, within a short limit (it stalls where a column's cost dwarfs the duals)
+        by_trains = run(objective="trains", time_limit=min(base.time_limit, TRAINS_SECONDS))
+        ends["min-fleet-solve"] = _ends(by_trains, by_km)["min-fleet"]
+        if by_trains.status == Status.OPTIMAL:
+            # optimal in trains: no plan has fewer, so the sizes from the chain cover to it have none
+            lo = int(by_trains.objective)
+            points[lo] = _judge(FrontierPoint(lo, "", source="min-fleet"), by_trains, instance, "instance")
+    order = range(lo, hi) if ORDER == "up" else range(hi - 1, lo - 1, -1)
+    for m in (m for m in order if m not in points):
         if m in side and side[m][0] <= km_floor(max([e_lb] + [c.bound(m) for c in cuts])):
             points[m] = FrontierPoint(m, "", source="cover")  # proven by the bounds alone: no solve
         else:
@@ -558,13 +570,15 @@ def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None,
     have = [m for m in sorted(points) if points[m].empty_km is not None]
     low = have[0] if have else None
     below = [points[m] for m in sorted(points) if low is None or m < low]
+    # no plan has fewer than lo trains (the chain cover, or the trains end proven optimal); the sizes from lo
+    # below the least plan's must each be proven to have none
     proven_low = low is not None and all(p.status == Status.INFEASIBLE.value for p in below)
     if proven_low:
-        for p in below:  # proven: no plan of that many trains, and none of fewer (fleet_lower_bound)
+        for p in below:
             del points[p.trains]
     frontier.points = [points[m] for m in sorted(points)]
     frontier.min_fleet, frontier.fleet_at_min_km = (low if proven_low else lo), hi
-    ends["min-fleet"] = _fleet_end(points.get(low) if low is not None else None, lo, proven_low)
+    ends["min-fleet"] = _fleet_end(points.get(low) if low is not None else None, chain, lo, proven_low)
     _mark_dominated(frontier.points)
     frontier.pool_size = len(store) if store is not None else 0
     frontier.seconds = time.perf_counter() - t0
@@ -637,18 +651,26 @@ def _tighten(p: FrontierPoint, m: int, side: dict, store, cuts: list, e_lb: floa
         p.bound = min(b, float(p.empty_km))
 
 
-def _fleet_end(point: FrontierPoint | None, lo: int, proven: bool = False) -> dict:
-    """The min-fleet end from :func:`fleet_lower_bound` and the least fleet with a plan."""
+def _fleet_end(point: FrontierPoint | None, chain: int, lo: int, proven: bool) -> dict:
+    """The min-fleet end: the least fleet with a plan (``point``), proven when no plan has fewer trains.
+
+    ``chain`` is :func:`fleet_lower_bound`; ``lo >= chain`` the least fleet
+    size not excluded before the points were solved (the trains end when it
+    was proven optimal); ``proven``: every size from ``lo`` to the point's
+    was proven to have no plan.
+    """
+    why = f"no plan has fewer than {chain} trains (chain cover)"
+    if lo > chain:
+        why += f"; none fewer than {lo} (objective trains, proven)"
     if point is None:
         return {"status": "no plan", "objective": None, "bound": float(lo), "trains": None, "empty_km": None,
-                "seconds": 0.0, "termination": f"no plan found; no plan has fewer than {lo} trains (chain cover)"}
-    return {"status": "optimal" if proven else "limit", "objective": float(point.trains), "bound": float(
-            point.trains if proven else lo), "trains": point.trains, "empty_km": point.empty_km,
-            "seconds": point.seconds,
-            "termination": (f"a plan of {point.trains} trains; no plan has fewer than {lo} (chain cover)"
-                            + ("" if point.trains == lo else
-                               (", and every fleet size from there to it is proven infeasible" if proven
-                                else ", fleet sizes between not proven infeasible")))}
+                "seconds": 0.0, "termination": f"no plan found; {why}"}
+    if point.trains > lo:
+        why += (f"; every size from {lo} to {point.trains - 1} proven to have none" if proven
+                else f"; the sizes from {lo} to {point.trains - 1} not proven to have none")
+    return {"status": "optimal" if proven else "limit", "objective": float(point.trains),
+            "bound": float(point.trains if proven else lo), "trains": point.trains, "empty_km": point.empty_km,
+            "seconds": point.seconds, "termination": f"a plan of {point.trains} trains; {why}"}
 
 
 def _mark_dominated(points: list[FrontierPoint]) -> None:
