@@ -21,8 +21,9 @@ by the validator, and the output says whether the frontier is monotone.
 ``--method colgen`` solves the same models by branch-and-price over every
 mode-2 cycle without enumerating them (the fleet-size row in the master,
 one column store for every point; ``--time-limit`` per point, default
-600 s; ``--threads`` pricing threads, default 1); each point it proves is
-the instance's optimum. ``--method auto`` (the default) takes the ILP when
+600 s, ``--end-time-limit`` for the empty-km end, ``--total-limit`` for
+the whole frontier; ``--threads`` pricing
+threads, default 1); each point it proves is the instance's optimum. ``--method auto`` (the default) takes the ILP when
 the full mode-2 pool enumerates within ``--max-cycles`` / ``--max-seconds``
 and branch-and-price when the enumeration stops on them (paper-190 and DB
 2019 pass 20 million cycles); ``--method ilp`` never falls back. ``--out`` writes the frontier with every
@@ -94,6 +95,8 @@ def run_pareto(args: argparse.Namespace) -> int:
     from .sources import MAX_SEED
 
     flag_seconds(args.time_limit, "--time-limit")
+    flag_seconds(args.end_time_limit, "--end-time-limit")
+    flag_seconds(args.total_limit, "--total-limit")
     flag_whole(args.max_cycles, "--max-cycles", 1)
     flag_seconds(args.max_seconds, "--max-seconds")
     flag_whole(args.threads, "--threads", 1)
@@ -101,7 +104,8 @@ def run_pareto(args: argparse.Namespace) -> int:
     try:
         opts = ParetoOptions(solver=args.solver, time_limit=args.time_limit, threads=args.threads,
                              max_cycles=args.max_cycles, max_seconds=args.max_seconds, seed=args.seed,
-                             method=args.method)
+                             method=args.method, end_time_limit=args.end_time_limit,
+                             total_limit=args.total_limit)
     except ValueError as exc:
         raise BadInput(str(exc)) from None
     check_outputs({"--out": args.out}, {"source": args.source})
@@ -163,6 +167,10 @@ def register(subparsers) -> None:
     p.add_argument("--solver", default="highs", help="ILP solver: highs (default) | scip | cpsat")
     p.add_argument("--time-limit", dest="time_limit", type=float,
                    help="seconds per solve (default: none for the ILP, 600 for colgen)")
+    p.add_argument("--end-time-limit", dest="end_time_limit", type=float,
+                   help="colgen: seconds of the empty-km end (default: --time-limit)")
+    p.add_argument("--total-limit", dest="total_limit", type=float,
+                   help="colgen: wall seconds for the whole frontier (default: none)")
     p.add_argument("--threads", type=int, help="solver threads (CP-SAT: one worker by default)")
     p.add_argument("--max-cycles", dest="max_cycles", type=int, default=2_000_000,
                    help="mode-2 enumeration budget in cycles (default 2,000,000)")

@@ -41,7 +41,11 @@ point with the master's fleet-size row ``sum_j x_j = m`` (its dual priced as
 a column cost, :meth:`~rsbench.solvers.colgen.BranchAndPrice.lagrangian`),
 all with ``gap=0``. One column store serves every solve (a column is a
 feasible cycle whatever ``m``), and each solve starts its master LP from the
-previous one's LP columns. The scope is the instance's: a point proven
+previous one's LP columns. Two more proofs come cheap: the least chain
+cover of the trips bounds the fleet from below (:func:`fleet_lower_bound`),
+and each solve's root LP duals bound the plans of every fleet size at once
+(:class:`FleetCut`); the steps and why each is sound are in
+:func:`colgen_frontier`. The scope is the instance's: a point proven
 optimal by branch-and-price is optimal over every cycle. ``method="auto"``
 (the default) takes the ILP when the full mode-2 pool enumerates within
 ``max_cycles`` / ``max_seconds`` and column generation otherwise.
@@ -76,7 +80,9 @@ COLGEN_SECONDS = 600.0
 #: the order of the points after the empty-km end: "up" from the fleet bound, "down" from the end
 ORDER = "up"
 #: seconds of the min-fleet end (``objective="trains"``) at most; the fleet-size rows take over after it
-TRAINS_SECONDS = 20.0
+TRAINS_SECONDS = 10.0
+#: seconds of each recombination MIP over the kept covers' columns (:func:`_recombine`)
+RECOMBINE_SECONDS = 10.0
 
 
 @dataclass(frozen=True)
@@ -106,6 +112,14 @@ class ParetoOptions(Options):
         enumerates within the budgets, branch-and-price otherwise. With
         ``colgen``, ``time_limit`` is per point (None: ``COLGEN_SECONDS``),
         ``threads`` the pricing threads (None: 1) and ``solver`` unused.
+    end_time_limit : float or None
+        With ``colgen``: seconds of the empty-km end (None: ``time_limit``),
+        whose fleet bounds the points from above and whose bound bounds
+        them all from below.
+    total_limit : float or None
+        With ``colgen``: wall seconds for the whole frontier (None: none);
+        each solve gets at most what is left, and a point whose solve would
+        start after it is listed unsolved (``no plan``, not proven).
     """
 
     solver: str = "highs"
@@ -117,6 +131,8 @@ class ParetoOptions(Options):
     max_seconds: float | None = DEFAULT_MAX_SECONDS
     seed: int = 0
     method: str = "auto"
+    end_time_limit: float | None = None
+    total_limit: float | None = None
 
     def __post_init__(self):
         one_of(self.solver, "solver", SOLVERS)
@@ -128,6 +144,8 @@ class ParetoOptions(Options):
         optional_seconds(self.max_seconds, "max_seconds")
         optional_whole(self.seed, "seed", 0, 2**63 - 1)
         one_of(self.method, "method", METHODS)
+        optional_seconds(self.end_time_limit, "end_time_limit", hint="the empty-km end")
+        optional_seconds(self.total_limit, "total_limit", hint="the whole frontier")
 
 
 @dataclass
@@ -484,26 +502,35 @@ def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None,
     1. the empty-km end (``objective="empty-km"``): :math:`E^*`, :math:`m_E`
        and a bound :math:`\underline E^* \le E^*`, which bounds every point
        (:math:`E(m) \ge E^*`: a plan of ``m`` trains is a plan);
-    2. the fleet lower bound :math:`m_{lb}` (:func:`fleet_lower_bound`):
-       no plan has fewer trains, so the points below it are not solved;
-    3. the points :math:`m = m_E - 1, m_E - 2, \dots, m_{lb}`, each by
+    2. the fleet lower bound :math:`m_{lb}` (:func:`fleet_lower_bound`): no
+       plan has fewer trains, so no point below it is solved;
+    3. the min-fleet end (``objective="trains"``) within
+       :data:`TRAINS_SECONDS`: proven optimal, it is the point of the
+       minimum fleet and no plan has fewer trains; otherwise the points
+       start at :math:`m_{lb}`;
+    4. the points upward (:data:`ORDER`) to :math:`m_E - 1` (or to the
+       first ``m`` whose plan has :math:`\underline E^*` km: then
+       :math:`E(m) = E^*` and :math:`m_E \le m`, so the frontier ends at
+       ``m``, proven when every point below it is), each by
        branch-and-price with the row ``sum x = m`` from the previous solve's
-       columns (the empty-km end first: its LP is the tightest, and its
-       columns are near every point's); a cover of any train count that any
-       solve is offered is kept (the best per count) and starts the solve of
-       its point;
-    4. after every solve, a :class:`FleetCut` from its root LP duals bounds
-       every fleet size; a point's bound is the largest of its own solve's,
-       :math:`\underline E^*` and every cut's at ``m``, and a point whose
-       plan meets that bound (rounded up to whole km) is proven optimal,
-       whichever solve found the plan or the bound. A point ``m`` is never
-       bounded by the *optimum of another point*: :math:`E(m+1)` does not
-       bound :math:`E(m)` (with exactly ``m`` trains the values need not be
-       monotone, :attr:`Frontier.monotone`); only bounds on plans of
-       exactly ``m`` trains or on all plans (:math:`E^*`) are used;
-    5. the minimum fleet is the least ``m`` with a plan; it is proven when
-       every point below it down to :math:`m_{lb}` is proven infeasible
-       (then no plan has fewer trains), and such points are dropped.
+       columns; a cover of any train count that any solve is offered is kept
+       (the best per count) and starts the solve of its point, and a point
+       whose kept cover already meets the bounds of step 5 is not solved;
+    5. after every empty-km solve, a :class:`FleetCut` from its root LP
+       duals bounds every fleet size; a point's bound is the largest of its
+       own solve's, :math:`\underline E^*` and every cut's at ``m`` (rounded
+       up to whole km), and a point whose plan meets it is proven optimal,
+       whichever solve found the plan or the bound. A point is never bounded
+       by the *optimum of another point*: :math:`E(m+1)` does not bound
+       :math:`E(m)` (with exactly ``m`` trains the values need not be
+       monotone, :attr:`Frontier.monotone`; that implication holds for the
+       row ``<=`` only, whose value is :math:`\min_{m' \le m} E(m')`); only
+       bounds on plans of exactly ``m`` trains or on all plans are used;
+    6. a MIP per unproven point over the union of the kept covers' columns
+       (:func:`_recombine`, a heuristic) may give it a plan;
+    7. the minimum fleet is the least ``m`` with a plan; it is proven when
+       every size below it down to the bound of steps 2-3 is proven to have
+       no plan (those sizes are then dropped).
 
     Examples
     --------
@@ -522,14 +549,19 @@ def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None,
     base = ColgenOptions(time_limit=opts.time_limit or COLGEN_SECONDS, gap=0.0, threads=opts.threads or 1)
     side: dict[int, tuple[int, np.ndarray, str]] = {}  # trains -> (empty km, store ids, source): best cover seen
     cuts: list[FleetCut] = []
-    state = {"store": None, "warm": (), "bp": None}
+    state = {"store": None, "warm": ()}
     make = _recorder(side)
+
+    def left() -> float:
+        return math.inf if opts.total_limit is None else opts.total_limit - (time.perf_counter() - t0)
 
     def run(**fields) -> Result:
         m = fields.get("fleet")
+        if left() < math.inf:
+            fields["time_limit"] = max(min(fields.get("time_limit", base.time_limit), left()), 0.5)
         res, bp = solve_colgen(instance, dataclasses.replace(base, **fields), opts.seed, store=state["store"],
                                warm=state["warm"], start=side[m][1] if m in side else None, make=make)
-        state["store"], state["warm"], state["bp"] = bp.store, tuple(bp.master.in_lp), bp
+        state["store"], state["warm"] = bp.store, tuple(bp.master.in_lp)
         what = ", ".join(f"{k}={v}" for k, v in fields.items()) or "objective=empty-km"
         if bp.root_lp is not None and bp.converged_root and fields.get("objective", "empty-km") == "empty-km":
             cuts.append(FleetCut.from_duals(bp, bp.root_duals(), f"the root LP duals of the solve {what}"))
@@ -538,7 +570,7 @@ def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None,
                      f"{res.seconds:.1f} s, {len(bp.store)} columns")
         return res
 
-    by_km = run()
+    by_km = run(**({} if opts.end_time_limit is None else {"time_limit": opts.end_time_limit}))
     frontier = Frontier([], "instance", 0, instance.timetable.n_trips, None, None, "colgen", _version(), 0.0, {},
                         method="colgen")
     lo = chain = fleet_lower_bound(instance)
@@ -562,11 +594,22 @@ def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None,
     for m in (m for m in order if m not in points):
         if m in side and side[m][0] <= km_floor(max([e_lb] + [c.bound(m) for c in cuts])):
             points[m] = FrontierPoint(m, "", source="cover")  # proven by the bounds alone: no solve
+        elif left() <= 0:
+            points[m] = FrontierPoint(m, "no plan", termination="not solved: total_limit reached")
         else:
             points[m] = _judge(FrontierPoint(m, ""), run(fleet=m), instance, "instance")
+        if ORDER == "up" and points[m].empty_km is not None and points[m].empty_km <= km_floor(e_lb):
+            break  # a plan of m trains at the bound of every plan: E(m) = E*, so m_E <= m (step 4)
     store = state["store"]
+    if store is not None and len(side) > 1:
+        _recombine(points, side, store, left, opts.seed)
     for m, p in points.items():
         _tighten(p, m, side, store, cuts, e_lb, instance)
+    at_star = [m for m in sorted(points) if points[m].empty_km is not None and points[m].empty_km <= km_floor(e_lb)]
+    if at_star and at_star[0] < hi:  # the empty-km end's fleet was not the fewest at E*: the frontier ends there
+        hi = at_star[0]
+        for m in [m for m in points if m > hi]:
+            del points[m]
     have = [m for m in sorted(points) if points[m].empty_km is not None]
     low = have[0] if have else None
     below = [points[m] for m in sorted(points) if low is None or m < low]
@@ -608,6 +651,32 @@ def _recorder(side: dict):
     return CoverRecorder
 
 
+def _recombine(points: dict, side: dict, store, left, seed: int) -> None:
+    """For each point without a proven plan: the cheapest cover of exactly ``m`` trains by the kept covers' columns.
+
+    The union of every cover kept in ``side`` (any train count) is a small
+    pool in which covers of other sizes often recombine (a cycle of one plan
+    and two of another); a MIP per point with the row ``sum x = m``
+    (:func:`~rsbench.solvers.master.cover_mip`, at most
+    :data:`RECOMBINE_SECONDS` each and what ``left()`` allows) offers what
+    it finds to ``side``, exact covers only, km recomputed. A heuristic: no
+    bound is read from it.
+    """
+    from .master import cover_mip, is_exact_cover
+
+    ids = np.unique(np.concatenate([v[1] for v in side.values()]))
+    for m in sorted(points):
+        p = points[m]
+        if p.proven or left() <= 0.5:
+            continue
+        # cost e_j: with exactly m columns a column cost tau adds the same tau m to every cover
+        sel = cover_mip(store, ids, store.n, 0.0, min(RECOMBINE_SECONDS, left()), seed, fleet=m, fleet_row="eq")
+        if sel is not None and len(sel) == m and is_exact_cover(store, sel, store.n):
+            e = int(store.empty_km[sel].sum())
+            if m not in side or e < side[m][0]:
+                side[m] = (e, np.asarray(sel, dtype=np.int64), "recombination")
+
+
 def _cover_result(store, ids, instance: Instance, bound: float, why: str) -> Result:
     """A Result for the cover ``ids`` (store ids), OPTIMAL when its km meets ``bound`` (LIMIT otherwise)."""
     from .colgen import _metrics, _version
@@ -647,8 +716,8 @@ def _tighten(p: FrontierPoint, m: int, side: dict, store, cuts: list, e_lb: floa
     if p.valid and p.empty_km is not None and not p.proven and b >= p.empty_km:
         p.status, p.proven, p.bound = Status.OPTIMAL.value, True, float(p.empty_km)
         p.termination = f"{p.termination}; closed by {why}"
-    elif p.empty_km is not None and (p.bound is None or b > p.bound):
-        p.bound = min(b, float(p.empty_km))
+    elif p.bound is None or b > p.bound:  # without a plan: a bound on E(m) should a plan of m trains exist
+        p.bound = b if p.empty_km is None else min(b, float(p.empty_km))
 
 
 def _fleet_end(point: FrontierPoint | None, chain: int, lo: int, proven: bool) -> dict:

@@ -105,3 +105,43 @@ def test_colgen_frontier_matches_the_exact_ilp(case, exact):
         rep = validate(p.plan, inst.timetable, inst.params)
         assert rep.valid and rep.complete and rep.trains == p.trains and rep.empty_km == p.empty_km
         assert p.bound == p.empty_km
+
+
+def test_total_limit_lists_unreached_points_unsolved():
+    """generate_sized(24, 5, seed=0): points 6, 7, 8; with no time left the middle point is not solved, not claimed."""
+    inst = generate_sized(24, 5, seed=0)
+    f = colgen_frontier(inst, total_limit=1e-6)
+    mid = [p for p in f.points if p.termination == "not solved: total_limit reached"]
+    assert mid and all(p.status == "no plan" and not p.proven and p.plan is None for p in mid)
+    assert not f.complete
+    for p in f.points:
+        if p.plan is not None:
+            rep = validate(p.plan, inst.timetable, inst.params)
+            assert p.valid and rep.valid and rep.complete and rep.trains == p.trains
+
+
+def test_fleet_cut_rounds_up_to_whole_km():
+    assert km_floor(12205.0000001) == 12205 and km_floor(12204.2) == 12205 and km_floor(-3.5) == -3
+
+
+def test_recombination_offers_exact_covers_of_the_point_size_only(exact):
+    """The kept covers of 4, 5 and 6 trains recombined for every size: each cover found is exact, of that size,
+    and never below the ILP's E(m)."""
+    from rsbench.solvers.master import is_exact_cover
+    from rsbench.solvers.pareto import FrontierPoint, _recombine, _recorder
+
+    inst = generate_sized(8, 4, seed=4, days=1)
+    want = exact[(8, 4, 4, 1)]
+    side: dict = {}
+    store, warm = None, ()
+    for m in (4, 5, 6):
+        _, bp = solve_colgen(inst, ColgenOptions(time_limit=30, gap=0.0, threads=1, fleet=m), store=store,
+                             warm=warm, make=_recorder(side))
+        store, warm = bp.store, tuple(bp.master.in_lp)
+    kept = {t: v[0] for t, v in side.items()}
+    points = {m: FrontierPoint(m, "no plan") for m in range(1, 9)}
+    _recombine(points, side, store, lambda: 60.0, 0)
+    assert set(kept) <= set(side)
+    for t, (e, ids, _) in side.items():
+        assert len(ids) == t and is_exact_cover(store, ids, store.n) and e == int(store.empty_km[ids].sum())
+        assert e >= want[t] and e <= kept.get(t, e)
