@@ -279,7 +279,8 @@ def _frontier_table(fr: dict) -> list[str]:
         gap = p.get("gap")
         rows.append([str(p["trains"]), _fmt(p.get("empty_km"), 0), _fmt(p.get("bound"), 0),
                      "-" if gap is None else f"{100 * gap:.2f}", p.get("status", "-"),
-                     "yes" if p.get("proven") else "no", "no" if p.get("dominated") else "yes",
+                     "yes" if p.get("proven") else "no",
+                     "-" if p.get("empty_km") is None else ("no" if p.get("dominated") else "yes"),
                      _fmt(p.get("seconds"), 1)])
     return _table(["trains", "least empty km", "bound", "gap, %", "status", "proven", "pareto", "seconds"], rows)
 
@@ -293,7 +294,8 @@ def _frontier_text(fr: dict, path: str) -> list[str]:
              f"of trains from the minimum fleet to the fleet of the empty-km optimum ({how}; every plan judged by "
              f"the validator). {proven} of {n} points proven optimal"
              + ("" if proven == n else " (hollow squares: a gap, in the table)") + "; "
-             + ("monotone" if fr.get("monotone") else "not monotone") + f". From `{path}`"
+             + ("monotone" if fr.get("monotone") else "not monotone")
+             + ("" if fr.get("complete") else " over the plans found") + f". From `{path}`"
              + (f", made by `{fr['command']}`" if fr.get("command") else "")
              + (f" in {fr['seconds']:.0f} s" if isinstance(fr.get("seconds"), (int, float)) else "")
              + (f" ({fr['run_note']})" if fr.get("run_note") else "") + ".", ""]

@@ -183,3 +183,18 @@ def test_a_bad_frontier_file_is_named(tmp_path):
     bad.write_text('{"format": "rsbench-frontier", "points": [{"trains": "7"}]}')
     with pytest.raises(ValueError, match=r"f.json: points\[0\].trains: expected a whole number"):
         build_report(res, tmp_path / "rep", frontier=bad)
+
+
+def test_a_frontier_point_without_a_plan_is_neither_pareto_nor_dominated(tmp_path):
+    import json
+
+    res = tmp_path / "r.jsonl"
+    res.write_text("\n".join(r.to_json() for r in fixture_records()) + "\n")
+    fr = _frontier([(27, 640, False), (28, 610, True)])
+    fr["points"].insert(1, {"trains": 28, "empty_km": None, "bound": 600.0, "gap": None, "status": "limit",
+                            "proven": False, "dominated": False, "seconds": 3.0})
+    fr["points"][2]["trains"] = 29
+    (tmp_path / "f.json").write_text(json.dumps(fr))
+    text = build_report(res, tmp_path / "rep", command="x", frontier=tmp_path / "f.json").read_text()
+    assert "| 28 | - | 600 | - | limit | no | - | 3.0 |" in text
+    assert "not monotone" not in text and "monotone over the plans found" in text
