@@ -331,8 +331,8 @@ def _fig2(data: ReportData, inst: str, out: dict, frontier: dict | None = None) 
         pts = [(p["trains"], p["empty_km"], bool(p.get("proven"))) for p in frontier["points"]
                if p.get("empty_km") is not None]
     plot_empty_km_vs_trains(runs, bound=bound[0] if bound else None, frontier=pts,
-                            frontier_label="fleet-size frontier" + (" (proven)" if frontier and frontier.get("complete")
-                                                                    else ""),
+                            frontier_label=("fleet-size frontier (proven)" if frontier and frontier.get("complete")
+                                            else "fleet-size frontier: best plan found per fleet size"),
                             title=f"Empty km against trains, k = {FIG2_K} ({inst})", ax=ax)
     name = "fig2_empty_km_vs_trains.png"
     _save(fig, out, name)
