@@ -145,3 +145,31 @@ def test_recombination_offers_exact_covers_of_the_point_size_only(exact):
     for t, (e, ids, _) in side.items():
         assert len(ids) == t and is_exact_cover(store, ids, store.n) and e == int(store.empty_km[ids].sum())
         assert e >= want[t] and e <= kept.get(t, e)
+
+
+@pytest.mark.parametrize("trains_end", [True, False], ids=["trains-end", "chain-cover"])
+def test_the_sweep_ends_at_the_first_plan_at_the_empty_km_bound(monkeypatch, exact, trains_end):
+    """(12, 4, 8, 1): E(9) = E(10) = E* = 5725. An empty-km end without its trains tie-break stops at 10 trains;
+    the frontier still ends at m_E = 9 (a plan of 9 trains at the bound of every plan), with 10 left out."""
+    import dataclasses
+
+    import rsbench.solvers.colgen as cg
+
+    want = exact[(12, 4, 8, 1)]
+    assert want[9] == want[10] == min(want.values())
+    orig, ends = cg.solve_colgen, []
+
+    def solve(inst, opts, *args, **kwargs):
+        if opts.fleet is None and opts.objective == "empty-km":
+            opts = dataclasses.replace(opts, tie_break_trains=False)
+        if opts.objective == "trains" and not trains_end:
+            opts = dataclasses.replace(opts, time_limit=1e-3)
+        res = orig(inst, opts, *args, **kwargs)
+        ends.append((opts.objective, opts.fleet, res[0].raw.get("trains")))
+        return res
+
+    monkeypatch.setattr(cg, "solve_colgen", solve)
+    f = colgen_frontier(generate_sized(12, 4, seed=8, days=1), time_limit=30)
+    assert ends[0] == ("empty-km", None, 10)  # the case this test is for
+    assert {p.trains: p.empty_km for p in f.points} == {9: 5725}
+    assert f.complete and f.fleet_at_min_km == 9 and f.min_fleet == 9
