@@ -550,6 +550,7 @@ def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None,
     side: dict[int, tuple[int, np.ndarray, str]] = {}  # trains -> (empty km, store ids, source): best cover seen
     cuts: list[FleetCut] = []
     state = {"store": None, "warm": ()}
+    lp_cols: set[int] = set()  # every column in a master LP at the end of a solve (store ids)
     make = _recorder(side)
 
     def left() -> float:
@@ -562,6 +563,7 @@ def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None,
         res, bp = solve_colgen(instance, dataclasses.replace(base, **fields), opts.seed, store=state["store"],
                                warm=state["warm"], start=side[m][1] if m in side else None, make=make)
         state["store"], state["warm"] = bp.store, tuple(bp.master.in_lp)
+        lp_cols.update(int(j) for j in bp.master.in_lp)
         what = ", ".join(f"{k}={v}" for k, v in fields.items()) or "objective=empty-km"
         if bp.root_lp is not None and bp.converged_root and fields.get("objective", "empty-km") == "empty-km":
             cuts.append(FleetCut.from_duals(bp, bp.root_duals(), f"the root LP duals of the solve {what}"))
@@ -602,7 +604,7 @@ def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None,
             break  # a plan of m trains at the bound of every plan: E(m) = E*, so m_E <= m (step 4)
     store = state["store"]
     if store is not None and len(side) > 1:
-        _recombine(points, side, store, left, opts.seed)
+        _recombine(points, side, store, left, opts.seed, lp_cols)
     for m, p in points.items():
         _tighten(p, m, side, store, cuts, e_lb, instance)
     at_star = [m for m in sorted(points) if points[m].empty_km is not None and points[m].empty_km <= km_floor(e_lb)]
@@ -651,10 +653,11 @@ def _recorder(side: dict):
     return CoverRecorder
 
 
-def _recombine(points: dict, side: dict, store, left, seed: int) -> None:
+def _recombine(points: dict, side: dict, store, left, seed: int, extra=()) -> None:
     """For each point without a proven plan: the cheapest cover of exactly ``m`` trains by the kept covers' columns.
 
-    The union of every cover kept in ``side`` (any train count) is a small
+    The union of every cover kept in ``side`` (any train count) and the
+    store ids ``extra`` (the solves' final master LP columns) is a small
     pool in which covers of other sizes often recombine (a cycle of one plan
     and two of another); a MIP per point with the row ``sum x = m``
     (:func:`~rsbench.solvers.master.cover_mip`, at most
@@ -664,7 +667,7 @@ def _recombine(points: dict, side: dict, store, left, seed: int) -> None:
     """
     from .master import cover_mip, is_exact_cover
 
-    ids = np.unique(np.concatenate([v[1] for v in side.values()]))
+    ids = np.unique(np.concatenate([v[1] for v in side.values()] + [np.fromiter(extra, dtype=np.int64)]))
     for m in sorted(points):
         p = points[m]
         if p.proven or left() <= 0.5:
@@ -677,7 +680,7 @@ def _recombine(points: dict, side: dict, store, left, seed: int) -> None:
                 side[m] = (e, np.asarray(sel, dtype=np.int64), "recombination")
 
 
-def _cover_result(store, ids, instance: Instance, bound: float, why: str) -> Result:
+def _cover_result(store, ids, instance: Instance, bound: float, why: str, source: str = "") -> Result:
     """A Result for the cover ``ids`` (store ids), OPTIMAL when its km meets ``bound`` (LIMIT otherwise)."""
     from .colgen import _metrics, _version
 
@@ -689,7 +692,7 @@ def _cover_result(store, ids, instance: Instance, bound: float, why: str) -> Res
                  bound=float(min(bound, e)), plan=pool.to_plan(range(len(cols))))
     res.metrics = _metrics(res.plan, instance)
     res.raw.update(empty_km=e, trains=len(cols))
-    res.termination = (f"proven by {why}" if proven else f"a cover found by another solve; bound from {why}")
+    res.termination = (f"proven by {why}" if proven else f"a kept cover ({source}); bound from {why}")
     return res
 
 
@@ -708,7 +711,7 @@ def _tighten(p: FrontierPoint, m: int, side: dict, store, cuts: list, e_lb: floa
     if m in side and (p.empty_km is None or side[m][0] < p.empty_km or (not p.proven and side[m][0] <= b)):
         seconds = p.seconds
         q = _judge(FrontierPoint(m, "", source=side[m][2] if p.empty_km is None or side[m][0] < p.empty_km
-                                 else p.source), _cover_result(store, side[m][1], instance, b, why), instance,
+                                 else p.source), _cover_result(store, side[m][1], instance, b, why, side[m][2]), instance,
                    "instance")
         if q.valid:
             q.seconds = seconds
