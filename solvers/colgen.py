@@ -116,7 +116,9 @@ from . import branching
 from ._highs import new_highs
 from .options import Options, make_options
 from .master import ColumnStore, RestrictedMaster, cover_mip, is_exact_cover
-from .pricing import ArcRules, PricedColumn, PricingNetwork, check_maintenance_rule, price, single_trip_columns, warm_up
+from .construct import construct_plan
+from .pricing import (ArcRules, PricedColumn, PricingNetwork, check_maintenance_rule, maintenance_stops, price,
+                      single_trip_columns, warm_up)
 from .result import Result, Status
 
 __all__ = ["ColgenOptions", "run_colgen", "solve_colgen", "priced_pool", "BranchAndPrice"]
@@ -223,6 +225,13 @@ class ColgenOptions(Options):
     transport : bool
         Start the root with the transportation bound
         (:func:`~rsbench.formulations.bounds.transport_bound`).
+    construct : bool
+        Start from the plan of the construction heuristic
+        (:func:`~rsbench.solvers.construct.construct_plan`, no LP): its
+        cycles join the master as columns before the first LP, its plan is
+        the first incumbent when it beats the trivial plan.
+    construct_share : float
+        Share of ``time_limit`` the construction heuristic may spend.
     """
 
     time_limit: float = 60.0
@@ -247,18 +256,21 @@ class ColgenOptions(Options):
     dual_box: float = 0.0
     probe_rounds: int = 10
     transport: bool = True
+    construct: bool = True
+    construct_share: float = 0.1
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="whole run")
         fraction(self.gap, "gap")
         fraction(self.smoothing, "smoothing")
+        fraction(self.construct_share, "construct_share", lo_open=True)
         seconds(self.mip_seconds, "mip_seconds")
         if not (isinstance(self.dual_box, (int, float)) and math.isfinite(self.dual_box) and self.dual_box >= 0):
             raise ValueError(f"dual_box: expected a finite number >= 0, got {self.dual_box!r}")
         for name in ("max_columns", "heuristic_labels", "max_lp_columns", "threads", "enum_cycles", "probe_rounds"):
             whole(getattr(self, name), name, 0)
         whole(self.mip_rounds, "mip_rounds", 1)
-        for name in ("dive", "branching", "tie_break_trains", "transport"):
+        for name in ("dive", "branching", "tie_break_trains", "transport", "construct"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name}: expected True or False, got {getattr(self, name)!r}")
         one_of(self.node_selection, "node_selection", NODE_SELECTIONS)
@@ -443,6 +455,35 @@ class BranchAndPrice:
         self.log.append({"phase": "trivial", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
                          "no_single": int(self.no_single.sum()), "complete": plan is not None})
         return plan
+
+    def construct_start(self) -> None:
+        """The construction heuristic's cycles as columns, and its plan (completed) as an incumbent.
+
+        Runs :func:`~rsbench.solvers.construct.construct_plan` for
+        ``construct_share * time_limit`` seconds (with ``construct``); every
+        cycle it returns passed the validator and is stored with its
+        canonical maintenance stops (:func:`~rsbench.solvers.pricing.maintenance_stops`).
+        Trips it leaves out are covered by :meth:`complete`.
+        """
+        opt = self.options
+        if not opt.construct:
+            return
+        t = self.elapsed()
+        res = construct_plan(self.instance, seed=self.seed, time_limit=opt.construct_share * opt.time_limit)
+        cols = []
+        for start, legs, _ in res.rows:
+            stops = maintenance_stops(self.net, start, legs)
+            if stops is None:  # pragma: no cover - the validator passed it; the two readings disagree
+                continue
+            e = sum(int(self.net.km[divmod(-1 - c, self.k)]) for c in legs if c < 0)
+            cols.append(PricedColumn(int(start), tuple(int(c) for c in legs), stops[0], e, 0.0,
+                                     stops if self.net.interval else ()))
+        ids = self.store.add(cols)
+        self.master.add(ids)
+        better = self.offer(self.complete(ids), "construct")
+        self.log.append({"phase": "construct", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
+                         "columns": len(cols), "empty_km": res.empty_km, "trains": res.trains,
+                         "complete": res.complete, "improved": better})
 
     def complete(self, chosen, timed: bool = True) -> np.ndarray | None:
         """Complete disjoint columns ``chosen`` (store ids) to a plan.
@@ -1089,6 +1130,7 @@ def solve_colgen(instance: Instance, opts: ColgenOptions, seed: int = 0, store: 
             res.cpu_seconds = time.process_time() - cpu0
             return res, bp
     bp.offer(trivial, "trivial")
+    bp.construct_start()
     bp.search()
     return _result(bp, instance, wall0, cpu0), bp
 
