@@ -116,7 +116,7 @@ from . import branching
 from ._highs import new_highs
 from .options import Options, make_options
 from .master import ColumnStore, RestrictedMaster, cover_mip, is_exact_cover
-from .construct import construct_plan
+from .construct import construct_plan, price_cover
 from .pricing import (ArcRules, PricedColumn, PricingNetwork, check_maintenance_rule, maintenance_stops, price,
                       single_trip_columns, warm_up)
 from .result import Result, Status
@@ -499,26 +499,10 @@ class BranchAndPrice:
         used = np.zeros(self.n, dtype=bool)
         for j in chosen:
             used[list(self.store.trips_of(j))] = True
-        need = self.no_single & ~used
-        multi: list = []
-        big = 2.0 * self.instance.params.l_max_km + 1
-        while need.any() and (not timed or self.left() > 0):
-            pi = np.where(need, big, -1.0)
-            res = price(self.net, pi, allowed=~used, max_columns=max(50, int(need.sum())), threads=self.threads)
-            took = 0
-            for c in res.columns:
-                tr = list(c.trips)
-                if used[tr].any() or not need[tr].any():
-                    continue
-                multi.append(c)
-                used[tr] = True
-                need[tr] = False
-                took += 1
-            if took == 0:
-                break
-        if need.any():
+        cols = price_cover(self.net, self.single, used, threads=self.threads,
+                           more=(lambda: self.left() > 0) if timed else None)
+        if cols is None:
             return None
-        cols = multi + [c for t, c in enumerate(self.single) if c is not None and not used[t]]
         ids = self.store.add(cols)
         self.master.add(ids)
         return np.array(chosen + ids, dtype=np.int64)

@@ -63,7 +63,8 @@ from ..instances.args import seconds, whole
 from ..instances.model import Instance
 from .options import Options, make_options
 
-__all__ = ["ConstructOptions", "ConstructResult", "construct_plan", "segment_cycle", "split_chain", "chain_trips"]
+__all__ = ["ConstructOptions", "ConstructResult", "construct_plan", "segment_cycle", "split_chain", "chain_trips",
+           "price_cover"]
 
 #: cost of an infeasible entry of the re-matching assignment (above any plan's empty km)
 _BIG = 1e12
@@ -497,14 +498,29 @@ class _Cycles:
         self.cost: list[float] = []
         self.cyc: list[tuple] = []
         self.cache: dict[tuple, tuple] = {}
+        self.part_cache: dict[tuple, tuple] = {}
 
     def repaired(self, seq) -> tuple[float, list]:
-        """``split_chain`` of ``seq``, cached."""
+        """``seq`` as one cycle when it is one, else :func:`split_chain` of it (cached)."""
         key = tuple(seq)
         got = self.cache.get(key)
         if got is None:
-            c, cycles = split_chain(self.D, list(seq), self.max_segment)
-            got = self.cache[key] = (c, cycles)
+            whole = segment_cycle(self.D, list(seq)) if len(seq) <= self.max_segment else None
+            if whole is not None:
+                got = (self.D.scale * whole[0] + 1, [whole])
+            else:
+                got = split_chain(self.D, list(seq), self.max_segment)
+            self.cache[key] = got
+        return got
+
+    def parts(self, seq) -> tuple:
+        """:func:`_parts` of ``seq``, cached (the empty sequence: a neutral row)."""
+        if not seq:
+            return (0, 0, 0, 0, 0, 0, _BIG)
+        key = tuple(seq)
+        got = self.part_cache.get(key)
+        if got is None:
+            got = self.part_cache[key] = _parts(self.D, seq)
         return got
 
     def add_chain(self, chain) -> bool:
@@ -578,8 +594,8 @@ def _end_maint(D: _Data, arr, x, s, dep_first, o_first):
 class _Parts:
     """Vectorised summaries of trip sequences (:func:`_parts` columns), ``present`` False for an empty one."""
 
-    def __init__(self, D: _Data, seqs):
-        rows = [_parts(D, q) if q else (0, 0, 0, 0, 0, 0, _BIG) for q in seqs]
+    def __init__(self, sol: "_Cycles", seqs):
+        rows = [sol.parts(q) for q in seqs]
         a = np.array(rows, dtype=np.float64).reshape(len(rows), 7)
         self.first, self.last, self.dep, self.arr = (a[:, i].astype(np.int64) for i in range(4))
         self.full, self.inner, self.maint = a[:, 4], a[:, 5], a[:, 6]
@@ -660,7 +676,7 @@ def _rematch(sol: _Cycles, t1: int, t2: int) -> int:
     if nm == 0 or nf == 0:
         return 0
     lost = np.array([c is None for c in sol.cyc])
-    heads, tails, mid = _Parts(D, [f[0] for f in frames]), _Parts(D, [f[1] for f in frames]), _Parts(D, mids)
+    heads, tails, mid = _Parts(sol, [f[0] for f in frames]), _Parts(sol, [f[1] for f in frames]), _Parts(sol, mids)
     f_lost, m_lost = lost[f_of], lost[m_of]
     frame_alone = _closed(D, _join(D, heads, tails))
     frame_alone = np.where(f_lost, _BIG, frame_alone)
@@ -793,6 +809,7 @@ def construct_plan(instance: Instance, *, seed: int = 0, options: ConstructOptio
                     "cycles": len(sol.seqs), "cost": sol.total()})
         if kept == 0:
             break
+    _insert_lost(sol)
     rows = [(cyc[1], cyc[2], cyc[3]) for cyc in sol.cyc if cyc is not None]
     rows, complete = _checked(instance, rows, sol.lost())
     plan_rows = CyclePool.from_cycles(instance.timetable, 2, rows) if rows else None
@@ -801,24 +818,108 @@ def construct_plan(instance: Instance, *, seed: int = 0, options: ConstructOptio
     return ConstructResult(rows, complete, empty, len(rows), time.perf_counter() - t0, log)
 
 
+def _insert_lost(sol: _Cycles) -> None:
+    """Each trip still in no cycle joins the cycle where it costs least (by time order; :meth:`_Cycles.repaired`)."""
+    D = sol.D
+    for z in [z for z, c in enumerate(sol.cyc) if c is None]:
+        t = sol.seqs[z][0]
+        best = None
+        for y, (seq, cyc) in enumerate(zip(sol.seqs, sol.cyc)):
+            if cyc is None:
+                continue
+            merged = sorted(seq + [t], key=lambda u: (D.t_dep[u], u))
+            c, cycles = sol.repaired(merged)
+            if c < math.inf and (best is None or c - sol.cost[y] < best[0]):
+                best = (c - sol.cost[y], y, merged, c, cycles)
+        if best is None:
+            continue
+        _, y, merged, c, cycles = best
+        # the cycle y becomes the repaired merged sequence (one or more cycles); the pseudo-cycle z is emptied
+        sol.seqs[y], sol.cyc[y], sol.cost[y] = [u for u in cycles[0][2] if u >= 0], cycles[0], D.scale * cycles[0][0] + 1
+        for cyc in cycles[1:]:
+            sol.seqs.append([u for u in cyc[2] if u >= 0])
+            sol.cyc.append(cyc)
+            sol.cost.append(D.scale * cyc[0] + 1)
+        sol.seqs[z], sol.cost[z] = [], 0.0
+    keep = [z for z, q in enumerate(sol.seqs) if q]
+    sol.seqs, sol.cyc, sol.cost = [sol.seqs[z] for z in keep], [sol.cyc[z] for z in keep], [sol.cost[z] for z in keep]
+
+
+def price_cover(net, single, used, threads: int = 1, more=None):
+    """Columns that cover every trip not in ``used`` (bool mask), or None when that fails.
+
+    Each such trip goes alone in its cheapest single-trip cycle ``single[t]``
+    (:func:`~rsbench.solvers.pricing.single_trip_columns`). A trip without
+    one (for example one arriving too late to return empty before the end
+    of the period) gets the cycle of least empty km that covers the most
+    such trips among the uncovered ones: pricing with duals ``2 l_max + 1``
+    on them and -1 on the other uncovered trips, repeated while it finds
+    one (and while ``more()`` is true).
+    """
+    from .pricing import price
+
+    used = np.array(used, dtype=bool)
+    need = np.array([c is None for c in single]) & ~used
+    multi: list = []
+    big = 2.0 * net.l_max + 1
+    while need.any() and (more is None or more()):
+        pi = np.where(need, big, -1.0)
+        res = price(net, pi, allowed=~used, max_columns=max(50, int(need.sum())), threads=threads)
+        took = 0
+        for c in res.columns:
+            tr = list(c.trips)
+            if used[tr].any() or not need[tr].any():
+                continue
+            multi.append(c)
+            used[tr] = True
+            need[tr] = False
+            took += 1
+        if took == 0:
+            break
+    if need.any():
+        return None
+    return multi + [c for t, c in enumerate(single) if c is not None and not used[t]]
+
+
 def _checked(instance: Instance, rows, lost):
-    """Keep the cycles the validator passes; their trips otherwise (and ``lost``) go alone (pricing's cheapest)."""
+    """Keep the cycles the validator passes; cover their trips otherwise, and ``lost``, by :func:`price_cover`.
+
+    When that fails, the cycles with a trip that could precede or follow a
+    trip still uncovered are released too, and covered again the same way.
+    Without a pricing network (rule "once" with several maintenance
+    stations) those trips stay uncovered.
+    """
     from ..formulations.validate import validate
+    from .pricing import PricingNetwork, check_maintenance_rule, single_trip_columns
 
     tt = instance.timetable
+    bad: set = set()
     if rows:
         rep = validate(CyclePool.from_cycles(tt, 2, rows).to_plan(range(len(rows))), tt, instance.params)
         bad = set(rep.cycle_errors)
-    else:
-        bad = set()
     good = [r for z, r in enumerate(rows) if z not in bad]
-    redo = sorted({t for z in bad for t in rows[z][1] if t >= 0} | set(lost))
-    if redo:
-        from .pricing import PricingNetwork, single_trip_columns
-
-        singles = single_trip_columns(PricingNetwork.from_instance(instance))
-        good += [(singles[t].start, singles[t].legs, singles[t].stops) for t in redo if singles[t] is not None]
     covered = np.zeros(tt.n_trips, dtype=bool)
     for r in good:
         covered[[t for t in r[1] if t >= 0]] = True
+    if not covered.all():
+        try:
+            check_maintenance_rule(instance.params)
+        except ValueError:
+            return good, False
+        net = PricingNetwork.from_instance(instance)
+        single = single_trip_columns(net)
+        cols = price_cover(net, single, covered)
+        if cols is None:  # release the cycles next to the uncovered trips
+            D = _Data(instance)
+            rest = np.flatnonzero(~covered)
+            near = [any(D.conn_ok(i, t) or D.conn_ok(t, i) for t in rest for i in r[1] if i >= 0) for r in good]
+            kept = [r for r, x in zip(good, near) if not x]
+            mask = np.zeros(tt.n_trips, dtype=bool)
+            for r in kept:
+                mask[[t for t in r[1] if t >= 0]] = True
+            cols = price_cover(net, single, mask)
+            if cols is not None:
+                good, covered = kept, mask
+        good += [(c.start, c.legs, c.stops) for c in cols or ()]
+        covered[[t for c in cols or () for t in c.trips]] = True
     return good, bool(covered.all())
