@@ -86,7 +86,10 @@ incumbent improves); otherwise, or over the budget, the tree goes on
 
 Incumbents
 ----------
-The trivial plan first; then integral node LPs, a fix-and-price dive at the
+The trivial plan first; then the construction heuristic's plan
+(:mod:`rsbench.solvers.construct`: successor matching, split DP and window
+re-matching, no LP; with ``construct``), whose cycles are also columns of the
+master from its first LP; then integral node LPs, a fix-and-price dive at the
 root (fix the LP's 1-columns and the largest fractional ones, forbid their
 trips in the pricing, re-generate), and periodic restricted-master MIPs over
 all stored columns (a fresh HiGHS with a short limit, started from the

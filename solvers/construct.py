@@ -70,6 +70,8 @@ __all__ = ["ConstructOptions", "ConstructResult", "construct_plan", "segment_cyc
 _BIG = 1e12
 #: widths (minutes) of the re-matching windows, besides the one from each cut time to the period's end
 WINDOWS = (120, 360, 720, 1440)
+#: entries of one re-matching assignment at most (larger sets of cycles are split into seeded groups)
+MAX_ENTRIES = 2_000_000
 #: cost of a trip in no cycle (above every assignment entry, so that the re-matching absorbs it first)
 _LOST = 1e15
 
@@ -646,7 +648,7 @@ def _closed(D: _Data, p: _Parts) -> np.ndarray:
     return np.where(p.present, np.where(ok, cost + 0.5, _BIG), 0.0)
 
 
-def _rematch(sol: _Cycles, t1: int, t2: int) -> int:
+def _rematch(sol: _Cycles, t1: int, t2: int, group: tuple[int, int, int] = (1, 0, 0)) -> int:
     """One re-matching of the window ``[t1, t2)``; returns the number of exchange components kept.
 
     Every cycle is cut into a head (trips departing before ``t1``), a
@@ -657,13 +659,18 @@ def _rematch(sol: _Cycles, t1: int, t2: int) -> int:
     home, one maintenance stop's least extra km, a small cost per train) of
     the frame with the middle minus that of the frame alone; a middle may
     also stay alone (a new cycle). With ``t2`` past the period this is a
-    tail exchange at one cut time.
+    tail exchange at one cut time. ``group = (g, i, salt)``: only the
+    cycles whose first trip ``f`` has ``(f * 2654435761 + salt) mod g = i``
+    take part (bounds the assignment's size).
     """
     from scipy.optimize import linear_sum_assignment
 
     D = sol.D
     frames, mids, f_of, m_of = [], [], [], []
+    g, gi, salt = group
     for z, seq in enumerate(sol.seqs):
+        if g > 1 and (seq[0] * 2654435761 + salt) % g != gi:
+            continue
         p = next((q for q, t in enumerate(seq) if D.t_dep[t] >= t1), len(seq))
         r = next((q for q, t in enumerate(seq) if D.t_dep[t] >= t2), len(seq))
         if r > p:
@@ -804,7 +811,12 @@ def construct_plan(instance: Instance, *, seed: int = 0, options: ConstructOptio
         for z in rng.permutation(len(cuts)):
             if time.perf_counter() - t0 >= opts.time_limit:
                 break
-            kept += _rematch(sol, *cuts[z])
+            g = max(1, math.ceil(len(sol.seqs) * math.sqrt(2.0 / MAX_ENTRIES)))
+            salt = int(rng.integers(1 << 30))
+            for gi in range(g):
+                if time.perf_counter() - t0 >= opts.time_limit:
+                    break
+                kept += _rematch(sol, *cuts[z], group=(g, gi, salt))
         log.append({"phase": f"rematch-{sweep}", "seconds": round(time.perf_counter() - t0, 3), "kept": kept,
                     "cycles": len(sol.seqs), "cost": sol.total()})
         if kept == 0:
