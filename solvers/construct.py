@@ -31,23 +31,43 @@ empty legs allowed) and either maintenance rule.
    empty <= l_max``; under ``"interval"`` every free stop, plus detours of
    least extra km chosen by a DP so that every stretch between stops,
    cyclically, is at most ``l_max``.
-3. **Improvement.** Large-neighbourhood re-matching at cut times ``T``: every
-   cycle is cut into a head (trips departing before ``T``) and a tail; heads
-   and tails are re-paired by one rectangular assignment
-   (:func:`scipy.optimize.linear_sum_assignment`) whose cost is the empty
-   km of the join and of the closing leg home (a head or a tail may also
-   stay alone). The new pairs form exchange components over the old
-   cycles; a component is kept only when its cycles, repaired exactly as in
-   step 2, cost less than the old ones. Cut times are visited in a seeded
+3. **Improvement.** Large-neighbourhood re-matching over time windows
+   ``[t1, t2)`` (``t1`` every ``cut_minutes``, widths :data:`WINDOWS` and
+   to the period's end): every cycle is cut into a head (trips departing
+   before ``t1``), a middle and a tail (from ``t2``); the frames (head and
+   tail, kept together) and the middles are re-paired by one rectangular
+   assignment (:func:`scipy.optimize.linear_sum_assignment`) whose entries
+   approximate the cost of the frame with the middle (the empty km of the
+   parts, of the joins and of the way home, the least extra km of one
+   maintenance stop, a small cost per train) minus that of the frame alone;
+   a middle may also become a cycle of its own. Windows to the period's end
+   are tail exchanges (2-opt*), shorter ones move or swap pieces of the day
+   between trains, and a whole cycle inside a window can join another
+   train's idle time. The new pairs form exchange components over the old
+   cycles; a component is kept only when its sequences, repaired exactly as
+   in step 2, cost less than the old cycles. Windows are visited in a seeded
    order, sweep after sweep, until a sweep improves nothing, ``rounds``
-   sweeps are done, or the time budget is spent.
+   sweeps are done, or the time budget is spent (past :data:`MAX_ENTRIES`
+   entries the cycles are matched in seeded groups).
 
-Every cycle of the result is judged by the one validator
+A trip that no split covers is *lost*: a pseudo-cycle of cost :data:`_LOST`
+that the re-matching absorbs first, or that joins the cycle where it costs
+least afterwards. Every cycle of the result is judged by the one validator
 (:func:`rsbench.formulations.validate.validate`); the trips of a cycle it
-rejects are planned in single-trip cycles (the pricing's cheapest
-single-trip cycle, :func:`rsbench.solvers.pricing.single_trip_columns`,
-where the rule allows it there). The result is the same for the same seed
-whenever the time budget does not bind.
+rejects, and trips still lost, are covered by :func:`price_cover` (the
+pricing's cheapest single-trip cycles, and priced cycles for trips without
+one). The result is the same for the same seed whenever the time budget
+does not bind.
+
+Notes
+-----
+Under ``"once"`` :func:`segment_cycle` is exact: the cheapest cycle over
+those trips in that order (checked against the full mode-2 enumeration in
+the tests). Under ``"interval"`` it is a heuristic (every free stop is
+taken, at most one stop per connection), never cheaper than the true
+minimum. In steps 2 and 3 a sequence that is one cycle as a whole is taken whole
+(the DP runs only when it is not). The work of one window is dominated by
+the ``O(C^2)`` assignment entries over ``C`` cycles.
 """
 
 from __future__ import annotations
@@ -90,9 +110,9 @@ class ConstructOptions(Options):
     empty_successors : int
         Candidate successors at every other station (after an empty leg).
     cut_minutes : int
-        Spacing of the re-matching cut times over the period.
+        Spacing of the re-matching windows' start times over the period.
     rounds : int
-        Sweeps of the re-matching over every cut time (0: none).
+        Sweeps of the re-matching over every window (0: none).
     max_segment : int
         Trips in one cycle at most when a chain is split (bounds the DP's
         work, ``O(L * max_segment)`` segments per chain of ``L`` trips).
@@ -801,8 +821,8 @@ def construct_plan(instance: Instance, *, seed: int = 0, options: ConstructOptio
     log.append({"phase": "chain", "seconds": round(time.perf_counter() - t0, 3), "chains": len(chains),
                 "cycles": len(sol.seqs), "cost": sol.total()})
     rng = np.random.default_rng(seed)
-    cuts = [(int(t1), int(min(t1 + w, D.period + 1))) for w in WINDOWS + (D.period + 1,)
-            for t1 in range(opts.cut_minutes, D.period, opts.cut_minutes) if t1 + min(w, D.period) > t1]
+    cuts = [(t1, min(t1 + w, D.period + 1)) for w in WINDOWS + (D.period + 1,)
+            for t1 in range(opts.cut_minutes, D.period, opts.cut_minutes)]
     cuts = sorted(set(cuts))
     for sweep in range(opts.rounds):
         if time.perf_counter() - t0 >= opts.time_limit or len(cuts) == 0:
