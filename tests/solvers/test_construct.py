@@ -209,3 +209,25 @@ def test_bad_options():
         C.construct_plan(generate_sized(10, 3, seed=0), time_limit=0)
     with pytest.raises(TypeError, match="instance"):
         C.construct_plan("x")
+
+
+def test_colgen_starts_from_the_construction():
+    """Column generation runs the heuristic first (its plan offered, its cycles columns) only with ``construct``."""
+    from rsbench.solvers.colgen import ColgenOptions, run_colgen
+    from rsbench.solvers.result import Status
+
+    inst = generate_sized(60, 4, seed=7)
+    on = run_colgen(inst, time_limit=30, threads=1)
+    off = run_colgen(inst, time_limit=30, threads=1, construct=False)
+    entry = [e for e in on.raw["log"] if e["phase"] == "construct"]
+    assert len(entry) == 1 and entry[0]["complete"] and entry[0]["columns"] == entry[0]["trains"]
+    assert not [e for e in off.raw["log"] if e["phase"] == "construct"]
+    for r in (on, off):
+        assert r.metrics["valid"] and r.metrics["complete"]
+    assert on.objective <= entry[0]["empty_km"]
+    assert on.status == off.status == Status.OPTIMAL
+    assert on.objective == off.objective
+    with pytest.raises(ValueError, match="construct_share"):
+        ColgenOptions(construct_share=0)
+    with pytest.raises(ValueError, match="construct"):
+        ColgenOptions(construct=1)
