@@ -235,6 +235,11 @@ class ColgenOptions(Options):
         the first incumbent when it beats the trivial plan.
     construct_share : float
         Share of ``time_limit`` the construction heuristic may spend.
+    construct_min_trips : int
+        The construction start runs only on instances of at least this many
+        trips (0: always). Below, the root LP converges in seconds and the
+        heuristic only costs time: paper-190 seeds 0 and 1 took 5.9 s and
+        2.7 s with it against 1.8 s and 1.5 s without (README).
     """
 
     time_limit: float = 60.0
@@ -261,6 +266,7 @@ class ColgenOptions(Options):
     transport: bool = True
     construct: bool = True
     construct_share: float = 0.1
+    construct_min_trips: int = 500
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="whole run")
@@ -270,7 +276,8 @@ class ColgenOptions(Options):
         seconds(self.mip_seconds, "mip_seconds")
         if not (isinstance(self.dual_box, (int, float)) and math.isfinite(self.dual_box) and self.dual_box >= 0):
             raise ValueError(f"dual_box: expected a finite number >= 0, got {self.dual_box!r}")
-        for name in ("max_columns", "heuristic_labels", "max_lp_columns", "threads", "enum_cycles", "probe_rounds"):
+        for name in ("max_columns", "heuristic_labels", "max_lp_columns", "threads", "enum_cycles", "probe_rounds",
+                     "construct_min_trips"):
             whole(getattr(self, name), name, 0)
         whole(self.mip_rounds, "mip_rounds", 1)
         for name in ("dive", "branching", "tie_break_trains", "transport", "construct"):
@@ -463,13 +470,14 @@ class BranchAndPrice:
         """The construction heuristic's cycles as columns, and its plan (completed) as an incumbent.
 
         Runs :func:`~rsbench.solvers.construct.construct_plan` for
-        ``construct_share * time_limit`` seconds (with ``construct``); every
+        ``construct_share * time_limit`` seconds (with ``construct``, on at
+        least ``construct_min_trips`` trips); every
         cycle it returns passed the validator and is stored with its
         canonical maintenance stops (:func:`~rsbench.solvers.pricing.maintenance_stops`).
         Trips it leaves out are covered by :meth:`complete`.
         """
         opt = self.options
-        if not opt.construct:
+        if not opt.construct or self.n < opt.construct_min_trips:
             return
         t = self.elapsed()
         res = construct_plan(self.instance, seed=self.seed, time_limit=opt.construct_share * opt.time_limit)
@@ -1117,7 +1125,8 @@ def solve_colgen(instance: Instance, opts: ColgenOptions, seed: int = 0, store: 
             res.cpu_seconds = time.process_time() - cpu0
             return res, bp
     bp.offer(trivial, "trivial")
-    bp.construct_start()
+    if store is None:  # a warm start (the fleet frontier's later points) has its columns already
+        bp.construct_start()
     bp.search()
     return _result(bp, instance, wall0, cpu0), bp
 

@@ -217,11 +217,13 @@ def test_colgen_starts_from_the_construction():
     from rsbench.solvers.result import Status
 
     inst = generate_sized(60, 4, seed=7)
-    on = run_colgen(inst, time_limit=30, threads=1)
+    on = run_colgen(inst, time_limit=30, threads=1, construct_min_trips=0)
     off = run_colgen(inst, time_limit=30, threads=1, construct=False)
+    small = run_colgen(inst, time_limit=30, threads=1)  # below the default construct_min_trips
     entry = [e for e in on.raw["log"] if e["phase"] == "construct"]
     assert len(entry) == 1 and entry[0]["complete"] and entry[0]["columns"] == entry[0]["trains"]
-    assert not [e for e in off.raw["log"] if e["phase"] == "construct"]
+    for r in (off, small):
+        assert not [e for e in r.raw["log"] if e["phase"] == "construct"]
     for r in (on, off):
         assert r.metrics["valid"] and r.metrics["complete"]
     assert on.objective <= entry[0]["empty_km"]
