@@ -51,3 +51,40 @@ def test_transport_bound_is_below_the_exact_optimum():
             checked += 1
             positive += lb > 0
     assert checked >= 8 and positive >= 3, (checked, positive)  # the bound is tested where it says something
+
+
+@pytest.mark.parametrize("seed,triangle", [(s, t) for s in range(8) for t in (True, False)])
+def test_transport_duals_sum_to_the_bound_and_price_every_cycle_nonnegative(seed, triangle):
+    """``sum pi = E_lb``; every mode-2 cycle has ``e_j - sum pi >= 0``; the potentials meet every pair's constraint."""
+    from rsbench.formulations.bounds import transport_duals
+
+    inst = tiny_instance(seed, n=8, k=4, triangle=triangle)
+    tt = inst.timetable
+    td = transport_duals(tt)
+    assert int(td.pi.sum()) == td.bound == transport_bound(tt) == permutation_bound(tt)
+    sp = shortest_km_dijkstra(tt.network.km)
+    for x in set(tt.destination.tolist()):
+        for y in set(tt.origin.tolist()):
+            assert td.alpha[x] + td.beta[y] <= sp[x, y], (x, y)
+    pool = enumerate_cycles(tt, inst.params, mode=2)
+    assert pool.n_cycles > 0
+    sums = np.array([int(td.pi[list(pool.trips_of(j))].sum()) for j in range(pool.n_cycles)])
+    rc = pool.empty_km.astype(np.int64) - sums
+    assert rc.min() >= 0, (int(rc.min()), int(np.argmin(rc)))
+
+
+def test_transport_duals_are_tight_somewhere():
+    """Not the zero duals: on unbalanced timetables some duals are nonzero and some cycle prices at 0."""
+    from rsbench.formulations.bounds import transport_duals
+
+    tight = 0
+    for seed in range(8):
+        inst = tiny_instance(seed, n=8, k=4)
+        td = transport_duals(inst.timetable)
+        if td.bound == 0:
+            continue
+        assert np.any(td.pi != 0)
+        pool = enumerate_cycles(inst.timetable, inst.params, mode=2)
+        sums = np.array([int(td.pi[list(pool.trips_of(j))].sum()) for j in range(pool.n_cycles)])
+        tight += int(np.any(pool.empty_km == sums))
+    assert tight >= 2, tight
