@@ -163,12 +163,14 @@ class RestrictedMaster:
         #: LP columns before the store's: one artificial per trip, two for the fleet row
         self.n_art = self.n + (2 if fleet is not None else 0)
         self.art_cost = float(art_cost)
+        self.art_costs = np.full(self.n_art, self.art_cost)  #: per artificial column (trip rows, then the fleet row's)
         self.max_lp_columns = int(max_lp_columns)
         self.in_lp: list[int] = []  #: store id at LP position n + i
         self.lp_pos: dict[int, int] = {}
         self.upper = np.zeros(0)  #: current upper bound per LP position of store columns
         self.lower = np.zeros(0)
         self.purged = 0
+        self.cold_retries = 0  #: solves repeated cold after HiGHS ended with status kUnknown
         self.iterations = 0
         self.h = new_highs()
         self.h.setOptionValue("simplex_strategy", SIMPLEX_STRATEGY)
@@ -240,6 +242,13 @@ class RestrictedMaster:
             self._bounds_changed = False
         self.h.run()
         status = str(self.h.getModelStatus())
+        if status == "HighsModelStatus.kUnknown" and not interior:
+            # simplex trouble from the warm basis (seen once in a branch node of DB 2019): once more, cold, dual
+            self.h.clearSolver()
+            self.h.setOptionValue("simplex_strategy", 1)
+            self.h.run()
+            status = str(self.h.getModelStatus())
+            self.cold_retries += 1
         if status != "HighsModelStatus.kOptimal":
             if "TimeLimit" in status or "IterationLimit" in status:
                 return None
@@ -251,7 +260,7 @@ class RestrictedMaster:
         val = np.array(sol.col_value, dtype=np.float64)
         ids = np.array(self.in_lp, dtype=np.int64)
         # the objective recomputed from the values, never read from the solver
-        objective = self.art_cost * float(val[:na].sum()) + float(self.cost(ids) @ val[na:])
+        objective = float(self.art_costs @ val[:na]) + float(self.cost(ids) @ val[na:])
         dual = np.array(sol.row_dual, dtype=np.float64)
         out = LPSolution(objective, dual[:n], ids, val[na:], val[:n], self.iterations,
                          fleet_dual=dual[n] if na > n else 0.0, fleet_art=float(val[n:na].sum()))
@@ -285,7 +294,17 @@ class RestrictedMaster:
     def set_art_cost(self, cost: float) -> None:
         self.art_cost = float(cost)
         n = self.n_art
-        self.h.changeColsCost(n, np.arange(n, dtype=np.int32), np.full(n, self.art_cost))
+        self.art_costs = np.full(n, self.art_cost)
+        self.h.changeColsCost(n, np.arange(n, dtype=np.int32), self.art_costs)
+
+    def set_trip_art_costs(self, costs) -> None:
+        """Cost ``u_t`` of each trip's artificial column: the dual box ``pi_t <= u_t`` (the fleet row's stay)."""
+        costs = np.asarray(costs, dtype=np.float64)
+        if costs.shape != (self.n,):
+            raise ValueError(f"costs: expected shape ({self.n},), got {costs.shape}")
+        self.art_costs[: self.n] = costs
+        self.art_cost = float(self.art_costs.max())
+        self.h.changeColsCost(self.n, np.arange(self.n, dtype=np.int32), costs)
 
     def _apply(self, lower: np.ndarray, upper: np.ndarray) -> None:
         changed = np.flatnonzero((lower != self.lower) | (upper != self.upper))
