@@ -44,7 +44,11 @@ constrained shortest path per start station, priced in parallel threads.
 Wentges smoothing prices at ``alpha * center + (1 - alpha) * pi``, the
 center being the duals of the best Lagrangian bound so far, and falls back
 to ``pi`` on a mis-price; with ``heuristic_labels > 0`` rounds with a label
-cap come first and an exact round confirms. Beyond ``max_lp_columns`` the
+cap come first and an exact round confirms. At the root the trip artificials
+cost ``y_t + delta`` (``transport_box``): a dual box around the
+transportation duals ``y`` (:meth:`BranchAndPrice.transport_box`, dual
+feasible: :mod:`rsbench.formulations.bounds`), widened x4 while an
+artificial stays in a converged LP. Beyond ``max_lp_columns`` the
 nonbasic columns of largest reduced cost leave the LP (they stay in the
 store for the MIP and the pool).
 
@@ -108,7 +112,7 @@ import numpy as np
 from ..formulations.enumerate import EnumerationBudgetError, enumerate_cycles
 from ..formulations.enumerate import warm_up as warm_up_enumeration
 from ..formulations.objective import CombinedForm, Objective
-from ..formulations.bounds import transport_bound
+from ..formulations.bounds import transport_bound, transport_duals
 from ..formulations.pool import CyclePool
 from ..instances.args import fraction, one_of, optional_whole, seconds, whole
 from ..instances.model import Instance
@@ -125,6 +129,10 @@ NODE_SELECTIONS = ("depth", "best")
 #: the fleet-size row: ``sum x = fleet`` or ``sum x <= fleet``
 FLEET_ROWS = ("eq", "le")
 IPM = False
+#: the root may also claim convergence when its LP value is within the tolerance of the node's best Lagrangian bound
+BEST_BOUND_CONVERGENCE = True
+#: how the root's master LPs are solved (``ColgenOptions.root_lp``)
+ROOT_LPS = ("simplex", "ipm")
 #: a dive stops generating columns once its LP is within this relative gap of its Lagrangian bound
 DIVE_TOLERANCE = 1e-3
 #: LP rounding (a cheap incumbent) every this many column-generation rounds
@@ -139,6 +147,8 @@ ENUM_SHARE, ENUM_MIP_SHARE = 0.1, 0.75
 #: the enumeration's MIP runs only over at most this many cycles per trip (measured: 63 N closed in 7 s,
 #: 616 N not in 48 s; the tree closed that case in 2 nodes)
 ENUM_KEEP = 100
+#: per-trip bonus (km) and pricing rounds of the transportation warm start (:meth:`BranchAndPrice.transport_warm`)
+WARM_BONUS, WARM_ROUNDS = 5.0, 10
 #: exact pricings of each scaled-dual bound probe (:meth:`BranchAndPrice.scaled_bound`)
 PROBE_STEPS = 4
 
@@ -223,6 +233,36 @@ class ColgenOptions(Options):
     transport : bool
         Start the root with the transportation bound
         (:func:`~rsbench.formulations.bounds.transport_bound`).
+    transport_center : bool
+        Start the root's Wentges smoothing at the transportation duals
+        (:func:`~rsbench.formulations.bounds.transport_duals`, dual
+        feasible: their Lagrangian bound is the transportation bound), so
+        the first exact pricing is pulled toward them; with ``smoothing``
+        0 it does nothing.
+    partial_pricing : int
+        Partial pricing: after a full exact round, price only the start
+        stations whose least reduced cost was negative, for at most this
+        many rounds in a row and until they find no column; then a full
+        round, which alone gives a Lagrangian bound or a convergence claim
+        (0: every round prices every station).
+    transport_warm : bool
+        Warm-start the root LP with the columns of least slack at the
+        transportation duals (:meth:`BranchAndPrice.transport_warm`); off
+        where the transportation bound is 0.
+    transport_box : float
+        A dual box around the transportation duals at the root
+        (:meth:`BranchAndPrice.transport_box`): trip duals at most this
+        many km above them, widened x4 whenever the LP converges with an
+        artificial column above 0 (0: off).
+    root_lp : {"simplex", "ipm"}
+        How the root's master LPs are solved: HiGHS's primal simplex, warm
+        from the last basis, or its interior point method without
+        crossover (central duals; dives and branch nodes always use the
+        simplex, the first of them cold).
+    transport_probe : bool
+        The root's bound probes search the segment from the transportation
+        duals to the LP duals instead of the ray from 0
+        (:meth:`BranchAndPrice.scaled_bound` with ``origin``).
     """
 
     time_limit: float = 60.0
@@ -247,18 +287,28 @@ class ColgenOptions(Options):
     dual_box: float = 0.0
     probe_rounds: int = 10
     transport: bool = True
+    transport_center: bool = False
+    partial_pricing: int = 0
+    transport_warm: bool = False
+    transport_box: float = 20.0
+    root_lp: str = "simplex"
+    transport_probe: bool = True
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="whole run")
         fraction(self.gap, "gap")
         fraction(self.smoothing, "smoothing")
         seconds(self.mip_seconds, "mip_seconds")
-        if not (isinstance(self.dual_box, (int, float)) and math.isfinite(self.dual_box) and self.dual_box >= 0):
-            raise ValueError(f"dual_box: expected a finite number >= 0, got {self.dual_box!r}")
-        for name in ("max_columns", "heuristic_labels", "max_lp_columns", "threads", "enum_cycles", "probe_rounds"):
+        for name in ("dual_box", "transport_box"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name}: expected a finite number >= 0, got {v!r}")
+        for name in ("max_columns", "heuristic_labels", "max_lp_columns", "threads", "enum_cycles", "probe_rounds",
+                     "partial_pricing"):
             whole(getattr(self, name), name, 0)
         whole(self.mip_rounds, "mip_rounds", 1)
-        for name in ("dive", "branching", "tie_break_trains", "transport"):
+        for name in ("dive", "branching", "tie_break_trains", "transport", "transport_center",
+                     "transport_warm", "transport_probe"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name}: expected True or False, got {getattr(self, name)!r}")
         one_of(self.node_selection, "node_selection", NODE_SELECTIONS)
@@ -267,6 +317,7 @@ class ColgenOptions(Options):
             raise ValueError(f"tie_break_trains: False is only for objective 'empty-km', got {obj.name!r}")
         optional_whole(self.fleet, "fleet", 1)
         one_of(self.fleet_row, "fleet_row", FLEET_ROWS)
+        one_of(self.root_lp, "root_lp", ROOT_LPS)
 
     def objective_spec(self) -> Objective:
         """The :class:`~rsbench.formulations.objective.Objective` of these options."""
@@ -536,6 +587,93 @@ class BranchAndPrice:
         t_lb = self.fleet if (self.fleet is not None and self.options.fleet_row == "eq") else 1
         return self.lp_value(float(e_lb), t_lb)
 
+    def transport_center(self) -> tuple[np.ndarray | None, float]:
+        r"""The transportation duals as the root's stability center, and their Lagrangian bound.
+
+        ``y = km_cost pi_T`` (:func:`~rsbench.formulations.bounds.transport_duals`; then ``mu = 0``
+        with a fleet row): every column's reduced cost ``km_cost e_j + tau - km_cost sum_{t in j}
+        pi_{T,t} >= tau >= 0`` (the proof is in :mod:`rsbench.formulations.bounds`), so every
+        ``rc_s >= 0`` and :meth:`lagrangian` at ``y`` is ``km_cost E_lb`` without any pricing, valid at
+        every node. ``(None, -inf)`` when the option is off, an empty km costs nothing or ``E_lb = 0`` (a
+        balanced timetable: the center would be 0, which only halves the duals).
+        """
+        if not self.options.transport_center:
+            return None, -math.inf
+        return self.transport_point()
+
+    def transport_point(self) -> tuple[np.ndarray | None, float]:
+        """:meth:`transport_center` whatever the option (computed once per run)."""
+        if self.km_cost <= 0:
+            return None, -math.inf
+        if getattr(self, "_transport_y", None) is None:
+            td = transport_duals(self.instance.timetable)
+            y = self.km_cost * td.pi.astype(np.float64)
+            self._transport_y = (y if self.fleet is None else np.append(y, 0.0)) if td.bound > 0 else False
+        if self._transport_y is False:
+            return None, -math.inf
+        y = self._transport_y.copy()
+        return y, self.lagrangian(y, np.zeros(self.k))
+
+    def transport_box(self, delta: float) -> None:
+        r"""A dual box around the transportation duals: each trip's artificial column costs ``y_t + delta``.
+
+        The artificial column of trip ``t`` (cost ``u_t``) adds the dual constraint ``pi_t <= u_t`` to
+        the master, so its duals stay within ``y + delta`` of the center ``y`` from above (``u_t`` at most
+        the unboxed artificial cost). The artificials only relax the master: every Lagrangian bound from
+        the boxed duals is valid, and no convergence is claimed while an artificial is above 0; then the
+        box is widened (``delta`` times 4, by :meth:`generate`) until it is the unboxed cost.
+        """
+        y, _ = self.transport_point()
+        base = getattr(self, "art_unboxed", self.master.art_cost)
+        if y is None or delta <= 0:  # no transportation duals: the artificial costs stay as they are
+            self._box_delta = 0.0
+            return
+        if delta >= base:  # widened to nothing: the unboxed cost
+            self._box_delta = 0.0
+            self.master.set_art_cost(max(base, self.master.art_cost))
+            return
+        self._box_delta = float(delta)
+        self.master.set_trip_art_costs(np.minimum(y[: self.n] + delta, base))
+        self.log.append({"phase": "transport-box", "t": round(self.elapsed(), 3), "delta": float(delta)})
+
+    def transport_warm(self, deadline: float) -> None:
+        r"""Warm start of the root LP: columns of least slack at the transportation duals, and the plan they make.
+
+        At ``y = km_cost pi_T`` every column has reduced cost ``km_cost s_j + tau >= tau``, ``s_j = e_j -
+        sum_{t in j} pi_{T,t} >= 0`` its *slack* (:mod:`rsbench.formulations.bounds`); where the
+        transportation bound is near the LP optimum (equal on DB 2019, 5 hubs) the LP's optimal columns
+        have slack near 0. Pricing at ``y + delta`` (a bonus of :data:`WARM_BONUS` km per trip) returns
+        the columns of ``km_cost s_j + tau < delta L_j`` (``L_j`` trips), the longest first; greedily, up
+        to :data:`WARM_ROUNDS` times, the disjoint ones best first are kept and their trips taken out of
+        the next pricing (like :meth:`greedy_cover`). Every returned column joins the master; the chosen
+        ones, completed by :meth:`complete`, are offered as a plan. A heuristic: no bound is read from it.
+        """
+        y, _ = self.transport_point()
+        if y is None:
+            return
+        t = self.elapsed()
+        allowed = np.ones(self.n, dtype=bool)
+        bonus = WARM_BONUS * self.km_cost
+        chosen: list[int] = []
+        n_cols = 0
+        for _ in range(WARM_ROUNDS):
+            if not allowed.any() or self.elapsed() >= deadline:
+                break
+            res = price(self.net, np.where(allowed, y[: self.n] + bonus, 0.0), allowed=allowed,
+                        max_columns=self.max_cols, km_cost=self.km_cost, col_cost=self.tau, threads=self.threads)
+            if not res.columns:
+                break
+            ids = self.store.add(res.columns)
+            n_cols += self.master.add(ids)
+            for c, j in zip(res.columns, ids):
+                if allowed[list(c.trips)].all():
+                    chosen.append(j)
+                    allowed[list(c.trips)] = False
+        self.offer(self.complete(chosen), "transport-warm")
+        self.log.append({"phase": "transport-warm", "t": round(self.elapsed(), 3),
+                         "seconds": round(self.elapsed() - t, 3), "added": n_cols, "chosen": len(chosen),
+                         "covered": int((~allowed).sum())})
+
     def lagrangian(self, pi: np.ndarray, station_min: np.ndarray) -> float:
         r"""``sum pi + sum_s n_s min(0, rc_s)`` at the worst ``n_s <= U_s``, ``sum n_s <= N``.
 
@@ -568,7 +706,8 @@ class BranchAndPrice:
         return lb
 
     def scaled_bound(self, pi: np.ndarray, rules: ArcRules, at_one: float | None = None,
-                     steps: int = 0) -> tuple[float, np.ndarray]:
+                     steps: int = 0, origin: np.ndarray | None = None,
+                     at_zero: float = 0.0) -> tuple[float, np.ndarray]:
         r"""The best Lagrangian bound along the ray ``lambda * pi``, ``0 < lambda <= 1``, and its duals.
 
         ``L(pi)`` (:meth:`lagrangian` at exact pricing) is concave in ``pi``,
@@ -580,16 +719,23 @@ class BranchAndPrice:
         to the best point found. Valid for every node whose rules the
         pricing respects, like any Lagrangian bound. ``at_one``: ``l(1)``
         when already priced.
+
+        With ``origin`` (``y_0``, bound ``at_zero = L(y_0)``) the segment
+        ``y_0 + lambda (pi - y_0)`` instead, concave in the same way: from
+        the transportation duals (:meth:`transport_point`, ``l(0) = k
+        E_lb``) every point above ``l(0)`` lifts the bound past the
+        transportation bound.
         """
         steps = steps or PROBE_STEPS
+        y0 = np.zeros_like(pi) if origin is None else origin
 
         def value(lam: float) -> float:
-            y = lam * pi
+            y = y0 + lam * (pi - y0)
             res = price(self.net, y[: self.n], max_columns=1, km_cost=self.km_cost, col_cost=self.col_cost(y),
                         rules=rules, threads=self.threads)
             return self.lagrangian(y, res.station_min_rc)
 
-        pts = {0.0: 0.0, 1.0: value(1.0) if at_one is None else float(at_one)}
+        pts = {0.0: float(at_zero) if origin is not None else 0.0, 1.0: value(1.0) if at_one is None else float(at_one)}
         for _ in range(steps):
             xs = sorted(pts)
             i = max(range(len(xs)), key=lambda z: (pts[xs[z]], -z))
@@ -599,7 +745,7 @@ class BranchAndPrice:
             x = max(cand)[1]
             pts[x] = value(x)
         best = max(pts, key=lambda x: (pts[x], x))
-        return pts[best], best * pi
+        return pts[best], y0 + best * (pi - y0)
 
     # ------------------------------------------------------------------ column generation
     def generate(self, rules: ArcRules, decisions=(), allowed=None, deadline: float | None = None,
@@ -608,17 +754,24 @@ class BranchAndPrice:
         opt = self.options
         deadline = opt.time_limit if deadline is None else deadline
         heuristic = opt.heuristic_labels > 0
-        center, center_lb = None, -math.inf
-        node_lb = -math.inf
-        lp = None
         true_node = allowed is None
+        root = phase == "root" and true_node and not decisions
+        if root and opt.transport_warm and not getattr(self, "_warmed", False):
+            self._warmed = True
+            self.transport_warm(deadline)
+        if root and opt.transport_box > 0 and getattr(self, "_box_delta", None) is None:
+            self.transport_box(opt.transport_box * self.km_cost)
+        center, center_lb = self.transport_center() if root else (None, -math.inf)
+        node_lb = center_lb  # valid at the root: no column prices negative at the transportation duals
+        lp = None
         n_exact = 0  # exact pricing rounds at this node (the bound probes' clock)
+        active, n_partial = None, 0  # stations of the last full exact round with a negative column; partial rounds since
         while True:
             self.periodic_heuristic()
             if self.elapsed() >= deadline:
                 return _NodeLP(lp, node_lb, False, False)
             t_lp = time.perf_counter()
-            sol = self.master.solve(time_limit=deadline - self.elapsed(), interior=IPM)
+            sol = self.master.solve(time_limit=deadline - self.elapsed(), interior=IPM or (root and opt.root_lp == "ipm"))
             t_lp = time.perf_counter() - t_lp
             if sol is None:
                 return _NodeLP(lp, node_lb, False, False)
@@ -636,48 +789,67 @@ class BranchAndPrice:
             if self.elapsed() >= deadline:
                 return _NodeLP(lp, node_lb, False, False)
             exact = not heuristic
-            alpha = opt.smoothing if (center is not None and exact) else 0.0
+            alpha0 = alpha = opt.smoothing if (center is not None and exact) else 0.0
+            # partial pricing: only the stations whose last full exact round priced negative, until they find nothing
+            full = not (exact and opt.partial_pricing and active is not None and len(active) < self.k
+                        and n_partial < opt.partial_pricing)
             t_pr = time.perf_counter()
             while True:
                 pis = pi if alpha == 0 else alpha * center + (1 - alpha) * pi
                 res = price(self.net, pis[: self.n], allowed=allowed, max_labels=0 if exact else opt.heuristic_labels,
                             max_columns=self.max_cols, km_cost=self.km_cost, col_cost=self.col_cost(pis), rules=rules,
-                            threads=self.threads)
-                if exact:
+                            threads=self.threads, stations=None if full else active)
+                if exact and full:  # a bound only from a full round: the others leave stations unpriced
                     lb = self.lagrangian(pis, res.station_min_rc)
                     if lb > center_lb:
                         center, center_lb = pis.copy(), lb
                     if true_node:
                         node_lb = max(node_lb, lb)
                 cols = [c for c in res.columns if self.reduced_cost(c, pi) < -1e-6]
-                if cols or alpha == 0:
+                if cols:
                     break
-                alpha = 0.0  # mis-price: retry at the LP duals
+                if alpha != 0:
+                    alpha = 0.0  # mis-price: retry at the LP duals
+                elif not full:
+                    full, alpha = True, alpha0  # the active stations are done: a full round
+                else:
+                    break
+            if exact and full:
+                active = np.flatnonzero(res.station_min_rc < -1e-6)
+                n_partial = 0
+            elif exact:
+                n_partial += 1
             t_pr = time.perf_counter() - t_pr
             t_pb, plb = time.perf_counter(), None
-            if exact and true_node:
+            if exact and full and true_node:
                 n_exact += 1
                 if (phase == "root" and opt.probe_rounds and (n_exact - 1) % opt.probe_rounds == 0
                         and node_lb < (1 - 0.25 * opt.gap) * sol.objective):
-                    plb, _ = self.scaled_bound(pi, rules, at_one=lb if alpha == 0 else None)
+                    y0, l0 = self.transport_point() if (root and opt.transport_probe) else (None, 0.0)
+                    plb, _ = self.scaled_bound(pi, rules, at_one=lb if alpha == 0 else None, origin=y0,
+                                               at_zero=l0)
                     node_lb = max(node_lb, plb)  # a bound only: the smoothing center stays the LP duals' best
             t_pb = time.perf_counter() - t_pb
             added = self.master.add(self.store.add(cols))
-            entry = {"phase": phase, "t": round(self.elapsed(), 3), "lp": sol.objective, "exact": exact,
+            entry = {"phase": phase, "t": round(self.elapsed(), 3), "lp": sol.objective, "exact": exact and full,
                      "alpha": alpha, "min_rc": res.min_rc, "added": added, "columns": len(self.store),
                      "labels": res.n_labels, "lp_s": round(t_lp, 4), "iters": sol.iterations,
                      "price_s": round(t_pr, 4)}
-            if exact and true_node:
+            if exact and full and true_node:
                 entry["lagrangian"] = lb
+            if not full:
+                entry["stations"] = len(active)
             if plb is not None:
                 entry.update(probe=plb, probe_s=round(t_pb, 4))
             self.log.append(entry)
             if true_node and self.closed(node_lb):
                 return _NodeLP(lp, node_lb, False, True)
             tail = 0.25 * opt.gap if true_node else max(0.25 * opt.gap, DIVE_TOLERANCE)
-            if (exact and alpha == 0 and sol.art_max <= 1e-9
-                    and -self.lagrangian(np.zeros(len(pi)), res.station_min_rc) <= tail * abs(sol.objective)):
-                # converged within a quarter of the target gap: the LP value minus its Lagrangian bound
+            if exact and full and sol.art_max <= 1e-9 and (
+                    (alpha == 0 and -self.lagrangian(np.zeros(len(pi)), res.station_min_rc) <= tail * abs(sol.objective))
+                    or (BEST_BOUND_CONVERGENCE and true_node and sol.objective - node_lb <= tail * abs(sol.objective))):
+                # converged within a quarter of the target gap: the LP value minus its Lagrangian bound, or minus
+                # the node's best one (LP >= the master's LP optimum >= every Lagrangian bound of the node)
                 self.unbox()
                 return _NodeLP(lp, node_lb, True, False)
             if added == 0:
@@ -686,9 +858,12 @@ class BranchAndPrice:
                     continue
                 if true_node and sol.art_max > 1e-9 and self.master.art_cost < 1e9:
                     # artificial columns in the optimum: make them dearer (the bound stays valid)
-                    self.master.set_art_cost(4 * self.master.art_cost)
+                    if getattr(self, "_box_delta", None):
+                        self.transport_box(4 * self._box_delta)
+                    else:
+                        self.master.set_art_cost(4 * self.master.art_cost)
                     self.stats["art_raises"] += 1
-                    center, center_lb = None, -math.inf
+                    center, center_lb = self.transport_center() if root else (None, -math.inf)
                     continue
                 if true_node:
                     self.unbox()
@@ -702,6 +877,9 @@ class BranchAndPrice:
         artificial columns, which a low cost would make cheap. Raising the
         cost of columns at 0 keeps the LP optimal.
         """
+        if getattr(self, "_box_delta", None):
+            self._box_delta = 0.0  # the transportation box is spent
+            self.master.set_art_cost(max(self.art_unboxed, self.master.art_cost))
         if self.master.art_cost < getattr(self, "art_unboxed", 0.0):
             self.master.set_art_cost(self.art_unboxed)
 
@@ -1097,7 +1275,8 @@ def _result(bp: BranchAndPrice, instance: Instance, wall0: float, cpu0: float) -
     opts = bp.options
     res = Result("colgen", Status.LIMIT, version=_version())
     res.raw.update(
-        log=bp.log, n_columns=len(bp.store), purged=bp.master.purged, source=bp.inc_source,
+        log=bp.log, n_columns=len(bp.store), purged=bp.master.purged, lp_cold_retries=bp.master.cold_retries,
+        source=bp.inc_source,
         root_bound=bp.root_bound,
         lagrangian_bound=min(bp.global_bound, bp.km_cost * bp.inc_cost[0] + bp.tau * bp.inc_cost[1]),
         plan_objective=bp.objective.to_dict(), fleet=opts.fleet, fleet_row=opts.fleet_row if opts.fleet else None,

@@ -397,3 +397,91 @@ def test_transport_bound_switch_and_log():
     assert [e["phase"] for e in on.raw["log"]].count("transport") == 1
     assert "transport" not in [e["phase"] for e in off.raw["log"]]
     assert (on.objective, on.raw["trains"]) == (off.objective, off.raw["trains"])
+
+
+def _unbalanced(count: int):
+    """Tiny instances whose transportation bound is positive (the transport duals are not 0)."""
+    from rsbench.formulations.bounds import transport_bound
+
+    out = []
+    for seed in range(40):
+        inst = tiny_instance(seed, n=9, k=4, triangle=seed % 2 == 0)
+        if transport_bound(inst.timetable) > 0:
+            out.append(inst)
+        if len(out) == count:
+            return out
+    raise AssertionError("too few unbalanced tiny instances")
+
+
+@pytest.mark.parametrize("kw", [{}, dict(objective="cost", train_cost=300.0, km_cost=2.0), dict(fleet=6)],
+                         ids=["empty-km", "cost", "fleet"])
+def test_transport_center_prices_no_column_negative(kw):
+    """At the root's transportation center exact pricing finds no negative column; its bound is km_cost E_lb."""
+    from rsbench.formulations.bounds import transport_bound
+    from rsbench.solvers.colgen import BranchAndPrice
+    from rsbench.solvers.pricing import price
+
+    for inst in _unbalanced(4):
+        bp = BranchAndPrice(inst, ColgenOptions(transport_center=True, **kw), 0)
+        y, lb = bp.transport_center()
+        assert lb == pytest.approx(bp.km_cost * transport_bound(inst.timetable)) and lb > 0
+        res = price(bp.net, y[: bp.n], max_columns=50, km_cost=bp.km_cost, col_cost=bp.col_cost(y), eps=-bp.tau / 2)
+        # eps = -tau/2: every column of reduced cost below tau/2 is returned; the proof says none is below tau
+        assert not res.columns and np.all(res.station_min_rc >= bp.tau - 1e-9)
+        # and tight somewhere: some cycle has empty km = its duals (whole numbers), priced without the train cost
+        more = price(bp.net, y[: bp.n] + 0.5 * bp.km_cost, max_columns=5, km_cost=bp.km_cost, col_cost=0.0)
+        assert more.columns
+    bp = BranchAndPrice(generate_sized(20, 4, seed=5), ColgenOptions(transport_center=True, **kw), 0)  # E_lb = 0
+    assert bp.transport_center() == (None, -np.inf)
+
+
+@pytest.mark.parametrize("kw", [dict(transport_box=0.0), dict(transport_center=True),
+                                dict(transport_warm=True), dict(partial_pricing=3),
+                                dict(transport_box=2.0, transport_center=False, transport_warm=False),
+                                dict(root_lp="ipm", transport_box=2.0)],
+                         ids=["neither", "center", "warm", "partial", "box", "ipm-box"])
+def test_root_variants_keep_the_optimum(kw):
+    """The transportation center, warm start and box, partial pricing and the root's IPM each prove the ILP's optimum."""
+    boxed = 0
+    for inst in _unbalanced(3) + [generate_sized(20, 4, seed=5)]:
+        want = _ilp_optimum(inst)
+        res = run_colgen(inst, time_limit=60, gap=0.0, **kw)
+        assert res.status == Status.OPTIMAL and (res.objective, res.raw["trains"]) == want, res.termination
+        boxed += any(e["phase"] == "transport-box" for e in res.raw["log"])
+        _check_bounds(inst, res, want)
+        rep = validate(res.plan, inst.timetable, inst.params)
+        assert rep.valid and rep.complete
+    assert boxed == (3 if kw.get("transport_box", ColgenOptions().transport_box) > 0 else 0)  # not the balanced one
+
+
+def test_partial_pricing_prices_fewer_stations_and_bounds_only_after_full_rounds():
+    inst = generate_sized(60, 6, seed=4)
+    res = run_colgen(inst, time_limit=60, gap=0.0, partial_pricing=5, enum_cycles=0)
+    roots = [e for e in res.raw["log"] if e["phase"] == "root"]
+    partial = [e for e in roots if "stations" in e]
+    assert partial and all(e["stations"] < 6 and "lagrangian" not in e and not e["exact"] for e in partial)
+    assert roots[-1]["exact"]  # the root's convergence claim comes from a full round
+    with pytest.raises(ValueError, match="partial_pricing"):
+        ColgenOptions(partial_pricing=-1)
+    with pytest.raises(ValueError, match="root_lp"):
+        ColgenOptions(root_lp="barrier")
+    with pytest.raises(ValueError, match="transport_box"):
+        ColgenOptions(transport_box=-1.0)
+
+
+def test_probe_from_the_transport_duals_is_between_the_transport_bound_and_the_pool_lp():
+    from rsbench.solvers.colgen import BranchAndPrice
+    from rsbench.solvers.pricing import price
+
+    lifted = 0
+    for inst in _unbalanced(4):
+        bp = BranchAndPrice(inst, ColgenOptions(), 0)
+        bp.offer(bp.trivial_plan(), "trivial")
+        pi = bp.master.solve().duals
+        y0, l0 = bp.transport_point()
+        value, duals = bp.scaled_bound(pi, bp.no_rules, steps=6, origin=y0, at_zero=l0)
+        assert l0 <= value <= _pool_lp(inst) + 1e-7
+        assert value == pytest.approx(bp.lagrangian(duals, price(bp.net, duals, max_columns=1,
+                                                                 col_cost=bp.tau).station_min_rc))
+        lifted += value > l0 + 1e-6
+    assert lifted >= 1, lifted  # the segment search lifts the bound past the transportation bound somewhere

@@ -179,3 +179,34 @@ def test_arc_flows_and_compatibility_against_a_direct_count():
             else:
                 expect = all((p == a) == (q == b) for p, q in arcs if (p == a and a < n) or (q == b and b < n))
             assert ok[j] == expect, (j, c, a, b, value)
+
+
+def test_trip_artificial_costs_box_the_duals_and_the_unknown_status_is_retried_cold():
+    """``set_trip_art_costs``: each trip's dual at most its artificial's cost; a kUnknown solve is redone cold."""
+    from rsbench.solvers.colgen import BranchAndPrice, ColgenOptions
+    from tests.solvers.test_pricing import tiny_instance
+
+    bp = BranchAndPrice(tiny_instance(3, n=9, k=4), ColgenOptions(), 0)
+    bp.offer(bp.trivial_plan(), "trivial")
+    free = bp.master.solve()
+    u = np.full(bp.n, 0.5 * float(free.duals.max()))
+    bp.master.set_trip_art_costs(u)
+    boxed = bp.master.solve()
+    assert np.all(boxed.duals <= u + 1e-7) and boxed.art_max > 0
+    assert boxed.objective == pytest.approx(float(u @ boxed.artificial) + float(bp.master.cost(boxed.ids) @ boxed.values))
+    with pytest.raises(ValueError, match="costs"):
+        bp.master.set_trip_art_costs(np.ones(bp.n + 1))
+    real_run, calls = bp.master.h.run, []
+
+    def flaky_run():  # the first run of the next solve "ends" without a status, as HiGHS did in a node
+        calls.append(1)
+        real_run()
+        if len(calls) == 1:
+            bp.master.h.getModelStatus = lambda: "HighsModelStatus.kUnknown"
+        else:
+            del bp.master.h.getModelStatus
+
+    bp.master.h.run = flaky_run
+    again = bp.master.solve()
+    assert len(calls) == 2 and bp.master.cold_retries == 1
+    assert again.objective == pytest.approx(boxed.objective)
