@@ -18,9 +18,11 @@
   column-generation gap.
 
 - ``*_versus_reference``: paper-190 and DB 2019 (5 hubs) with the default
-  options and with :data:`REFERENCE` (the committed root: no bound probes,
-  no transportation bound) in one process, ``threads=1``; the time ratio
-  goes into ``extra_info`` (issue 12.5: faster than the committed figures).
+  options, with :data:`REFERENCE` (the committed root: no bound probes,
+  no transportation bound) and with :data:`BEFORE_BOX` (the root before
+  the transportation box and the root's IPM) in one process,
+  ``threads=1``; the time ratios and the seconds to root convergence go
+  into ``extra_info`` (issue 12.5: faster than the committed figures).
 
 Quality goes into ``extra_info`` (objective, bound, gap, columns, rounds);
 the gap targets are asserted, wall times only recorded.
@@ -158,20 +160,33 @@ def test_growing_sizes(benchmark, n_trips, n_stations, limit):
 
 #: the root options of the committed figures (before the bound probes and the transportation bound of issue 12.3)
 REFERENCE = {"probe_rounds": 0, "transport": False}
+#: the root before the transportation box, the root's IPM and the probe from the transportation duals
+BEFORE_BOX = {"transport_box": 0.0, "root_lp": "simplex", "transport_probe": False}
+
+
+def _root_seconds(res) -> float | None:
+    """Wall seconds until the root LP converged (the first log entry after the root), None if it did not."""
+    return next((e["t"] for e in res.raw.get("log", []) if e.get("phase") in ("dive", "node", "enumeration")), None)
 
 
 def _versus_reference(benchmark, inst, limit: float, **kw):
     """Default options against :data:`REFERENCE` on ``inst`` in this process: both records and the time ratio."""
     load = _load()
     ref = run_colgen(inst, time_limit=limit, threads=1, **REFERENCE, **kw)
+    before = run_colgen(inst, time_limit=limit, threads=1, **BEFORE_BOX, **kw)
     res = benchmark.pedantic(run_colgen, args=(inst,), kwargs={"time_limit": limit, "threads": 1, **kw}, rounds=1,
                              iterations=1)
     _record(benchmark, res)
     benchmark.extra_info.update(load_before=load, load_after=_load(), reference=REFERENCE,
                                 reference_seconds=ref.seconds, reference_status=ref.status.value,
                                 reference_objective=ref.objective, reference_trains=ref.raw.get("trains"),
-                                ratio_new_over_reference=res.seconds / ref.seconds)
-    for r in (ref, res):
+                                ratio_new_over_reference=res.seconds / ref.seconds,
+                                before_box=BEFORE_BOX, before_box_seconds=before.seconds,
+                                before_box_status=before.status.value, before_box_objective=before.objective,
+                                ratio_new_over_before_box=res.seconds / before.seconds,
+                                root_seconds={"reference": _root_seconds(ref), "before_box": _root_seconds(before),
+                                              "new": _root_seconds(res)})
+    for r in (ref, before, res):
         assert r.plan is not None and r.metrics["valid"] and r.metrics["complete"]
     return ref, res
 
