@@ -168,11 +168,15 @@ def _markdown(records: list[dict], command: str, load: str) -> str:
                      f"{cells[0]} | {cells[1]} |")
     for name in PENDING:
         lines.append(f"| {name} | pending: the `interval` maintenance rule is not in the pricing yet | | | | | | | | | | |")
-    done = [r for r in cg.values() if r.get("status") == "optimal" and r.get("trips") and r.get("seconds")]
+    # one family only: the generated rows differ in trips alone (13 hubs, 2 days, one generator); the DB rows
+    # differ in hubs, days and rule too, so a fit across them would not be a scaling law in trips
+    done = [r for r in cg.values() if r.get("status") == "optimal" and r.get("trips") and r.get("seconds")
+            and str(r["row"]).startswith("gen-")]
     exp = _exponent(done)
-    fit = (f"Fitted exponent of seconds against trips (least squares in log-log over the {len(done)} rows "
-           f"that finished optimal; rows stopped by the limit left out): {exp:.2f}." if exp is not None
-           else f"Fitted exponent: only {len(done)} row(s) finished optimal (3 needed), none fitted.")
+    fit = (f"Fitted exponent of seconds against trips (least squares in log-log over the {len(done)} generated "
+           f"rows that finished optimal; rows stopped by the limit left out): {exp:.2f}." if exp is not None
+           else f"Fitted exponent: only {len(done)} generated row(s) finished optimal (3 needed), none fitted; "
+                "the DB rows differ in hubs, days and rule as well as trips, so they are not fitted.")
     lines += ["", fit, "", "![seconds against trips](seconds_vs_trips.png)", ""]
     return "\n".join(lines)
 

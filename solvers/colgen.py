@@ -135,7 +135,10 @@ NODE_SELECTIONS = ("depth", "best")
 FLEET_ROWS = ("eq", "le")
 IPM = False
 #: the root may also claim convergence when its LP value is within the tolerance of the node's best Lagrangian bound
-BEST_BOUND_CONVERGENCE = True
+#: (sound, but off: with the transportation probe's bound it ends DB 2019 5 hubs' root before the trains
+#: tie-break is priced, and the tree then took 458+ nodes and 499-600 s where the full root closes at 1 node
+#: in 40 s; README "The root with the transportation duals")
+BEST_BOUND_CONVERGENCE = False
 #: how the root's master LPs are solved (``ColgenOptions.root_lp``)
 ROOT_LPS = ("simplex", "ipm")
 #: a dive stops generating columns once its LP is within this relative gap of its Lagrangian bound
