@@ -137,7 +137,7 @@ def _markdown(records: list[dict], command: str, load: str) -> str:
     cg = {r["row"]: r for r in records if r["method"] == "colgen"}
     pipes = {(r["row"], r["method"]): r for r in records if r["method"] != "colgen"}
     lines = [
-        "# Scale ladder: column generation (issue 12.4, two-day part)", "",
+        "# Scale ladder: column generation (issue 12.4: two-day and week-long rows)", "",
         f"Made by `{command}` on {platform.node()} ({os.cpu_count()} cores), load before the run: {load}.",
         f"colgen: `time_limit` {COLGEN_LIMIT_S:g} s per row (whole run; numba kernels compiled before the clock); "
         f"pipelines: `greedy`, `dnc` with the same time limit and a run timeout. Each row in its own process "
