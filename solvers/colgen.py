@@ -124,8 +124,8 @@ from ._highs import new_highs
 from .options import Options, make_options
 from .master import ColumnStore, RestrictedMaster, cover_mip, is_exact_cover
 from .construct import construct_plan, price_cover
-from .pricing import (ArcRules, PricedColumn, PricingNetwork, check_maintenance_rule, maintenance_stops, price,
-                      single_trip_columns, warm_up)
+from .pricing import (ArcRules, PricedColumn, PricingNetwork, _empty_km, check_maintenance_rule, maintenance_stops,
+                      price, single_trip_columns, warm_up)
 from .result import Result, Status
 
 __all__ = ["ColgenOptions", "run_colgen", "solve_colgen", "priced_pool", "BranchAndPrice"]
@@ -539,7 +539,7 @@ class BranchAndPrice:
             stops = maintenance_stops(self.net, start, legs)
             if stops is None:  # pragma: no cover - the validator passed it; the two readings disagree
                 continue
-            e = sum(int(self.net.km[divmod(-1 - c, self.k)]) for c in legs if c < 0)
+            e = _empty_km(self.net, legs)
             cols.append(PricedColumn(int(start), tuple(int(c) for c in legs), stops[0], e, 0.0,
                                      stops if self.net.interval else ()))
         ids = self.store.add(cols)
