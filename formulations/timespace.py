@@ -1,0 +1,450 @@
+r"""A maintenance-aware lower bound: the two-layer time-space flow relaxation.
+
+The station transportation bound (:mod:`rsbench.formulations.bounds`)
+ignores times, the km limit and maintenance; on a timetable balanced per
+station it is 0, although every plan pays empty km to bring its trains to
+the maintenance station and home. This module states every complete plan
+as a flow in a time-space network and bounds its empty km by the flow's
+LP, which sees times, maintenance and (in aggregate) the km limit.
+
+The network
+-----------
+Per station ``s`` the *station nodes* are the distinct times of
+``{0, P} | {departures from s}`` (``P`` the period), each in two *layers*:
+layer 0 before the cycle's first maintenance stop, layer 1 after it. A
+train standing at ``s`` waits from each node to the next (cost 0). Each
+trip ``i`` is an arc from the node of its departure to its *trip-end
+node* ``(i, l)`` in both layers, and the two copies together carry
+exactly 1 (every trip is in one cycle). From the trip-end node (station
+``a = d_i``, time ``t = arr_i``) the train
+
+- stays at ``a``: to the first node of ``a`` at or after ``t``;
+- runs empty to ``b != a``: to the first node of ``b`` at or after ``t +
+  min(a, b)``, cost ``km(a, b)``;
+- (layer 0 to layer 1, for each maintenance station ``M``) is maintained
+  at ``a = M`` and then stays or runs empty to ``b``, or runs empty to
+  ``M``, is maintained there, and stays or runs on empty to ``b != M``:
+  to the first node at or after the arrival plus ``maintenance_minutes``
+  (and the last empty leg), at the legs' km;
+- (rule ``"interval"``, layer 1) runs empty to a maintenance station, is
+  maintained and runs on: the only way to two empty legs in a row.
+
+A cycle starts at ``(s, 0)`` in layer 0 (the start node also has the
+maintenance stop at stop 0 at a maintenance station, optionally followed
+by one empty leg) and ends at ``(s, P)`` in layer 1; the *wrap arc*
+``(s, P, 1) -> (s, 0, 0)`` closes it and counts one train.
+
+Why it is a relaxation
+----------------------
+Every cycle valid under :func:`rsbench.formulations.validate` maps to a
+path from ``(s, 0, 0)`` to ``(s, P, 1)`` with the same empty km, leg by
+leg (README "Problem semantics"): a trip departs at or after the time
+the train reaches its origin, so the first node at or after that time
+precedes (or is) the departure node; an empty leg may only follow a
+scheduled trip or the maintenance stop, and two in a row only around a
+maintenance stop, which the arcs above enumerate (a second maintenance
+stop before an empty leg only delays it, and a later arrival is reached
+by waiting from an earlier one); the first maintenance stop moves the
+path from layer 0 to layer 1 (one stop under ``"once"``, at least one
+under ``"interval"``). Turnaround times are dropped (a relaxation). Sum
+the paths of a complete plan: every node is balanced, every trip carries
+1, and the wrap arcs carry the trains. Each cycle has at most
+``l_max`` km under ``"once"``, so
+
+.. math::
+
+    \sum_i km_i + \sum_a e_a x_a \le l_{max} \sum_{s} x_{wrap(s)}
+
+holds too (not under ``"interval"``, where a cycle may have several
+stops). The LP over all of this is therefore at most every plan's empty
+km. It ignores the cycle's home (a unit of flow may leave ``s`` and come
+back to ``s'``) and each cycle's own km limit; :func:`timespace_bound` is
+at least the transportation bound (each path between two trips is a walk
+between their stations) and at most the set-partitioning LP over every
+cycle (each cycle is a path; a convex combination of cycles is a flow).
+Both inequalities are tested against an independent LP over the full
+mode-2 pool.
+
+The optional fleet row ``sum_s x_wrap(s) = m`` (or ``<= m``) bounds the
+empty km of plans with exactly (at most) ``m`` trains.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["TimeSpaceNetwork", "TimeSpaceBound", "timespace_network", "timespace_bound"]
+
+#: Arc kinds.
+WAIT, WRAP, TRIP, MOVE = 0, 1, 2, 3
+
+
+@dataclass(frozen=True)
+class TimeSpaceNetwork:
+    """The arcs of the two-layer time-space network (see the module docstring).
+
+    Attributes
+    ----------
+    n_nodes : int
+        Station nodes of both layers, then trip-end nodes of both layers.
+    tail, head : ndarray of int64
+        Per arc.
+    cost : ndarray of int64
+        Empty km of the arc.
+    kind : ndarray of int8
+        :data:`WAIT`, :data:`WRAP`, :data:`TRIP` or :data:`MOVE`.
+    trip : ndarray of int64
+        The trip of a :data:`TRIP` arc, -1 otherwise.
+    layer : ndarray of int8
+        Layer of the arc's tail.
+    trip_km : int
+        Sum of the trips' km.
+    """
+
+    n_nodes: int
+    tail: np.ndarray
+    head: np.ndarray
+    cost: np.ndarray
+    kind: np.ndarray
+    trip: np.ndarray
+    layer: np.ndarray
+    trip_km: int
+    n_trips: int
+
+    @property
+    def n_arcs(self) -> int:
+        return len(self.tail)
+
+
+@dataclass(frozen=True)
+class TimeSpaceBound:
+    """Result of :func:`timespace_bound`.
+
+    Attributes
+    ----------
+    bound : int
+        ``ceil`` of the LP value (less a tolerance): a lower bound on the
+        empty km of every complete plan (with the fleet row: of every plan
+        with that many trains); 0 when ``status`` is not ``"optimal"``.
+    lp_value : float
+        The LP optimum (``nan`` unless optimal).
+    status : str
+        ``"optimal"``, ``"infeasible"`` (no plan has that fleet) or the
+        HiGHS model status otherwise (then no bound is claimed).
+    trains : float
+        The LP's trains (wrap flow).
+    arcs, rows : int
+        Size of the LP.
+    seconds : float
+        Build plus solve time.
+    """
+
+    bound: int
+    lp_value: float
+    status: str
+    trains: float
+    arcs: int
+    rows: int
+    seconds: float
+    x: np.ndarray | None = field(default=None, repr=False)
+
+
+def _landing(times: list[np.ndarray], station: np.ndarray, t: np.ndarray, offset: np.ndarray) -> np.ndarray:
+    """Global index (layer 0) of the first node of ``station`` at or after ``t``; -1 past the period."""
+    out = np.full(len(t), -1, dtype=np.int64)
+    for s in np.unique(station):
+        m = station == s
+        k = np.searchsorted(times[s], t[m], side="left")
+        ok = k < len(times[s])
+        idx = np.where(ok, offset[s] + k, -1)
+        out[m] = idx
+    return out
+
+
+def timespace_network(timetable, params) -> TimeSpaceNetwork:
+    """The time-space network of ``timetable`` under ``params`` (see the module docstring)."""
+    net = timetable.network
+    K = net.n_stations
+    P = int(timetable.period)
+    km = np.asarray(net.km, dtype=np.int64)
+    mins = np.asarray(net.minutes, dtype=np.int64)
+    org = np.asarray(timetable.origin, dtype=np.int64)
+    dst = np.asarray(timetable.destination, dtype=np.int64)
+    dep = np.asarray(timetable.departure, dtype=np.int64)
+    arr = np.asarray(timetable.arrival, dtype=np.int64)
+    n = len(org)
+    mm = int(params.maintenance_minutes)
+    depots = [net.index(c) for c in params.maintenance_stations]
+    interval = params.maintenance_rule == "interval"
+
+    times = [np.unique(np.concatenate([[0, P], dep[org == s]])) for s in range(K)]
+    size = np.array([len(x) for x in times], dtype=np.int64)
+    offset = np.concatenate([[0], np.cumsum(size)[:-1]])
+    ns = int(size.sum())  # station nodes per layer
+    n_nodes = 2 * ns + 2 * n
+
+    tails, heads, costs, kinds, trips, layers = [], [], [], [], [], []
+
+    def add(tl, hd, cost, kind, layer, trip=None):
+        tl = np.asarray(tl, dtype=np.int64)
+        hd = np.asarray(hd, dtype=np.int64)
+        keep = (tl >= 0) & (hd >= 0)
+        m = int(keep.sum())
+        if m == 0:
+            return
+        tails.append(tl[keep])
+        heads.append(hd[keep])
+        costs.append(np.broadcast_to(np.asarray(cost, dtype=np.int64), keep.shape)[keep])
+        kinds.append(np.full(m, kind, dtype=np.int8))
+        layers.append(np.full(m, layer, dtype=np.int8))
+        trips.append(np.full(m, -1, dtype=np.int64) if trip is None else np.asarray(trip, dtype=np.int64)[keep])
+
+    def lift(idx, layer):  # station node index in a layer (-1 stays -1)
+        return np.where(idx >= 0, idx + layer * ns, -1)
+
+    for layer in (0, 1):
+        base = layer * ns
+        for s in range(K):  # waiting
+            a = np.arange(offset[s], offset[s] + size[s] - 1)
+            add(a + base, a + 1 + base, 0, WAIT, layer)
+    last = offset + size - 1
+    add(last + ns, offset, 0, WRAP, 1)  # (s, P, 1) -> (s, 0, 0)
+
+    dep_node = _landing(times, org, dep, offset)  # exact: dep is a node time
+    trip_end = lambda layer: 2 * ns + layer * n + np.arange(n)  # noqa: E731
+    ids = np.arange(n)
+    for layer in (0, 1):
+        add(lift(dep_node, layer), trip_end(layer), 0, TRIP, layer, trip=ids)
+        te = trip_end(layer)
+        add(te, lift(_landing(times, dst, arr, offset), layer), 0, MOVE, layer)  # stay
+        for b in range(K):  # one empty leg
+            m = dst != b
+            add(te[m], lift(_landing(times, np.full(int(m.sum()), b), arr[m] + mins[dst[m], b], offset), layer),
+                km[dst[m], b], MOVE, layer)
+    te0, te1 = trip_end(0), trip_end(1)
+    for M in depots:
+        at = dst == M
+        # maintained at a = M, then stay ...
+        add(te0[at], lift(_landing(times, dst[at], arr[at] + mm, offset), 1), 0, MOVE, 0)
+        # ... or run empty to b
+        for b in range(K):
+            if b == M:
+                continue
+            add(te0[at], lift(_landing(times, np.full(int(at.sum()), b), arr[at] + mm + mins[M, b], offset), 1),
+                km[M, b], MOVE, 0)
+        away = ~at
+        t_m = arr[away] + mins[dst[away], M] + mm  # empty to M, maintained
+        c_m = km[dst[away], M]
+        add(te0[away], lift(_landing(times, np.full(int(away.sum()), M), t_m, offset), 1), c_m, MOVE, 0)
+        for b in range(K):
+            if b == M:
+                continue
+            h = _landing(times, np.full(int(away.sum()), b), t_m + mins[M, b], offset)
+            add(te0[away], lift(h, 1), c_m + km[M, b], MOVE, 0)
+            if interval:  # two empty legs around a further stop
+                add(te1[away], lift(h, 1), c_m + km[M, b], MOVE, 1)
+        # the start: maintenance at stop 0 at M, then stay or one empty leg (or, "interval", two around a stop)
+        start = offset[M]
+        add([start], lift(_landing(times, np.array([M]), np.array([mm]), offset), 1), 0, MOVE, 0)
+        for b in range(K):
+            if b == M:
+                continue
+            t_b = mm + mins[M, b]
+            add([start], lift(_landing(times, np.array([b]), np.array([t_b]), offset), 1), km[M, b], MOVE, 0)
+            if interval and b in depots:
+                for c in range(K):
+                    if c == b:
+                        continue
+                    add([start], lift(_landing(times, np.array([c]), np.array([t_b + mm + mins[b, c]]), offset), 1),
+                        km[M, b] + km[b, c], MOVE, 0)
+    cat = lambda xs, dt: np.concatenate(xs).astype(dt) if xs else np.zeros(0, dt)  # noqa: E731
+    return TimeSpaceNetwork(
+        n_nodes=n_nodes, tail=cat(tails, np.int64), head=cat(heads, np.int64), cost=cat(costs, np.int64),
+        kind=cat(kinds, np.int8), trip=cat(trips, np.int64), layer=cat(layers, np.int8),
+        trip_km=int(np.asarray(timetable.km, dtype=np.int64).sum()), n_trips=n,
+    )
+
+
+def _safe_bound(a, cost, col_upper, row_lower, row_upper, y) -> float:
+    r"""The Lagrangian bound of the LP at the row duals ``y``, valid for every ``y``.
+
+    For :math:`\min\{c^T x : l \le A x \le u, 0 \le x \le \bar u\}` and any ``y``,
+    :math:`c^T x \ge y^T A x + (c - A^T y)^T x \ge \sum_r \phi_r(y_r) + \sum_j \bar u_j \min(0, d_j)`
+    with :math:`\phi_r(y_r) = y_r l_r` for :math:`y_r > 0`, :math:`y_r u_r` for :math:`y_r < 0`
+    (a dual sign that points at an infinite row bound is clipped to 0 first). An interior-point
+    solution without crossover is only nearly dual feasible; this bound is exact for what it is.
+    """
+    y = np.asarray(y, dtype=np.float64).copy()
+    y[(y > 0) & ~np.isfinite(row_lower)] = 0.0
+    y[(y < 0) & ~np.isfinite(row_upper)] = 0.0
+    d = np.asarray(cost, dtype=np.float64) - a.T @ y
+    rows = np.where(y > 0, y * np.where(np.isfinite(row_lower), row_lower, 0.0),
+                    y * np.where(np.isfinite(row_upper), row_upper, 0.0))
+    return float(rows.sum() + (np.asarray(col_upper) * np.minimum(d, 0.0)).sum())
+
+
+def _by_home(g: TimeSpaceNetwork, K: int) -> TimeSpaceNetwork:
+    """One copy of the network per home station ``s``, whose only wrap arc is ``s``'s (cycles come home)."""
+    wrap = np.flatnonzero(g.kind == WRAP)
+    home_of_wrap = np.empty(g.n_arcs, dtype=np.int64)
+    home_of_wrap[:] = -1
+    home_of_wrap[wrap] = np.arange(len(wrap))  # wrap arcs are added station by station
+    parts = []
+    for s in range(K):
+        keep = (g.kind != WRAP) | (home_of_wrap == s)
+        idx = np.flatnonzero(keep)
+        alive = _alive(g, idx, g.n_nodes)
+        idx = idx[alive]
+        parts.append((s, idx))
+    off = lambda s: s * g.n_nodes  # noqa: E731
+    cat = np.concatenate
+    return TimeSpaceNetwork(
+        n_nodes=K * g.n_nodes, tail=cat([g.tail[i] + off(s) for s, i in parts]),
+        head=cat([g.head[i] + off(s) for s, i in parts]), cost=cat([g.cost[i] for _, i in parts]),
+        kind=cat([g.kind[i] for _, i in parts]), trip=cat([g.trip[i] for _, i in parts]),
+        layer=cat([g.layer[i] for _, i in parts]), trip_km=g.trip_km, n_trips=g.n_trips,
+    )
+
+
+def _alive(g: TimeSpaceNetwork, idx: np.ndarray, n_nodes: int) -> np.ndarray:
+    """Which of the arcs ``idx`` lie on a cycle through a wrap arc (forward and backward reachable from it)."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import breadth_first_order
+
+    tl, hd = g.tail[idx], g.head[idx]
+    w = idx[g.kind[idx] == WRAP]
+    if len(w) == 0:
+        return np.zeros(len(idx), dtype=bool)
+    root = int(g.head[w[0]])
+    fwd = csr_matrix((np.ones(len(idx)), (tl, hd)), shape=(n_nodes, n_nodes))
+    reach_f = np.zeros(n_nodes, dtype=bool)
+    reach_f[breadth_first_order(fwd, root, directed=True, return_predecessors=False)] = True
+    reach_b = np.zeros(n_nodes, dtype=bool)
+    reach_b[breadth_first_order(fwd.T.tocsr(), root, directed=True, return_predecessors=False)] = True
+    return reach_f[tl] & reach_b[hd] & reach_f[hd] & reach_b[tl]
+
+
+def timespace_bound(instance, *, fleet: int | None = None, fleet_row: str = "eq", km_row: bool = True,
+                    homes: bool = False, solver: str = "ipm", time_limit: float | None = None, threads: int = 1,
+                    keep_x: bool = False,
+                    network: TimeSpaceNetwork | None = None) -> TimeSpaceBound:
+    """The LP bound of the time-space relaxation on the empty km of every complete plan of ``instance``.
+
+    Parameters
+    ----------
+    instance : Instance
+        Its timetable and params (rule, maintenance stations, ``l_max_km``).
+    fleet : int, optional
+        Bound only plans with ``fleet`` trains (``fleet_row="eq"``) or at most
+        ``fleet`` (``"le"``).
+    km_row : bool
+        The aggregate km row (``"once"`` only; see the module docstring).
+    time_limit : float, optional
+        Seconds for HiGHS; a run stopped by it claims no bound (``bound = 0``).
+    threads : int
+        HiGHS threads.
+    keep_x : bool
+        Keep the LP's arc flows in ``x``.
+
+    Examples
+    --------
+    >>> from rsbench.instances.generator import generate_sized
+    >>> from rsbench.formulations.bounds import transport_bound
+    >>> inst = generate_sized(30, 5, seed=1)
+    >>> tb = timespace_bound(inst)
+    >>> tb.status, tb.bound >= transport_bound(inst.timetable)
+    ('optimal', True)
+    """
+    import highspy
+
+    from ..solvers._highs import new_highs
+
+    t0 = time.perf_counter()
+    g = timespace_network(instance.timetable, instance.params) if network is None else network
+    if homes:
+        g = _by_home(g, instance.timetable.network.n_stations)
+    n_arcs, n_nodes, n = g.n_arcs, g.n_nodes, g.n_trips
+    rows_t, cols_t, vals_t = [], [], []
+    arcs = np.arange(n_arcs)
+    # conservation: +1 at the tail (outflow), -1 at the head (inflow)
+    rows_t += [g.tail, g.head]
+    cols_t += [arcs, arcs]
+    vals_t += [np.ones(n_arcs), -np.ones(n_arcs)]
+    lower = [np.zeros(n_nodes)]
+    upper = [np.zeros(n_nodes)]
+    r = n_nodes
+    tr = g.kind == TRIP  # cover rows: both layers' copies of a trip carry 1
+    rows_t.append(r + g.trip[tr])
+    cols_t.append(arcs[tr])
+    vals_t.append(np.ones(int(tr.sum())))
+    lower.append(np.ones(n))
+    upper.append(np.ones(n))
+    r += n
+    wrap = g.kind == WRAP
+    if km_row and instance.params.maintenance_rule == "once":
+        m = (g.cost > 0) | wrap  # sum e x - l_max sum wrap <= -trip_km
+        rows_t.append(np.full(int(m.sum()), r))
+        cols_t.append(arcs[m])
+        vals_t.append(np.where(wrap[m], -float(instance.params.l_max_km), g.cost[m].astype(np.float64)))
+        lower.append(np.array([-highspy.kHighsInf]))
+        upper.append(np.array([-float(g.trip_km)]))
+        r += 1
+    if fleet is not None:
+        rows_t.append(np.full(int(wrap.sum()), r))
+        cols_t.append(arcs[wrap])
+        vals_t.append(np.ones(int(wrap.sum())))
+        lower.append(np.array([float(fleet) if fleet_row == "eq" else -highspy.kHighsInf]))
+        upper.append(np.array([float(fleet)]))
+        r += 1
+    from scipy.sparse import csc_matrix
+
+    a = csc_matrix((np.concatenate(vals_t), (np.concatenate(rows_t), np.concatenate(cols_t))), shape=(r, n_arcs))
+    a.sum_duplicates()
+    lp = highspy.HighsLp()
+    lp.num_col_ = n_arcs
+    lp.num_row_ = r
+    lp.col_cost_ = g.cost.astype(np.float64)
+    lp.col_lower_ = np.zeros(n_arcs)
+    # every arc lies on each cycle's path at most once and a plan has at most n cycles: x <= n is valid,
+    # and finite bounds make every dual vector give a finite Lagrangian bound (_safe_bound)
+    col_upper = np.where(tr, 1.0, float(max(n, 1)))
+    lp.col_upper_ = col_upper
+    lp.row_lower_ = np.concatenate(lower)
+    lp.row_upper_ = np.concatenate(upper)
+    mat = lp.a_matrix_
+    mat.format_ = highspy.MatrixFormat.kColwise
+    mat.num_col_ = n_arcs
+    mat.num_row_ = r
+    mat.start_ = a.indptr.astype(np.int32)
+    mat.index_ = a.indices.astype(np.int32)
+    mat.value_ = a.data.astype(np.float64)
+    h = new_highs()
+    h.setOptionValue("threads", int(threads))
+    if solver == "ipm":
+        h.setOptionValue("solver", "ipm")
+        h.setOptionValue("run_crossover", "off")
+    elif solver != "simplex":
+        raise ValueError(f"timespace_bound: solver: expected 'ipm' or 'simplex', got {solver!r}")
+    if time_limit is not None:
+        h.setOptionValue("time_limit", max(float(time_limit), 0.01))
+    if h.passModel(lp) == highspy.HighsStatus.kError:
+        raise RuntimeError(f"timespace_bound: HiGHS passModel failed ({n_arcs} arcs, {r} rows)")
+    h.run()
+    status = h.getModelStatus()
+    secs = time.perf_counter() - t0
+    sol = h.getSolution()
+    if status == highspy.HighsModelStatus.kOptimal or (sol.dual_valid and status == highspy.HighsModelStatus.kTimeLimit):
+        val = float(h.getInfo().objective_function_value)
+        x = np.asarray(sol.col_value)
+        safe = _safe_bound(a, lp.col_cost_, col_upper, lp.row_lower_, lp.row_upper_, np.asarray(sol.row_dual))
+        tol = 1e-7 * max(1.0, abs(safe))
+        return TimeSpaceBound(bound=max(0, math.ceil(safe - tol)), lp_value=val,
+                              status="optimal" if status == highspy.HighsModelStatus.kOptimal else "time limit",
+                              trains=float(x[wrap].sum()), arcs=n_arcs, rows=r, seconds=secs,
+                              x=x if keep_x else None)
+    name = "infeasible" if status == highspy.HighsModelStatus.kInfeasible else h.modelStatusToString(status)
+    return TimeSpaceBound(bound=0, lp_value=math.nan, status=name, trains=math.nan, arcs=n_arcs, rows=r, seconds=secs)
