@@ -116,6 +116,7 @@ from ..formulations.enumerate import EnumerationBudgetError, enumerate_cycles
 from ..formulations.enumerate import warm_up as warm_up_enumeration
 from ..formulations.objective import CombinedForm, Objective
 from ..formulations.bounds import transport_bound, transport_duals
+from ..formulations.timespace import timespace_bound
 from ..formulations.pool import CyclePool
 from ..instances.args import fraction, one_of, optional_whole, seconds, whole
 from ..instances.model import Instance
@@ -283,6 +284,18 @@ class ColgenOptions(Options):
         The root's bound probes search the segment from the transportation
         duals to the LP duals instead of the ray from 0
         (:meth:`BranchAndPrice.scaled_bound` with ``origin``).
+    timespace : bool
+        Start the root with the time-space bound as well
+        (:func:`~rsbench.formulations.timespace.timespace_bound` with
+        ``homes``: maintenance, times and homes seen, equal to the
+        set-partitioning LP where the km limit does not bind), the larger
+        of the two; its seconds count in ``time_limit``.
+    timespace_share : float
+        Share of ``time_limit`` the time-space LP may take (stopped by it,
+        it claims no bound).
+    timespace_min_trips : int
+        The time-space bound is computed only on instances of at least this
+        many trips (0: always); below, the root LP converges in seconds.
     """
 
     time_limit: float = 60.0
@@ -316,23 +329,27 @@ class ColgenOptions(Options):
     transport_box: float = 20.0
     root_lp: str = "simplex"
     transport_probe: bool = True
+    timespace: bool = True
+    timespace_share: float = 0.25
+    timespace_min_trips: int = 500
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="whole run")
         fraction(self.gap, "gap")
         fraction(self.smoothing, "smoothing")
         fraction(self.construct_share, "construct_share", lo_open=True)
+        fraction(self.timespace_share, "timespace_share", lo_open=True)
         seconds(self.mip_seconds, "mip_seconds")
         for name in ("dual_box", "transport_box"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name}: expected a finite number >= 0, got {v!r}")
         for name in ("max_columns", "heuristic_labels", "max_lp_columns", "threads", "enum_cycles", "probe_rounds",
-                     "construct_min_trips", "partial_pricing"):
+                     "construct_min_trips", "partial_pricing", "timespace_min_trips"):
             whole(getattr(self, name), name, 0)
         whole(self.mip_rounds, "mip_rounds", 1)
         for name in ("dive", "branching", "tie_break_trains", "transport", "construct", "transport_center",
-                     "transport_warm", "transport_probe"):
+                     "transport_warm", "transport_probe", "timespace"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name}: expected True or False, got {getattr(self, name)!r}")
         one_of(self.node_selection, "node_selection", NODE_SELECTIONS)
@@ -622,8 +639,32 @@ class BranchAndPrice:
         e_lb = transport_bound(self.instance.timetable)
         self.log.append({"phase": "transport", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
                          "empty_km": e_lb})
+        if not (self.incumbent is not None and self.inc_cost[0] <= e_lb * (1.0 + self.options.gap)):
+            e_lb = max(e_lb, self.timespace_bound())  # not needed where a plan already meets the transportation bound
         t_lb = self.fleet if (self.fleet is not None and self.options.fleet_row == "eq") else 1
         return self.lp_value(float(e_lb), t_lb)
+
+    def timespace_bound(self) -> int:
+        """The time-space bound on empty km (:func:`~rsbench.formulations.timespace.timespace_bound`, ``homes``), 0 when off.
+
+        With a fleet row it bounds the plans of that fleet (``eq``) or at most
+        that fleet (``le``); like the transportation bound it is valid at
+        every node (a node only removes plans) and for every objective.
+        Skipped below ``timespace_min_trips`` trips; given
+        ``timespace_share * time_limit`` seconds, at most the time left.
+        """
+        opt = self.options
+        if not opt.timespace or self.n < opt.timespace_min_trips:
+            return 0
+        t = self.elapsed()
+        limit = min(opt.timespace_share * opt.time_limit, max(self.left(), 0.0))
+        if limit <= 0:
+            return 0
+        res = timespace_bound(self.instance, homes=True, fleet=self.fleet, fleet_row=opt.fleet_row, time_limit=limit,
+                              threads=max(opt.threads, 1))
+        self.log.append({"phase": "timespace", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
+                         "empty_km": res.bound, "status": res.status, "arcs": res.arcs})
+        return res.bound
 
     def transport_center(self) -> tuple[np.ndarray | None, float]:
         r"""The transportation duals as the root's stability center, and their Lagrangian bound.
