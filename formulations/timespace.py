@@ -77,7 +77,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["TimeSpaceNetwork", "TimeSpaceBound", "timespace_network", "timespace_bound"]
+__all__ = ["TimeSpaceNetwork", "TimeSpaceBound", "timespace_network", "timespace_bound", "by_home"]
 
 #: Arc kinds.
 WAIT, WRAP, TRIP, MOVE = 0, 1, 2, 3
@@ -287,7 +287,7 @@ def _safe_bound(a, cost, col_upper, row_lower, row_upper, y) -> float:
     return float(rows.sum() + (np.asarray(col_upper) * np.minimum(d, 0.0)).sum())
 
 
-def _by_home(g: TimeSpaceNetwork, K: int) -> TimeSpaceNetwork:
+def by_home(g: TimeSpaceNetwork, K: int) -> TimeSpaceNetwork:
     """One copy of the network per home station ``s``, whose only wrap arc is ``s``'s (cycles come home)."""
     wrap = np.flatnonzero(g.kind == WRAP)
     home_of_wrap = np.empty(g.n_arcs, dtype=np.int64)
@@ -343,12 +343,21 @@ def timespace_bound(instance, *, fleet: int | None = None, fleet_row: str = "eq"
         ``fleet`` (``"le"``).
     km_row : bool
         The aggregate km row (``"once"`` only; see the module docstring).
+    homes : bool
+        One copy of the network per home station (:func:`by_home`): a cycle
+        ends where it started. Stronger, and about ``K`` times the arcs.
+    solver : {"ipm", "ipx", "hipo", "pdlp", "simplex"}
+        HiGHS's LP solver (interior points without crossover).
     time_limit : float, optional
-        Seconds for HiGHS; a run stopped by it claims no bound (``bound = 0``).
+        Seconds for HiGHS; a run stopped by it claims no bound unless it has
+        duals (``bound = 0``; the interior point has none then).
     threads : int
         HiGHS threads.
     keep_x : bool
         Keep the LP's arc flows in ``x``.
+    network : TimeSpaceNetwork, optional
+        A network built before (:func:`timespace_network`, or its
+        :func:`by_home` copy with ``homes`` False).
 
     Examples
     --------
@@ -366,7 +375,7 @@ def timespace_bound(instance, *, fleet: int | None = None, fleet_row: str = "eq"
     t0 = time.perf_counter()
     g = timespace_network(instance.timetable, instance.params) if network is None else network
     if homes:
-        g = _by_home(g, instance.timetable.network.n_stations)
+        g = by_home(g, instance.timetable.network.n_stations)
     n_arcs, n_nodes, n = g.n_arcs, g.n_nodes, g.n_trips
     rows_t, cols_t, vals_t = [], [], []
     arcs = np.arange(n_arcs)
@@ -424,11 +433,11 @@ def timespace_bound(instance, *, fleet: int | None = None, fleet_row: str = "eq"
     mat.value_ = a.data.astype(np.float64)
     h = new_highs()
     h.setOptionValue("threads", int(threads))
-    if solver == "ipm":
-        h.setOptionValue("solver", "ipm")
+    if solver in ("ipm", "hipo", "ipx", "pdlp"):
+        h.setOptionValue("solver", solver)
         h.setOptionValue("run_crossover", "off")
     elif solver != "simplex":
-        raise ValueError(f"timespace_bound: solver: expected 'ipm' or 'simplex', got {solver!r}")
+        raise ValueError(f"timespace_bound: solver: expected 'ipm', 'hipo', 'ipx', 'pdlp' or 'simplex', got {solver!r}")
     if time_limit is not None:
         h.setOptionValue("time_limit", max(float(time_limit), 0.01))
     if h.passModel(lp) == highspy.HighsStatus.kError:

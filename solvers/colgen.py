@@ -116,7 +116,7 @@ from ..formulations.enumerate import EnumerationBudgetError, enumerate_cycles
 from ..formulations.enumerate import warm_up as warm_up_enumeration
 from ..formulations.objective import CombinedForm, Objective
 from ..formulations.bounds import transport_bound, transport_duals
-from ..formulations.timespace import timespace_bound
+from ..formulations.timespace import by_home, timespace_bound, timespace_network
 from ..formulations.pool import CyclePool
 from ..instances.args import fraction, one_of, optional_whole, seconds, whole
 from ..instances.model import Instance
@@ -296,6 +296,11 @@ class ColgenOptions(Options):
     timespace_min_trips : int
         The time-space bound is computed only on instances of at least this
         many trips (0: always); below, the root LP converges in seconds.
+    timespace_max_arcs : int
+        The home-station LP runs only up to this many arcs (the interior
+        point stopped by its time limit returns no duals, hence no bound;
+        README "The time-space bound" has its measured times); the
+        one-commodity LP always runs.
     """
 
     time_limit: float = 60.0
@@ -332,6 +337,7 @@ class ColgenOptions(Options):
     timespace: bool = True
     timespace_share: float = 0.25
     timespace_min_trips: int = 500
+    timespace_max_arcs: int = 300_000
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="whole run")
@@ -345,7 +351,8 @@ class ColgenOptions(Options):
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name}: expected a finite number >= 0, got {v!r}")
         for name in ("max_columns", "heuristic_labels", "max_lp_columns", "threads", "enum_cycles", "probe_rounds",
-                     "construct_min_trips", "partial_pricing", "timespace_min_trips"):
+                     "construct_min_trips", "partial_pricing", "timespace_min_trips",
+                     "timespace_max_arcs"):
             whole(getattr(self, name), name, 0)
         whole(self.mip_rounds, "mip_rounds", 1)
         for name in ("dive", "branching", "tie_break_trains", "transport", "construct", "transport_center",
@@ -657,14 +664,26 @@ class BranchAndPrice:
         if not opt.timespace or self.n < opt.timespace_min_trips:
             return 0
         t = self.elapsed()
-        limit = min(opt.timespace_share * opt.time_limit, max(self.left(), 0.0))
-        if limit <= 0:
-            return 0
-        res = timespace_bound(self.instance, homes=True, fleet=self.fleet, fleet_row=opt.fleet_row, time_limit=limit,
-                              threads=max(opt.threads, 1))
-        self.log.append({"phase": "timespace", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
-                         "empty_km": res.bound, "status": res.status, "arcs": res.arcs})
-        return res.bound
+        deadline = t + min(opt.timespace_share * opt.time_limit, max(self.left(), 0.0))
+        best = 0
+        single = timespace_network(self.instance.timetable, self.instance.params)
+        for homes in (False, True):  # one commodity first (seconds), then one per home station (stronger, slower)
+            limit = deadline - self.elapsed()
+            if limit <= 0:
+                break
+            network = by_home(single, self.k) if homes else single
+            if homes and network.n_arcs > opt.timespace_max_arcs:
+                self.log.append({"phase": "timespace", "t": round(self.elapsed(), 3), "homes": True,
+                                 "arcs": network.n_arcs, "status": "skipped (timespace_max_arcs)"})
+                break
+            res = timespace_bound(self.instance, fleet=self.fleet, fleet_row=opt.fleet_row, time_limit=limit,
+                                  threads=max(opt.threads, 1), network=network)
+            self.log.append({"phase": "timespace", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
+                             "homes": homes, "empty_km": res.bound, "status": res.status, "arcs": res.arcs})
+            best = max(best, res.bound)
+            if res.status == "infeasible":
+                break
+        return best
 
     def transport_center(self) -> tuple[np.ndarray | None, float]:
         r"""The transportation duals as the root's stability center, and their Lagrangian bound.

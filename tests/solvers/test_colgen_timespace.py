@@ -19,7 +19,7 @@ def test_root_starts_from_the_timespace_bound_and_stays_exact(seed):
     on, bp = solve_colgen(inst, ColgenOptions(time_limit=60, timespace_min_trips=0, construct=False), seed=0)
     off, _ = solve_colgen(inst, ColgenOptions(time_limit=60, timespace=False, construct=False), seed=0)
     phases = [r for r in bp.log if r.get("phase") == "timespace"]
-    assert len(phases) == 1 and phases[0]["empty_km"] == ts.bound
+    assert [r["homes"] for r in phases] == [False, True] and phases[1]["empty_km"] == ts.bound
     assert on.status == off.status == "optimal"
     assert on.metrics["empty_km"] == off.metrics["empty_km"] >= ts.bound
     assert validate(on.plan, inst.timetable, inst.params).complete
@@ -35,7 +35,7 @@ def test_fleet_row_bound_is_for_that_fleet():
     inst = generate_sized(12, 4, seed=0, days=1)
     free = timespace_bound(inst, homes=True)
     res, bp = solve_colgen(inst, ColgenOptions(time_limit=60, timespace_min_trips=0, construct=False, fleet=7), seed=0)
-    rec = [r for r in bp.log if r.get("phase") == "timespace"][0]
+    rec = [r for r in bp.log if r.get("phase") == "timespace"][-1]
     assert rec["empty_km"] >= free.bound
     if res.status == "optimal":
         assert res.metrics["empty_km"] >= rec["empty_km"] and res.metrics["trains"] == 7
