@@ -77,7 +77,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["TimeSpaceNetwork", "TimeSpaceBound", "timespace_network", "timespace_bound", "by_home"]
+__all__ = ["TimeSpaceNetwork", "TimeSpaceBound", "timespace_network", "timespace_bound", "by_home", "by_groups"]
 
 #: Arc kinds.
 WAIT, WRAP, TRIP, MOVE = 0, 1, 2, 3
@@ -289,29 +289,38 @@ def _safe_bound(a, cost, col_upper, row_lower, row_upper, y) -> float:
 
 def by_home(g: TimeSpaceNetwork, K: int) -> TimeSpaceNetwork:
     """One copy of the network per home station ``s``, whose only wrap arc is ``s``'s (cycles come home)."""
+    return by_groups(g, [[s] for s in range(K)])
+
+
+def by_groups(g: TimeSpaceNetwork, groups) -> TimeSpaceNetwork:
+    """One copy of the network per group of home stations, with only the group's wrap arcs.
+
+    A cycle ends where it started, so it is a path in the copy of the group
+    of its home: with ``groups`` a partition of the stations this is a
+    relaxation between the one-commodity network (one group) and
+    :func:`by_home` (singletons). Arcs on no cycle through one of the
+    copy's wrap arcs are dropped.
+    """
     wrap = np.flatnonzero(g.kind == WRAP)
-    home_of_wrap = np.empty(g.n_arcs, dtype=np.int64)
-    home_of_wrap[:] = -1
-    home_of_wrap[wrap] = np.arange(len(wrap))  # wrap arcs are added station by station
+    station_of_wrap = np.full(g.n_arcs, -1, dtype=np.int64)
+    station_of_wrap[wrap] = np.arange(len(wrap))  # wrap arcs are added station by station
     parts = []
-    for s in range(K):
-        keep = (g.kind != WRAP) | (home_of_wrap == s)
+    for c, grp in enumerate(groups):
+        keep = (g.kind != WRAP) | np.isin(station_of_wrap, np.asarray(list(grp), dtype=np.int64))
         idx = np.flatnonzero(keep)
-        alive = _alive(g, idx, g.n_nodes)
-        idx = idx[alive]
-        parts.append((s, idx))
-    off = lambda s: s * g.n_nodes  # noqa: E731
+        parts.append((c, idx[_alive(g, idx, g.n_nodes)]))
+    off = lambda c: c * g.n_nodes  # noqa: E731
     cat = np.concatenate
     return TimeSpaceNetwork(
-        n_nodes=K * g.n_nodes, tail=cat([g.tail[i] + off(s) for s, i in parts]),
-        head=cat([g.head[i] + off(s) for s, i in parts]), cost=cat([g.cost[i] for _, i in parts]),
+        n_nodes=len(groups) * g.n_nodes, tail=cat([g.tail[i] + off(c) for c, i in parts]),
+        head=cat([g.head[i] + off(c) for c, i in parts]), cost=cat([g.cost[i] for _, i in parts]),
         kind=cat([g.kind[i] for _, i in parts]), trip=cat([g.trip[i] for _, i in parts]),
         layer=cat([g.layer[i] for _, i in parts]), trip_km=g.trip_km, n_trips=g.n_trips,
     )
 
 
 def _alive(g: TimeSpaceNetwork, idx: np.ndarray, n_nodes: int) -> np.ndarray:
-    """Which of the arcs ``idx`` lie on a cycle through a wrap arc (forward and backward reachable from it)."""
+    """Which of the arcs ``idx`` lie on a cycle through one of their wrap arcs (reachable from and to a wrap)."""
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import breadth_first_order
 
@@ -319,13 +328,16 @@ def _alive(g: TimeSpaceNetwork, idx: np.ndarray, n_nodes: int) -> np.ndarray:
     w = idx[g.kind[idx] == WRAP]
     if len(w) == 0:
         return np.zeros(len(idx), dtype=bool)
-    root = int(g.head[w[0]])
-    fwd = csr_matrix((np.ones(len(idx)), (tl, hd)), shape=(n_nodes, n_nodes))
-    reach_f = np.zeros(n_nodes, dtype=bool)
-    reach_f[breadth_first_order(fwd, root, directed=True, return_predecessors=False)] = True
-    reach_b = np.zeros(n_nodes, dtype=bool)
-    reach_b[breadth_first_order(fwd.T.tocsr(), root, directed=True, return_predecessors=False)] = True
-    return reach_f[tl] & reach_b[hd] & reach_f[hd] & reach_b[tl]
+    # a super node joined to every wrap arc's head (the starts) and from every wrap arc's tail (the ends)
+    sup = n_nodes
+    fwd = csr_matrix((np.ones(len(idx) + 2 * len(w)),
+                      (np.concatenate([tl, np.full(len(w), sup), g.tail[w]]),
+                       np.concatenate([hd, g.head[w], np.full(len(w), sup)]))), shape=(n_nodes + 1, n_nodes + 1))
+    reach_f = np.zeros(n_nodes + 1, dtype=bool)
+    reach_f[breadth_first_order(fwd, sup, directed=True, return_predecessors=False)] = True
+    reach_b = np.zeros(n_nodes + 1, dtype=bool)
+    reach_b[breadth_first_order(fwd.T.tocsr(), sup, directed=True, return_predecessors=False)] = True
+    return reach_f[tl] & reach_b[hd]
 
 
 def timespace_bound(instance, *, fleet: int | None = None, fleet_row: str = "eq", km_row: bool = True,

@@ -116,7 +116,7 @@ from ..formulations.enumerate import EnumerationBudgetError, enumerate_cycles
 from ..formulations.enumerate import warm_up as warm_up_enumeration
 from ..formulations.objective import CombinedForm, Objective
 from ..formulations.bounds import transport_bound, transport_duals
-from ..formulations.timespace import by_home, timespace_bound, timespace_network
+from ..formulations.timespace import by_groups, by_home, timespace_bound, timespace_network
 from ..formulations.pool import CyclePool
 from ..instances.args import fraction, one_of, optional_whole, seconds, whole
 from ..instances.model import Instance
@@ -297,10 +297,12 @@ class ColgenOptions(Options):
         The time-space bound is computed only on instances of at least this
         many trips (0: always); below, the root LP converges in seconds.
     timespace_max_arcs : int
-        The home-station LP runs only up to this many arcs (the interior
-        point stopped by its time limit returns no duals, hence no bound;
-        README "The time-space bound" has its measured times); the
-        one-commodity LP always runs.
+        First the LP with one copy per maintenance station and one for the
+        other homes (:func:`~rsbench.formulations.timespace.by_groups`; the
+        one-commodity LP where that has more arcs than this), then the
+        home-station LP, each only up to this many arcs: the interior point
+        stopped by its time limit returns no duals, hence no bound (README
+        "The time-space bound" has the measured times).
     """
 
     time_limit: float = 60.0
@@ -335,9 +337,9 @@ class ColgenOptions(Options):
     root_lp: str = "simplex"
     transport_probe: bool = True
     timespace: bool = True
-    timespace_share: float = 0.25
+    timespace_share: float = 0.3
     timespace_min_trips: int = 500
-    timespace_max_arcs: int = 300_000
+    timespace_max_arcs: int = 400_000
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="whole run")
@@ -667,19 +669,27 @@ class BranchAndPrice:
         deadline = t + min(opt.timespace_share * opt.time_limit, max(self.left(), 0.0))
         best = 0
         single = timespace_network(self.instance.timetable, self.instance.params)
-        for homes in (False, True):  # one commodity first (seconds), then one per home station (stronger, slower)
+        depots = list(self.instance.maintenance_indices)
+        rest = [s for s in range(self.k) if s not in depots]
+        grouped = by_groups(single, [[d] for d in depots] + ([rest] if rest else []))
+        first = ("depots", grouped) if grouped.n_arcs <= opt.timespace_max_arcs else ("one", single)
+        steps = [first]
+        if self.k * single.n_arcs <= 2 * opt.timespace_max_arcs:  # the homes copy is at most k times the arcs
+            steps.append(("homes", None))
+        for name, network in steps:  # the cheaper relaxation first (seconds), then one copy per home station
             limit = deadline - self.elapsed()
             if limit <= 0:
                 break
-            network = by_home(single, self.k) if homes else single
-            if homes and network.n_arcs > opt.timespace_max_arcs:
-                self.log.append({"phase": "timespace", "t": round(self.elapsed(), 3), "homes": True,
-                                 "arcs": network.n_arcs, "status": "skipped (timespace_max_arcs)"})
-                break
+            if network is None:
+                network = by_home(single, self.k)
+                if network.n_arcs > opt.timespace_max_arcs:
+                    self.log.append({"phase": "timespace", "t": round(self.elapsed(), 3), "homes": name,
+                                     "arcs": network.n_arcs, "status": "skipped (timespace_max_arcs)"})
+                    break
             res = timespace_bound(self.instance, fleet=self.fleet, fleet_row=opt.fleet_row, time_limit=limit,
                                   threads=max(opt.threads, 1), network=network)
             self.log.append({"phase": "timespace", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
-                             "homes": homes, "empty_km": res.bound, "status": res.status, "arcs": res.arcs})
+                             "homes": name, "empty_km": res.bound, "status": res.status, "arcs": res.arcs})
             best = max(best, res.bound)
             if res.status == "infeasible":
                 break

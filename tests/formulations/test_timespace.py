@@ -130,3 +130,20 @@ def test_network_has_one_wrap_arc_per_station():
     g = timespace_network(inst.timetable, inst.params)
     assert (g.kind == WRAP).sum() == inst.timetable.network.n_stations
     assert (g.cost >= 0).all() and g.tail.max() < g.n_nodes and g.head.max() < g.n_nodes
+
+
+@pytest.mark.parametrize("n,k,seed,days", CASES[:4])
+def test_grouped_homes_lie_between_one_commodity_and_homes(n, k, seed, days):
+    from rsbench.formulations.timespace import by_groups
+
+    inst = generate_sized(n, k, seed=seed, days=days)
+    g = timespace_network(inst.timetable, inst.params)
+    K = inst.timetable.network.n_stations
+    one = timespace_bound(inst, network=g, solver="simplex")
+    whole = timespace_bound(inst, network=by_groups(g, [list(range(K))]), solver="simplex")
+    depot = inst.maintenance_index
+    grouped = timespace_bound(inst, network=by_groups(g, [[depot], [s for s in range(K) if s != depot]]),
+                              solver="simplex")
+    homes = timespace_bound(inst, homes=True, solver="simplex")
+    assert whole.lp_value == pytest.approx(one.lp_value, abs=1e-6)  # one group is the one-commodity network
+    assert one.lp_value - 1e-6 <= grouped.lp_value <= homes.lp_value + 1e-6
