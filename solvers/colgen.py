@@ -339,7 +339,7 @@ class ColgenOptions(Options):
     timespace: bool = True
     timespace_share: float = 0.3
     timespace_min_trips: int = 500
-    timespace_max_arcs: int = 400_000
+    timespace_max_arcs: int = 250_000
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="whole run")
