@@ -109,6 +109,9 @@ def run_row(name: str, feed: Path, method: str = "colgen", time_limit: float = C
         rec.update(rounds=len(log), price_s=round(sum(e.get("price_s", 0.0) for e in log), 2),
                    lp_s=round(sum(e.get("lp_s", 0.0) for e in log), 2),
                    max_labels=max((e.get("labels", 0) for e in log), default=0))
+        ts = [e["empty_km"] for e in log if e.get("phase") == "timespace" and "empty_km" in e]
+        tr = [e["empty_km"] for e in log if e.get("phase") == "transport"]
+        rec.update(timespace_bound=max(ts) if ts else None, transport_bound=max(tr) if tr else None)
     return rec
 
 
@@ -142,9 +145,9 @@ def _markdown(records: list[dict], command: str, load: str) -> str:
         f"colgen: `time_limit` {COLGEN_LIMIT_S:g} s per row (whole run; numba kernels compiled before the clock); "
         f"pipelines: `greedy`, `dnc` with the same time limit and a run timeout. Each row in its own process "
         "(peak RSS is that process's). Every plan checked by `rsbench.formulations.validate`.", "",
-        "| row | trips | columns | root LP | bound | best plan (empty km / trains) | gap | seconds | peak RSS MiB "
-        "| load (1/5/15 min) | greedy | dnc |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| row | trips | columns | root LP | transport / time-space bound | bound | best plan (empty km / trains) | gap "
+        "| seconds | peak RSS MiB | load (1/5/15 min) | greedy | dnc |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name in ROWS:
         r = cg.get(name)
@@ -162,12 +165,13 @@ def _markdown(records: list[dict], command: str, load: str) -> str:
             else:
                 cells.append(p["status"])
         lp = r.get("lp_bound")
+        first = " / ".join("-" if r.get(k) is None else _fmt(r[k]) for k in ("transport_bound", "timespace_bound"))
         lines.append(f"| {name} | {_fmt(r.get('trips'))} | {_fmt(r.get('columns'))} | "
-                     f"{_fmt(lp, 1) if lp is not None else '-'} | {_fmt(r.get('bound'))} | {plan} | {gap} | "
+                     f"{_fmt(lp, 1) if lp is not None else '-'} | {first} | {_fmt(r.get('bound'))} | {plan} | {gap} | "
                      f"{_fmt(r.get('seconds'), 1)} | {_fmt(r.get('peak_rss_mib'))} | {r.get('load', '-')} | "
                      f"{cells[0]} | {cells[1]} |")
     for name in PENDING:
-        lines.append(f"| {name} | pending: the `interval` maintenance rule is not in the pricing yet | | | | | | | | | | |")
+        lines.append(f"| {name} | pending: the `interval` maintenance rule is not in the pricing yet | | | | | | | | | | | |")
     # one family only: the generated rows differ in trips alone (13 hubs, 2 days, one generator); the DB rows
     # differ in hubs, days and rule too, so a fit across them would not be a scaling law in trips
     done = [r for r in cg.values() if r.get("status") == "optimal" and r.get("trips") and r.get("seconds")
