@@ -297,12 +297,12 @@ class ColgenOptions(Options):
         The time-space bound is computed only on instances of at least this
         many trips (0: always); below, the root LP converges in seconds.
     timespace_max_arcs : int
-        First the LP with one copy per maintenance station and one for the
-        other homes (:func:`~rsbench.formulations.timespace.by_groups`; the
-        one-commodity LP where that has more arcs than this), then the
-        home-station LP, each only up to this many arcs: the interior point
-        stopped by its time limit returns no duals, hence no bound (README
-        "The time-space bound" has the measured times).
+        The one-commodity LP runs first; then the LP with one copy per
+        maintenance station and one for the other homes
+        (:func:`~rsbench.formulations.timespace.by_groups`), then the
+        home-station LP, each only up to this many arcs: an LP stopped by
+        its time limit returns no duals, hence no bound (README "The
+        time-space bound" has the measured times).
     """
 
     time_limit: float = 60.0
@@ -672,8 +672,9 @@ class BranchAndPrice:
         depots = list(self.instance.maintenance_indices)
         rest = [s for s in range(self.k) if s not in depots]
         grouped = by_groups(single, [[d] for d in depots] + ([rest] if rest else []))
-        first = ("depots", grouped) if grouped.n_arcs <= opt.timespace_max_arcs else ("one", single)
-        steps = [first]
+        steps = [("one", single)]  # seconds, and a bound even where the larger LPs run out of time
+        if grouped.n_arcs <= opt.timespace_max_arcs:
+            steps.append(("depots", grouped))
         if self.k * single.n_arcs <= 2 * opt.timespace_max_arcs:  # the homes copy is at most k times the arcs
             steps.append(("homes", None))
         for name, network in steps:  # the cheaper relaxation first (seconds), then one copy per home station

@@ -19,8 +19,8 @@ def test_root_starts_from_the_timespace_bound_and_stays_exact(seed):
     on, bp = solve_colgen(inst, ColgenOptions(time_limit=60, timespace_min_trips=0, construct=False), seed=0)
     off, _ = solve_colgen(inst, ColgenOptions(time_limit=60, timespace=False, construct=False), seed=0)
     phases = [r for r in bp.log if r.get("phase") == "timespace"]
-    assert [r["homes"] for r in phases] == ["depots", "homes"] and phases[1]["empty_km"] == ts.bound
-    assert phases[0]["empty_km"] <= ts.bound
+    assert [r["homes"] for r in phases] == ["one", "depots", "homes"] and phases[2]["empty_km"] == ts.bound
+    assert phases[0]["empty_km"] <= phases[1]["empty_km"] <= ts.bound
     assert on.status == off.status == "optimal"
     assert on.metrics["empty_km"] == off.metrics["empty_km"] >= ts.bound
     assert validate(on.plan, inst.timetable, inst.params).complete
