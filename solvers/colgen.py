@@ -1213,6 +1213,9 @@ class BranchAndPrice:
     def search(self) -> None:
         """Root, heuristics and the tree, after :meth:`trivial_plan`."""
         opt = self.options
+        # the relaxation bounds first: the greedy start may overrun its deadline on large instances
+        # (gen-3200 at 300 s: 145 s against 75 s), and the bound must not wait for it
+        first_bound = self.relaxation_bound() if opt.transport else -math.inf
         t = self.elapsed()
         self.offer(self.greedy_cover(deadline=t + 0.25 * opt.time_limit), "greedy")
         self.log.append({"phase": "greedy", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
@@ -1221,7 +1224,7 @@ class BranchAndPrice:
         if opt.dual_box > 0 and self.incumbent is not None:
             # a dual box: the artificial cost caps every dual (raised x4 while artificials stay in the LP optimum)
             self.master.set_art_cost(min(self.art_unboxed, max(1.0, opt.dual_box * self.lp_value(*self.inc_cost) / self.n)))
-        root = branching.Node(self.relaxation_bound() if opt.transport else -math.inf, 0)
+        root = branching.Node(first_bound, 0)
         self.root_bound = max(self.root_bound, root.bound)
         self.global_bound = -math.inf
         self.tolerance_bound = math.inf  # least bound of the nodes closed by the gap tolerance only
