@@ -77,7 +77,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["TimeSpaceNetwork", "TimeSpaceBound", "timespace_network", "timespace_bound"]
+__all__ = ["TimeSpaceNetwork", "TimeSpaceBound", "timespace_network", "timespace_lp", "timespace_bound"]
 
 #: Arc kinds.
 WAIT, WRAP, TRIP, MOVE = 0, 1, 2, 3
@@ -103,6 +103,26 @@ class TimeSpaceNetwork:
         Layer of the arc's tail.
     trip_km : int
         Sum of the trips' km.
+    n_trips : int
+    leg_from, leg_to : ndarray of int64, shape (n_arcs, 2)
+        The arc's empty legs as station indices, in order (``-1`` where the
+        arc has fewer than two; only :data:`MOVE` arcs have any): a train on
+        the arc runs ``leg_from[a, 0] -> leg_to[a, 0]``, then ``leg_from[a,
+        1] -> leg_to[a, 1]``.
+    maint : ndarray of int8
+        Maintenance stops on the arc, as bits: bit 0 a stop at the arc's
+        tail before its first empty leg (after the trip of the trip-end
+        node, or stop 0 at the start node), bit 1 a stop after its first
+        empty leg (at that leg's destination). With ``L`` legs already on
+        the cycle, bit ``k`` is the cycle's maintenance stop ``L + k``.
+    home : ndarray of int64
+        The home station (commodity) of the arc's copy after the per-home
+        split (``timespace_bound(homes=True)``); ``-1`` in the single network.
+
+    Notes
+    -----
+    The metadata only interprets the arcs (for decoding a flow into
+    cycles); the LP reads ``tail``, ``head``, ``cost``, ``kind`` and ``trip``.
     """
 
     n_nodes: int
@@ -114,6 +134,10 @@ class TimeSpaceNetwork:
     layer: np.ndarray
     trip_km: int
     n_trips: int
+    leg_from: np.ndarray | None = field(default=None, repr=False)
+    leg_to: np.ndarray | None = field(default=None, repr=False)
+    maint: np.ndarray | None = field(default=None, repr=False)
+    home: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def n_arcs(self) -> int:
@@ -188,8 +212,9 @@ def timespace_network(timetable, params) -> TimeSpaceNetwork:
     n_nodes = 2 * ns + 2 * n
 
     tails, heads, costs, kinds, trips, layers = [], [], [], [], [], []
+    legs_f, legs_t, maints = [], [], []
 
-    def add(tl, hd, cost, kind, layer, trip=None):
+    def add(tl, hd, cost, kind, layer, trip=None, legs=(), maint=0):
         tl = np.asarray(tl, dtype=np.int64)
         hd = np.asarray(hd, dtype=np.int64)
         keep = (tl >= 0) & (hd >= 0)
@@ -202,6 +227,14 @@ def timespace_network(timetable, params) -> TimeSpaceNetwork:
         kinds.append(np.full(m, kind, dtype=np.int8))
         layers.append(np.full(m, layer, dtype=np.int8))
         trips.append(np.full(m, -1, dtype=np.int64) if trip is None else np.asarray(trip, dtype=np.int64)[keep])
+        lf = np.full((m, 2), -1, dtype=np.int64)
+        lt = np.full((m, 2), -1, dtype=np.int64)
+        for q, (a, b) in enumerate(legs):  # per-arc metadata: the empty legs a -> b (arrays or scalars)
+            lf[:, q] = np.broadcast_to(np.asarray(a, dtype=np.int64), keep.shape)[keep]
+            lt[:, q] = np.broadcast_to(np.asarray(b, dtype=np.int64), keep.shape)[keep]
+        legs_f.append(lf)
+        legs_t.append(lt)
+        maints.append(np.full(m, maint, dtype=np.int8))
 
     def lift(idx, layer):  # station node index in a layer (-1 stays -1)
         return np.where(idx >= 0, idx + layer * ns, -1)
@@ -224,48 +257,53 @@ def timespace_network(timetable, params) -> TimeSpaceNetwork:
         for b in range(K):  # one empty leg
             m = dst != b
             add(te[m], lift(_landing(times, np.full(int(m.sum()), b), arr[m] + mins[dst[m], b], offset), layer),
-                km[dst[m], b], MOVE, layer)
+                km[dst[m], b], MOVE, layer, legs=((dst[m], b),))
     te0, te1 = trip_end(0), trip_end(1)
     for M in depots:
         at = dst == M
         # maintained at a = M, then stay ...
-        add(te0[at], lift(_landing(times, dst[at], arr[at] + mm, offset), 1), 0, MOVE, 0)
+        add(te0[at], lift(_landing(times, dst[at], arr[at] + mm, offset), 1), 0, MOVE, 0, maint=1)
         # ... or run empty to b
         for b in range(K):
             if b == M:
                 continue
             add(te0[at], lift(_landing(times, np.full(int(at.sum()), b), arr[at] + mm + mins[M, b], offset), 1),
-                km[M, b], MOVE, 0)
+                km[M, b], MOVE, 0, legs=((M, b),), maint=1)
         away = ~at
         t_m = arr[away] + mins[dst[away], M] + mm  # empty to M, maintained
         c_m = km[dst[away], M]
-        add(te0[away], lift(_landing(times, np.full(int(away.sum()), M), t_m, offset), 1), c_m, MOVE, 0)
+        add(te0[away], lift(_landing(times, np.full(int(away.sum()), M), t_m, offset), 1), c_m, MOVE, 0,
+            legs=((dst[away], M),), maint=2)
         for b in range(K):
             if b == M:
                 continue
             h = _landing(times, np.full(int(away.sum()), b), t_m + mins[M, b], offset)
-            add(te0[away], lift(h, 1), c_m + km[M, b], MOVE, 0)
+            two = ((dst[away], M), (M, b))
+            add(te0[away], lift(h, 1), c_m + km[M, b], MOVE, 0, legs=two, maint=2)
             if interval:  # two empty legs around a further stop
-                add(te1[away], lift(h, 1), c_m + km[M, b], MOVE, 1)
+                add(te1[away], lift(h, 1), c_m + km[M, b], MOVE, 1, legs=two, maint=2)
         # the start: maintenance at stop 0 at M, then stay or one empty leg (or, "interval", two around a stop)
         start = offset[M]
-        add([start], lift(_landing(times, np.array([M]), np.array([mm]), offset), 1), 0, MOVE, 0)
+        add([start], lift(_landing(times, np.array([M]), np.array([mm]), offset), 1), 0, MOVE, 0, maint=1)
         for b in range(K):
             if b == M:
                 continue
             t_b = mm + mins[M, b]
-            add([start], lift(_landing(times, np.array([b]), np.array([t_b]), offset), 1), km[M, b], MOVE, 0)
+            add([start], lift(_landing(times, np.array([b]), np.array([t_b]), offset), 1), km[M, b], MOVE, 0,
+                legs=((M, b),), maint=1)
             if interval and b in depots:
                 for c in range(K):
                     if c == b:
                         continue
                     add([start], lift(_landing(times, np.array([c]), np.array([t_b + mm + mins[b, c]]), offset), 1),
-                        km[M, b] + km[b, c], MOVE, 0)
+                        km[M, b] + km[b, c], MOVE, 0, legs=((M, b), (b, c)), maint=3)
     cat = lambda xs, dt: np.concatenate(xs).astype(dt) if xs else np.zeros(0, dt)  # noqa: E731
     return TimeSpaceNetwork(
         n_nodes=n_nodes, tail=cat(tails, np.int64), head=cat(heads, np.int64), cost=cat(costs, np.int64),
         kind=cat(kinds, np.int8), trip=cat(trips, np.int64), layer=cat(layers, np.int8),
         trip_km=int(np.asarray(timetable.km, dtype=np.int64).sum()), n_trips=n,
+        leg_from=cat(legs_f, np.int64).reshape(-1, 2), leg_to=cat(legs_t, np.int64).reshape(-1, 2),
+        maint=cat(maints, np.int8), home=np.full(sum(len(t) for t in tails), -1, dtype=np.int64),
     )
 
 
@@ -307,7 +345,18 @@ def _by_home(g: TimeSpaceNetwork, K: int) -> TimeSpaceNetwork:
         head=cat([g.head[i] + off(s) for s, i in parts]), cost=cat([g.cost[i] for _, i in parts]),
         kind=cat([g.kind[i] for _, i in parts]), trip=cat([g.trip[i] for _, i in parts]),
         layer=cat([g.layer[i] for _, i in parts]), trip_km=g.trip_km, n_trips=g.n_trips,
+        **_by_home_metadata(g, parts),
     )
+
+
+def _by_home_metadata(g: TimeSpaceNetwork, parts) -> dict:
+    """The per-arc metadata of the per-home copies ``parts`` (``(home, arc indices)``) of ``g``."""
+    if g.leg_from is None:
+        return {}
+    cat = np.concatenate
+    return dict(leg_from=cat([g.leg_from[i] for _, i in parts]), leg_to=cat([g.leg_to[i] for _, i in parts]),
+                maint=cat([g.maint[i] for _, i in parts]),
+                home=cat([np.full(len(i), s, dtype=np.int64) for s, i in parts]))
 
 
 def _alive(g: TimeSpaceNetwork, idx: np.ndarray, n_nodes: int) -> np.ndarray:
@@ -326,6 +375,79 @@ def _alive(g: TimeSpaceNetwork, idx: np.ndarray, n_nodes: int) -> np.ndarray:
     reach_b = np.zeros(n_nodes, dtype=bool)
     reach_b[breadth_first_order(fwd.T.tocsr(), root, directed=True, return_predecessors=False)] = True
     return reach_f[tl] & reach_b[hd] & reach_f[hd] & reach_b[tl]
+
+
+def timespace_lp(instance, *, fleet: int | None = None, fleet_row: str = "eq", km_row: bool = True,
+                 homes: bool = False, network: TimeSpaceNetwork | None = None):
+    """The LP of :func:`timespace_bound` as a ``highspy.HighsLp``, its matrix and its network.
+
+    Columns are the arcs of the network (``homes``: of the per-home copies),
+    rows the node balances, then the trips' cover rows, the aggregate km row
+    (rule ``"once"``, with ``km_row``) and the fleet row (with ``fleet``);
+    ``x <= 1`` on trip arcs, ``x <= N`` on the others. Returns ``(lp, a, g)``
+    with ``a`` the constraint matrix (``scipy.sparse.csc_matrix``) and ``g``
+    the network whose arcs are the columns.
+    """
+    import highspy
+    from scipy.sparse import csc_matrix
+
+    g = timespace_network(instance.timetable, instance.params) if network is None else network
+    if homes:
+        g = _by_home(g, instance.timetable.network.n_stations)
+    n_arcs, n_nodes, n = g.n_arcs, g.n_nodes, g.n_trips
+    rows_t, cols_t, vals_t = [], [], []
+    arcs = np.arange(n_arcs)
+    # conservation: +1 at the tail (outflow), -1 at the head (inflow)
+    rows_t += [g.tail, g.head]
+    cols_t += [arcs, arcs]
+    vals_t += [np.ones(n_arcs), -np.ones(n_arcs)]
+    lower = [np.zeros(n_nodes)]
+    upper = [np.zeros(n_nodes)]
+    r = n_nodes
+    tr = g.kind == TRIP  # cover rows: both layers' copies of a trip carry 1
+    rows_t.append(r + g.trip[tr])
+    cols_t.append(arcs[tr])
+    vals_t.append(np.ones(int(tr.sum())))
+    lower.append(np.ones(n))
+    upper.append(np.ones(n))
+    r += n
+    wrap = g.kind == WRAP
+    if km_row and instance.params.maintenance_rule == "once":
+        m = (g.cost > 0) | wrap  # sum e x - l_max sum wrap <= -trip_km
+        rows_t.append(np.full(int(m.sum()), r))
+        cols_t.append(arcs[m])
+        vals_t.append(np.where(wrap[m], -float(instance.params.l_max_km), g.cost[m].astype(np.float64)))
+        lower.append(np.array([-highspy.kHighsInf]))
+        upper.append(np.array([-float(g.trip_km)]))
+        r += 1
+    if fleet is not None:
+        rows_t.append(np.full(int(wrap.sum()), r))
+        cols_t.append(arcs[wrap])
+        vals_t.append(np.ones(int(wrap.sum())))
+        lower.append(np.array([float(fleet) if fleet_row == "eq" else -highspy.kHighsInf]))
+        upper.append(np.array([float(fleet)]))
+        r += 1
+    a = csc_matrix((np.concatenate(vals_t), (np.concatenate(rows_t), np.concatenate(cols_t))), shape=(r, n_arcs))
+    a.sum_duplicates()
+    lp = highspy.HighsLp()
+    lp.num_col_ = n_arcs
+    lp.num_row_ = r
+    lp.col_cost_ = g.cost.astype(np.float64)
+    lp.col_lower_ = np.zeros(n_arcs)
+    # every arc lies on each cycle's path at most once and a plan has at most n cycles: x <= n is valid,
+    # and finite bounds make every dual vector give a finite Lagrangian bound (_safe_bound)
+    col_upper = np.where(tr, 1.0, float(max(n, 1)))
+    lp.col_upper_ = col_upper
+    lp.row_lower_ = np.concatenate(lower)
+    lp.row_upper_ = np.concatenate(upper)
+    mat = lp.a_matrix_
+    mat.format_ = highspy.MatrixFormat.kColwise
+    mat.num_col_ = n_arcs
+    mat.num_row_ = r
+    mat.start_ = a.indptr.astype(np.int32)
+    mat.index_ = a.indices.astype(np.int32)
+    mat.value_ = a.data.astype(np.float64)
+    return lp, a, g
 
 
 def timespace_bound(instance, *, fleet: int | None = None, fleet_row: str = "eq", km_row: bool = True,
@@ -364,64 +486,9 @@ def timespace_bound(instance, *, fleet: int | None = None, fleet_row: str = "eq"
     from ..solvers._highs import new_highs
 
     t0 = time.perf_counter()
-    g = timespace_network(instance.timetable, instance.params) if network is None else network
-    if homes:
-        g = _by_home(g, instance.timetable.network.n_stations)
-    n_arcs, n_nodes, n = g.n_arcs, g.n_nodes, g.n_trips
-    rows_t, cols_t, vals_t = [], [], []
-    arcs = np.arange(n_arcs)
-    # conservation: +1 at the tail (outflow), -1 at the head (inflow)
-    rows_t += [g.tail, g.head]
-    cols_t += [arcs, arcs]
-    vals_t += [np.ones(n_arcs), -np.ones(n_arcs)]
-    lower = [np.zeros(n_nodes)]
-    upper = [np.zeros(n_nodes)]
-    r = n_nodes
-    tr = g.kind == TRIP  # cover rows: both layers' copies of a trip carry 1
-    rows_t.append(r + g.trip[tr])
-    cols_t.append(arcs[tr])
-    vals_t.append(np.ones(int(tr.sum())))
-    lower.append(np.ones(n))
-    upper.append(np.ones(n))
-    r += n
+    lp, a, g = timespace_lp(instance, fleet=fleet, fleet_row=fleet_row, km_row=km_row, homes=homes, network=network)
+    n_arcs, r, col_upper = lp.num_col_, lp.num_row_, lp.col_upper_
     wrap = g.kind == WRAP
-    if km_row and instance.params.maintenance_rule == "once":
-        m = (g.cost > 0) | wrap  # sum e x - l_max sum wrap <= -trip_km
-        rows_t.append(np.full(int(m.sum()), r))
-        cols_t.append(arcs[m])
-        vals_t.append(np.where(wrap[m], -float(instance.params.l_max_km), g.cost[m].astype(np.float64)))
-        lower.append(np.array([-highspy.kHighsInf]))
-        upper.append(np.array([-float(g.trip_km)]))
-        r += 1
-    if fleet is not None:
-        rows_t.append(np.full(int(wrap.sum()), r))
-        cols_t.append(arcs[wrap])
-        vals_t.append(np.ones(int(wrap.sum())))
-        lower.append(np.array([float(fleet) if fleet_row == "eq" else -highspy.kHighsInf]))
-        upper.append(np.array([float(fleet)]))
-        r += 1
-    from scipy.sparse import csc_matrix
-
-    a = csc_matrix((np.concatenate(vals_t), (np.concatenate(rows_t), np.concatenate(cols_t))), shape=(r, n_arcs))
-    a.sum_duplicates()
-    lp = highspy.HighsLp()
-    lp.num_col_ = n_arcs
-    lp.num_row_ = r
-    lp.col_cost_ = g.cost.astype(np.float64)
-    lp.col_lower_ = np.zeros(n_arcs)
-    # every arc lies on each cycle's path at most once and a plan has at most n cycles: x <= n is valid,
-    # and finite bounds make every dual vector give a finite Lagrangian bound (_safe_bound)
-    col_upper = np.where(tr, 1.0, float(max(n, 1)))
-    lp.col_upper_ = col_upper
-    lp.row_lower_ = np.concatenate(lower)
-    lp.row_upper_ = np.concatenate(upper)
-    mat = lp.a_matrix_
-    mat.format_ = highspy.MatrixFormat.kColwise
-    mat.num_col_ = n_arcs
-    mat.num_row_ = r
-    mat.start_ = a.indptr.astype(np.int32)
-    mat.index_ = a.indices.astype(np.int32)
-    mat.value_ = a.data.astype(np.float64)
     h = new_highs()
     h.setOptionValue("threads", int(threads))
     if solver == "ipm":
