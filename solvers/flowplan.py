@@ -36,6 +36,15 @@ Every plan returned has passed :func:`rsbench.formulations.validate.validate`.
 When nothing was repaired the plan's empty km is the MIP flow's cost; a
 repair may add empty km and trains (then a plan asked for ``fleet`` trains
 may have more: ``info.fleet_met`` says so).
+
+The network has one path that is no cycle: a train maintained at a
+maintenance station at stop 0 that stands there to the end of the period
+(no trip). It costs nothing, so the fleet row ``= m`` is met in the model
+by plans of at most ``m`` cycles; the bound is still valid for plans of
+exactly ``m`` trains (it relaxes them), but above the fleet that the
+empty km need, the plan has fewer trains than asked (``fleet_met`` False).
+The same path makes the aggregate km row weak (it adds ``l_max`` of
+capacity for free).
 """
 
 from __future__ import annotations
@@ -47,14 +56,19 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..formulations.pool import CyclePool, encode_empty
-from ..formulations.timespace import TRIP, WRAP, timespace_lp
+from ..formulations.timespace import TRIP, WAIT, WRAP, timespace_lp
 from ..instances.args import fraction, one_of, optional_whole, seconds, whole
 from ..instances.model import Instance
 from .options import Options, make_options
 
-__all__ = ["FlowPlanOptions", "FlowPlanInfo", "flow_plan", "decompose_flow"]
+__all__ = ["FlowPlanOptions", "FlowPlanInfo", "flow_plan", "decompose_flow", "path_cycle", "plan_flow"]
 
 FLEET_ROWS = ("eq", "le")
+#: LP flow above which an arc joins the support MIP
+SUPPORT = 0.05
+#: the reduced-cost window MIP runs only over at most this share of the arcs (or below :data:`WINDOW_SMALL` arcs)
+WINDOW_SHARE = 0.5
+WINDOW_SMALL = 20_000
 
 
 @dataclass(frozen=True)
@@ -64,8 +78,8 @@ class FlowPlanOptions(Options):
     Attributes
     ----------
     time_limit : float
-        Wall seconds for the MIP (building the model and decoding come on
-        top; they take seconds).
+        Wall seconds for the LP and the MIPs (building the model and
+        decoding come on top; they take seconds).
     threads : int
         HiGHS threads.
     fleet : int or None
@@ -76,6 +90,14 @@ class FlowPlanOptions(Options):
         HiGHS ``mip_rel_gap``: the MIP stops at this relative gap (0: proves
         the flow optimum; the objective is whole km, so an absolute gap
         below 1 is set too).
+    support_share : float
+        Share of the time left after the LP that the MIP over the LP's
+        support may spend (:func:`_mip_flow`, step 2).
+    construct_share : float
+        Share of ``time_limit`` for the construction heuristic
+        (:func:`~rsbench.solvers.construct.construct_plan`), whose plan,
+        as a flow (:func:`plan_flow`), starts both MIPs (0: no start; a
+        plan without the fleet asked for is not used).
     """
 
     time_limit: float = 60.0
@@ -83,6 +105,8 @@ class FlowPlanOptions(Options):
     fleet: int | None = None
     fleet_row: str = "eq"
     mip_rel_gap: float = 0.0
+    support_share: float = 0.5
+    construct_share: float = 0.1
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="the MIP")
@@ -90,6 +114,8 @@ class FlowPlanOptions(Options):
         optional_whole(self.fleet, "fleet", 1)
         one_of(self.fleet_row, "fleet_row", FLEET_ROWS)
         fraction(self.mip_rel_gap, "mip_rel_gap")
+        fraction(self.support_share, "support_share", lo_open=True, hi_open=False)
+        fraction(self.construct_share, "construct_share")
 
 
 @dataclass(frozen=True)
@@ -269,8 +295,133 @@ def path_cycle(g, arcs: list[int], n_stations: int) -> tuple[int, tuple[int, ...
     return int(g.home[arcs[0]]), tuple(legs), tuple(sorted(set(stops)))
 
 
-def _solve_mip(lp, opts: FlowPlanOptions, seed: int, time_limit: float):
-    """HiGHS on ``lp`` with every column integer; ``(status, x or None, dual bound, seconds)``."""
+def plan_flow(g, rows, n_stations: int) -> np.ndarray | None:
+    """The flow of the homes network ``g`` that carries the cycles ``rows`` (``(start, leg codes, stops)``).
+
+    The inverse of :func:`path_cycle` up to waiting: each cycle becomes the
+    path from ``(s, 0, layer 0)`` that waits to each trip's departure node,
+    takes the trip's arc, and leaves its trip-end node by the arc with the
+    cycle's empty legs there, the one that changes layer where the
+    cycle's first maintenance stop is (later stops, rule ``"interval"``,
+    take the arc with the same legs: it arrives no later), and waits home to
+    ``(s, P, layer 1)``. Returns None when some cycle has no such path (it
+    breaks a rule the network keeps, or ``g`` is no homes network).
+    """
+    from ..formulations.pool import decode_empty
+    from ..formulations.timespace import MOVE
+
+    x = np.zeros(g.n_arcs, dtype=np.int64)
+    order = np.argsort(g.tail, kind="stable")
+    ptr = np.searchsorted(g.tail[order], np.arange(g.n_nodes + 1))
+    trip_arc = {(int(g.home[a]), int(g.layer[a]), int(g.trip[a])): int(a) for a in np.flatnonzero(g.kind == TRIP)}
+    wrap = {int(g.home[a]): int(a) for a in np.flatnonzero(g.kind == WRAP)}
+    wait_next = {int(g.tail[a]): int(a) for a in np.flatnonzero(g.kind == WAIT)}
+
+    def move(v, empties, layer, bit):
+        """The arc out of ``v`` with exactly the legs ``empties``; changing layer with ``bit`` (0: staying)."""
+        best = None
+        for a in order[ptr[v]:ptr[v + 1]]:
+            if g.kind[a] not in (MOVE,):
+                continue
+            have = [(int(g.leg_from[a, q]), int(g.leg_to[a, q])) for q in range(2) if g.leg_from[a, q] >= 0]
+            m = int(g.maint[a])
+            if have != empties:
+                continue
+            if layer == 0 and (m & bit == 0 if bit else m != 0):
+                continue
+            if best is None or m == 0:
+                best = int(a)
+        return best
+
+    for start, legs, stops in rows:
+        start, legs = int(start), [int(c) for c in legs]
+        m1 = int(stops[0]) if np.ndim(stops) else int(stops)
+        if start not in wrap:
+            return None
+        arcs: list[int] = []
+        v, layer, k = int(g.head[wrap[start]]), 0, 0
+        while True:
+            empties = []
+            while k + len(empties) < len(legs) and legs[k + len(empties)] < 0:
+                empties.append(decode_empty(legs[k + len(empties)], n_stations))
+            change = layer == 0 and (m1 == k or (m1 == k + 1 and len(empties) > 0))
+            if k > 0 or empties or change:  # the start node without a stop or a leg: wait
+                a = move(v, empties, layer, (1 if m1 == k else 2) if change else 0)
+                if a is None:
+                    return None
+                arcs.append(a)
+                v = int(g.head[a])
+                layer = 1 if change else layer
+            k += len(empties)
+            if k >= len(legs):
+                break
+            a = trip_arc.get((start, layer, legs[k]))
+            if a is None:
+                return None
+            while v != int(g.tail[a]):  # wait for the departure
+                w = wait_next.get(v)
+                if w is None:
+                    return None
+                arcs.append(w)
+                v = int(g.head[w])
+            arcs.append(a)
+            v = int(g.head[a])
+            k += 1
+        while v != int(g.tail[wrap[start]]):  # wait home to the end of the period
+            w = wait_next.get(v)
+            if w is None:
+                return None
+            arcs.append(w)
+            v = int(g.head[w])
+        if layer != 1:
+            return None
+        arcs.append(wrap[start])
+        np.add.at(x, np.asarray(arcs, dtype=np.int64), 1)
+    return x
+
+
+def _solve_lp(lp, a, opts: FlowPlanOptions, time_limit: float):
+    r"""The LP by HiGHS's interior point (no crossover): ``(x, d, L, seconds)`` or ``(None, None, None, s)``.
+
+    ``L`` is the Lagrangian bound at the LP's row duals ``y`` (valid for every
+    ``y``, :func:`~rsbench.formulations.timespace._safe_bound`) and ``d = c -
+    A^T y`` the reduced costs at the same (clipped) duals, so that every
+    feasible integral flow has :math:`c^T x \ge L + \sum_{d_j > 0} d_j x_j`.
+    """
+    import highspy
+
+    from ..formulations.timespace import _safe_bound
+    from ._highs import new_highs
+
+    t0 = time.perf_counter()
+    h = new_highs()
+    h.setOptionValue("threads", int(opts.threads))
+    h.setOptionValue("solver", "ipm")
+    h.setOptionValue("run_crossover", "off")
+    h.setOptionValue("time_limit", max(float(time_limit), 0.01))
+    if h.passModel(lp) == highspy.HighsStatus.kError:
+        raise RuntimeError(f"flow_plan: HiGHS passModel failed ({lp.num_col_} arcs, {lp.num_row_} rows)")
+    h.run()
+    sol = h.getSolution()
+    if h.getModelStatus() != highspy.HighsModelStatus.kOptimal or not sol.dual_valid:
+        return None, None, None, time.perf_counter() - t0
+    lo, up = np.asarray(lp.row_lower_), np.asarray(lp.row_upper_)
+    y = np.asarray(sol.row_dual, dtype=np.float64).copy()
+    y[(y > 0) & ~np.isfinite(lo)] = 0.0  # the clipping of _safe_bound, so that d matches its bound
+    y[(y < 0) & ~np.isfinite(up)] = 0.0
+    cost = np.asarray(lp.col_cost_, dtype=np.float64)
+    L = _safe_bound(a, cost, np.asarray(lp.col_upper_), lo, up, y)
+    return np.asarray(sol.col_value), cost - a.T @ y, L, time.perf_counter() - t0
+
+
+def _solve_mip(lp, keep: np.ndarray, opts: FlowPlanOptions, seed: int, time_limit: float, start=None):
+    """HiGHS on ``lp`` with every column integer and those outside ``keep`` fixed at 0.
+
+    ``start``: a flow offered as the first incumbent. Returns ``(status,
+    x or None, dual bound, seconds)``; the dual bound is the restricted
+    MIP's own (valid for the whole model only when ``keep`` holds every
+    column that a better flow may use).
+    """
     import highspy
 
     from ._highs import new_highs
@@ -282,10 +433,20 @@ def _solve_mip(lp, opts: FlowPlanOptions, seed: int, time_limit: float):
     h.setOptionValue("time_limit", max(float(time_limit), 0.01))
     h.setOptionValue("mip_rel_gap", float(opts.mip_rel_gap))
     h.setOptionValue("mip_abs_gap", 1.0 - 1e-6)  # whole km: a gap below 1 km is closed
-    if h.passModel(lp) == highspy.HighsStatus.kError:
-        raise RuntimeError(f"flow_plan: HiGHS passModel failed ({lp.num_col_} arcs, {lp.num_row_} rows)")
+    upper = lp.col_upper_
+    lp.col_upper_ = np.where(keep, np.asarray(upper), 0.0)
+    try:
+        if h.passModel(lp) == highspy.HighsStatus.kError:
+            raise RuntimeError(f"flow_plan: HiGHS passModel failed ({lp.num_col_} arcs, {lp.num_row_} rows)")
+    finally:
+        lp.col_upper_ = upper
     n = lp.num_col_
     h.changeColsIntegrality(n, np.arange(n, dtype=np.int32), np.full(n, highspy.HighsVarType.kInteger))
+    if start is not None:
+        sol = highspy.HighsSolution()
+        sol.col_value = list(map(float, np.rint(start)))
+        sol.value_valid = True
+        h.setSolution(sol)
     h.run()
     status = h.getModelStatus()
     info = h.getInfo()
@@ -293,7 +454,70 @@ def _solve_mip(lp, opts: FlowPlanOptions, seed: int, time_limit: float):
     dual = float(info.mip_dual_bound)
     if status == highspy.HighsModelStatus.kOptimal and x is not None:
         dual = max(dual, float(info.objective_function_value) - (1.0 - 1e-6))  # closed by mip_abs_gap
+    if status == highspy.HighsModelStatus.kInfeasible:
+        dual = math.inf
     return h.modelStatusToString(status), x, dual, time.perf_counter() - t0
+
+
+def _mip_flow(lp, a, g, opts: FlowPlanOptions, seed: int, t0: float, log: list, x0=None):
+    """The integral flow and its bound: LP, a MIP over the LP's support, a MIP over the reduced-cost window.
+
+    1. The LP (:func:`_solve_lp`): the bound ``L`` and reduced costs ``d``.
+    2. A MIP over the arcs with LP flow above :data:`SUPPORT`, every
+       waiting, wrap and trip arc and the start flow's arcs: a flow of cost
+       ``U`` quickly.
+    3. A MIP over the arcs with ``d_j < U - L`` from that flow: a flow
+       cheaper than ``U`` uses no other arc (``c^T x >= L + d_j`` for each
+       arc it uses), so its dual bound ``b`` gives ``min(b, U)`` as a bound
+       on every flow. It runs only when the window is small
+       (:data:`WINDOW_SHARE`, :data:`WINDOW_SMALL`); otherwise step 2 has
+       the whole time and the bound is ``L``.
+
+    ``x0``: a flow (of the construction heuristic's plan) offered to both
+    MIPs as a start, its arcs added to the support; it is the result when
+    no MIP finds a flow. Without an LP solution (time), step 2 runs over
+    every arc. Returns ``(status, x or None, bound, mip seconds)``.
+    """
+    n_arcs = lp.num_col_
+    left = lambda: opts.time_limit - (time.perf_counter() - t0)  # noqa: E731
+    x_lp, d, L, s_lp = _solve_lp(lp, a, opts, left())
+    log.append({"phase": "lp", "seconds": round(time.perf_counter() - t0, 3), "bound": L})
+    if x_lp is None:
+        status, x, dual, s = _solve_mip(lp, np.ones(n_arcs, dtype=bool), opts, seed, left(), start=x0)
+        log.append({"phase": "mip-all", "seconds": round(time.perf_counter() - t0, 3), "status": status})
+        return status, (x0 if x is None else x), dual, s
+    keep = (x_lp > SUPPORT) | (g.kind == WAIT) | (g.kind == WRAP) | (g.kind == TRIP)
+    if x0 is not None:
+        keep |= x0 > 0
+
+    def small(u):  # whether the window MIP of a flow of cost u is worth its time
+        w = int((d < u - L + 1e-6 * max(1.0, abs(u))).sum())
+        return w <= WINDOW_SMALL or w <= WINDOW_SHARE * n_arcs
+
+    share = opts.support_share if x0 is None or small(float(np.dot(x0, g.cost))) else 1.0
+    status, x, dual, s1 = _solve_mip(lp, keep, opts, seed, share * left(), start=x0)
+    if x is None and x0 is not None:
+        x = x0.astype(np.float64)
+    log.append({"phase": "mip-support", "seconds": round(time.perf_counter() - t0, 3), "status": status,
+                "arcs": int(keep.sum()), "objective": None if x is None else float(np.dot(np.rint(x), g.cost))})
+    bound, s2 = L, 0.0
+    if x is None and left() > 0:  # the support has no integral flow: every arc
+        status, x, dual, s2 = _solve_mip(lp, np.ones(n_arcs, dtype=bool), opts, seed, left(), start=x0)
+        log.append({"phase": "mip-all", "seconds": round(time.perf_counter() - t0, 3), "status": status})
+        return status, x, max(L, dual), s1 + s2
+    if x is not None and left() > 0:
+        u = float(np.dot(np.rint(x), g.cost))
+        window = d < u - L + 1e-6 * max(1.0, abs(u))
+        if u - L >= 1.0 - 1e-6 and small(u):
+            status2, x2, dual2, s2 = _solve_mip(lp, window | (x > 0.5), opts, seed, left(), start=x)
+            log.append({"phase": "mip-window", "seconds": round(time.perf_counter() - t0, 3), "status": status2,
+                        "arcs": int(window.sum()), "dual": dual2})
+            if x2 is not None and float(np.dot(np.rint(x2), g.cost)) <= u:
+                x, u, status = x2, float(np.dot(np.rint(x2), g.cost)), status2
+            bound = max(L, min(dual2, u))
+        elif u - L < 1.0 - 1e-6:
+            bound = u
+    return status, x, bound, s1 + s2
 
 
 def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | None = None, **overrides):
@@ -335,9 +559,18 @@ def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | N
         raise TypeError(f"instance: expected an Instance, got {type(instance).__name__}")
     t0 = time.perf_counter()
     tt, params = instance.timetable, instance.params
-    lp, _, g = timespace_lp(instance, fleet=opts.fleet, fleet_row=opts.fleet_row, homes=True)
+    lp, a, g = timespace_lp(instance, fleet=opts.fleet, fleet_row=opts.fleet_row, homes=True)
     log = [{"phase": "build", "seconds": round(time.perf_counter() - t0, 3), "arcs": int(lp.num_col_)}]
-    status, x, dual, mip_s = _solve_mip(lp, opts, seed, opts.time_limit)
+    x0 = None
+    if opts.construct_share > 0:
+        from .construct import construct_plan
+
+        res = construct_plan(instance, seed=seed, time_limit=opts.construct_share * opts.time_limit)
+        met = opts.fleet is None or (res.trains == opts.fleet if opts.fleet_row == "eq" else res.trains <= opts.fleet)
+        x0 = plan_flow(g, res.rows, tt.network.n_stations) if res.complete and met else None
+        log.append({"phase": "construct", "seconds": round(time.perf_counter() - t0, 3), "empty_km": res.empty_km,
+                    "trains": res.trains, "start": x0 is not None})
+    status, x, dual, mip_s = _mip_flow(lp, a, g, opts, seed, t0, log, x0)
     bound = max(0, math.ceil(dual - 1e-6 * max(1.0, abs(dual)))) if math.isfinite(dual) else 0
     log.append({"phase": "mip", "seconds": round(time.perf_counter() - t0, 3), "status": status, "dual": dual})
     base = dict(status=status, bound=bound, arcs=int(lp.num_col_), rows=int(lp.num_row_), mip_seconds=mip_s,
