@@ -283,6 +283,16 @@ class ColgenOptions(Options):
         The root's bound probes search the segment from the transportation
         duals to the LP duals instead of the ray from 0
         (:meth:`BranchAndPrice.scaled_bound` with ``origin``).
+    flow : bool
+        Start from the plan of the time-space flow MIP
+        (:func:`~rsbench.solvers.flowplan.flow_plan`, after the
+        construction start and from its plan): its cycles join the master
+        as columns, its plan is an incumbent when it is better.
+    flow_share : float
+        Share of ``time_limit`` the flow MIP may spend.
+    flow_min_trips : int
+        The flow start runs only on instances of at least this many trips
+        (0: always).
     """
 
     time_limit: float = 60.0
@@ -316,6 +326,9 @@ class ColgenOptions(Options):
     transport_box: float = 20.0
     root_lp: str = "simplex"
     transport_probe: bool = True
+    flow: bool = False
+    flow_share: float = 0.3
+    flow_min_trips: int = 500
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="whole run")
@@ -342,6 +355,10 @@ class ColgenOptions(Options):
         optional_whole(self.fleet, "fleet", 1)
         one_of(self.fleet_row, "fleet_row", FLEET_ROWS)
         one_of(self.root_lp, "root_lp", ROOT_LPS)
+        if not isinstance(self.flow, bool):
+            raise ValueError(f"flow: expected True or False, got {self.flow!r}")
+        fraction(self.flow_share, "flow_share", lo_open=True)
+        whole(self.flow_min_trips, "flow_min_trips", 0)
 
     def objective_spec(self) -> Objective:
         """The :class:`~rsbench.formulations.objective.Objective` of these options."""
@@ -534,8 +551,20 @@ class BranchAndPrice:
             return
         t = self.elapsed()
         res = construct_plan(self.instance, seed=self.seed, time_limit=opt.construct_share * opt.time_limit)
+        ids = self.add_rows(res.rows)
+        better = self.offer(self.complete(ids), "construct")
+        self.log.append({"phase": "construct", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
+                         "columns": len(ids), "empty_km": res.empty_km, "trains": res.trains,
+                         "complete": res.complete, "improved": better})
+
+    def add_rows(self, rows) -> list:
+        """Validated cycles ``(start, leg codes, stops)`` into the store and the master; their store ids.
+
+        Each is stored with its canonical maintenance stops
+        (:func:`~rsbench.solvers.pricing.maintenance_stops`).
+        """
         cols = []
-        for start, legs, _ in res.rows:
+        for start, legs, _ in rows:
             stops = maintenance_stops(self.net, start, legs)
             if stops is None:  # pragma: no cover - the validator passed it; the two readings disagree
                 continue
@@ -544,10 +573,38 @@ class BranchAndPrice:
                                      stops if self.net.interval else ()))
         ids = self.store.add(cols)
         self.master.add(ids)
-        better = self.offer(self.complete(ids), "construct")
-        self.log.append({"phase": "construct", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
-                         "columns": len(cols), "empty_km": res.empty_km, "trains": res.trains,
-                         "complete": res.complete, "improved": better})
+        return ids
+
+    def flow_start(self) -> None:
+        """The time-space flow MIP's cycles as columns, and its plan (completed) as an incumbent.
+
+        Runs :func:`~rsbench.solvers.flowplan.flow_plan` for ``flow_share *
+        time_limit`` seconds (with ``flow``, on at least ``flow_min_trips``
+        trips), with the fleet row of the run and from the incumbent's
+        cycles (the construction start's, where it ran); every plan it
+        returns passed the validator. Its bound is logged, not used.
+        """
+        from .flowplan import flow_plan
+
+        opt = self.options
+        if not opt.flow or self.n < opt.flow_min_trips or self.left() <= 0:
+            return
+        t = self.elapsed()
+        start = None
+        if self.incumbent is not None:
+            cols = [self.store.columns[int(j)] for j in self.incumbent]
+            start = [(c.start, c.legs, c.stops) for c in cols]
+        plan, info = flow_plan(self.instance, seed=self.seed, start=start, threads=1,
+                               time_limit=min(opt.flow_share * opt.time_limit, max(self.left(), 0.01)),
+                               fleet=opt.fleet, fleet_row=opt.fleet_row)
+        better = False
+        ids: list = []
+        if plan is not None:
+            ids = self.add_rows(info.cycles)
+            better = self.offer(self.complete(ids), "flow")
+        self.log.append({"phase": "flow", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
+                         "columns": len(ids), "empty_km": info.empty_km, "trains": info.trains,
+                         "bound": info.bound, "status": info.status, "improved": better})
 
     def complete(self, chosen, timed: bool = True) -> np.ndarray | None:
         """Complete disjoint columns ``chosen`` (store ids) to a plan.
@@ -1312,6 +1369,7 @@ def solve_colgen(instance: Instance, opts: ColgenOptions, seed: int = 0, store: 
     bp.offer(start, "start")
     if store is None:  # a warm start (the fleet frontier's later points) has its columns already
         bp.construct_start()
+        bp.flow_start()
     bp.search()
     return _result(bp, instance, wall0, cpu0), bp
 

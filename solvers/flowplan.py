@@ -147,6 +147,11 @@ class FlowPlanInfo:
         The whole call; the MIP alone.
     arcs, rows : int
         Size of the MIP.
+    log : list of dict
+        The phases with their seconds.
+    cycles : list
+        The plan's cycles as ``(start, leg codes, maintenance stops)``
+        (pool leg codes, :func:`~rsbench.formulations.pool.encode_empty`).
     """
 
     status: str
@@ -166,6 +171,7 @@ class FlowPlanInfo:
     arcs: int
     rows: int
     log: list = field(default_factory=list, repr=False)
+    cycles: list = field(default_factory=list, repr=False)
 
 
 def _path_km(g, tkm: np.ndarray, arcs: list[int]) -> int:
@@ -380,6 +386,24 @@ def plan_flow(g, rows, n_stations: int) -> np.ndarray | None:
     return x
 
 
+def _run(h) -> None:
+    """``h.run()`` with its own ``threads``.
+
+    HiGHS keeps one task scheduler per process, sized at its first run; a
+    different thread count later fails the run ("Not Set") unless it is
+    reset (as :mod:`rsbench.solvers.ilp` does). It is reset again after the
+    run, so that the caller's next HiGHS (column generation's master, with
+    its default threads) starts its own.
+    """
+    import highspy
+
+    highspy.Highs.resetGlobalScheduler(True)
+    try:
+        h.run()
+    finally:
+        highspy.Highs.resetGlobalScheduler(True)
+
+
 def _solve_lp(lp, a, opts: FlowPlanOptions, time_limit: float):
     r"""The LP by HiGHS's interior point (no crossover): ``(x, d, L, seconds)`` or ``(None, None, None, s)``.
 
@@ -401,7 +425,7 @@ def _solve_lp(lp, a, opts: FlowPlanOptions, time_limit: float):
     h.setOptionValue("time_limit", max(float(time_limit), 0.01))
     if h.passModel(lp) == highspy.HighsStatus.kError:
         raise RuntimeError(f"flow_plan: HiGHS passModel failed ({lp.num_col_} arcs, {lp.num_row_} rows)")
-    h.run()
+    _run(h)
     sol = h.getSolution()
     if h.getModelStatus() != highspy.HighsModelStatus.kOptimal or not sol.dual_valid:
         return None, None, None, time.perf_counter() - t0
@@ -447,7 +471,7 @@ def _solve_mip(lp, keep: np.ndarray, opts: FlowPlanOptions, seed: int, time_limi
         sol.col_value = list(map(float, np.rint(start)))
         sol.value_valid = True
         h.setSolution(sol)
-    h.run()
+    _run(h)
     status = h.getModelStatus()
     info = h.getInfo()
     x = np.asarray(h.getSolution().col_value) if info.primal_solution_status == 2 else None
@@ -471,7 +495,9 @@ def _mip_flow(lp, a, g, opts: FlowPlanOptions, seed: int, t0: float, log: list, 
        arc it uses), so its dual bound ``b`` gives ``min(b, U)`` as a bound
        on every flow. It runs only when the window is small
        (:data:`WINDOW_SHARE`, :data:`WINDOW_SMALL`); otherwise step 2 has
-       the whole time and the bound is ``L``.
+       the whole time, and while a MIP finishes its neighbourhood before
+       the time limit, the next one doubles it with the arcs of least
+       reduced cost (the bound stays ``L``), until the window is small.
 
     ``x0``: a flow (of the construction heuristic's plan) offered to both
     MIPs as a start, its arcs added to the support; it is the result when
@@ -505,22 +531,39 @@ def _mip_flow(lp, a, g, opts: FlowPlanOptions, seed: int, t0: float, log: list, 
         status, x, dual, s2 = _solve_mip(lp, np.ones(n_arcs, dtype=bool), opts, seed, left(), start=x0)
         log.append({"phase": "mip-all", "seconds": round(time.perf_counter() - t0, 3), "status": status})
         return status, x, max(L, dual), s1 + s2
-    if x is not None and left() > 0:
-        u = float(np.dot(np.rint(x), g.cost))
+    cost = lambda y: float(np.dot(np.rint(y), g.cost))  # noqa: E731
+    while x is not None and left() > 0:
+        u = cost(x)
+        if u - L < 1.0 - 1e-6:  # the flow is within a km of the LP bound
+            bound = u
+            break
         window = d < u - L + 1e-6 * max(1.0, abs(u))
-        if u - L >= 1.0 - 1e-6 and small(u):
-            status2, x2, dual2, s2 = _solve_mip(lp, window | (x > 0.5), opts, seed, left(), start=x)
+        if small(u):
+            status2, x2, dual2, s = _solve_mip(lp, window | (x > 0.5), opts, seed, left(), start=x)
+            s2 += s
             log.append({"phase": "mip-window", "seconds": round(time.perf_counter() - t0, 3), "status": status2,
                         "arcs": int(window.sum()), "dual": dual2})
-            if x2 is not None and float(np.dot(np.rint(x2), g.cost)) <= u:
-                x, u, status = x2, float(np.dot(np.rint(x2), g.cost)), status2
-            bound = max(L, min(dual2, u))
-        elif u - L < 1.0 - 1e-6:
-            bound = u
+            if x2 is not None and cost(x2) <= u:
+                x, status = x2, status2
+            bound = max(L, min(dual2, cost(x)))
+            break
+        # the window is too large to prove: a neighbourhood twice as large, the arcs of least reduced cost
+        target = min(2 * int(keep.sum()), n_arcs - 1)
+        grown = keep | (d <= np.partition(d, target)[target]) | (x > 0.5)
+        if grown.sum() <= keep.sum() or not status.startswith("Optimal"):
+            break  # nothing to add, or the last MIP did not finish its neighbourhood
+        keep = grown
+        status, x2, _, s = _solve_mip(lp, keep, opts, seed, left(), start=x)
+        s2 += s
+        log.append({"phase": "mip-grown", "seconds": round(time.perf_counter() - t0, 3), "status": status,
+                    "arcs": int(keep.sum()), "objective": None if x2 is None else cost(x2)})
+        if x2 is not None and cost(x2) <= u:
+            x = x2
     return status, x, bound, s1 + s2
 
 
-def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | None = None, **overrides):
+def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | None = None, start=None,
+              **overrides):
     """A complete plan from an integral flow of the homes time-space model (see the module docstring).
 
     Parameters
@@ -531,6 +574,10 @@ def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | N
         HiGHS ``random_seed`` of the MIP; the same seed gives the same plan
         whenever the time limit does not bind.
     options : FlowPlanOptions, optional
+    start : list, optional
+        A complete plan's cycles as ``(start, leg codes, maintenance
+        stops)`` to start the MIPs from, instead of the construction
+        heuristic's.
     **overrides
         Fields of :class:`FlowPlanOptions` (``time_limit``, ``threads``,
         ``fleet``, ...; an unknown name raises ValueError listing the valid ones).
@@ -562,7 +609,10 @@ def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | N
     lp, a, g = timespace_lp(instance, fleet=opts.fleet, fleet_row=opts.fleet_row, homes=True)
     log = [{"phase": "build", "seconds": round(time.perf_counter() - t0, 3), "arcs": int(lp.num_col_)}]
     x0 = None
-    if opts.construct_share > 0:
+    if start is not None:
+        x0 = plan_flow(g, list(start), tt.network.n_stations)
+        log.append({"phase": "start", "seconds": round(time.perf_counter() - t0, 3), "start": x0 is not None})
+    elif opts.construct_share > 0:
         from .construct import construct_plan
 
         res = construct_plan(instance, seed=seed, time_limit=opts.construct_share * opts.time_limit)
@@ -599,7 +649,8 @@ def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | N
     met = opts.fleet is None or (t == opts.fleet if opts.fleet_row == "eq" else t <= opts.fleet)
     gap = 0.0 if e <= bound else (e - bound) / e
     return plan, FlowPlanInfo(flow_km=flow_km, empty_km=e, trains=t, gap=gap, fleet_met=met, paths=len(paths),
-                              repaired=repaired, added=added, seconds=time.perf_counter() - t0, **counts, **base)
+                              repaired=repaired, added=added, seconds=time.perf_counter() - t0, cycles=rows,
+                              **counts, **base)
 
 
 def _repair(instance: Instance, rows: list) -> tuple[list, int, int]:

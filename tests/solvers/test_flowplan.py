@@ -143,3 +143,17 @@ def test_options_are_checked():
         flow_plan(inst, time_limt=3)
     with pytest.raises(ValueError, match="fleet_row"):
         FlowPlanOptions(fleet_row="ge")
+
+
+def test_colgen_flow_start_is_an_incumbent_and_columns():
+    from rsbench.solvers.colgen import run_colgen
+
+    inst = generate_sized(60, 5, seed=4, days=2)
+    base = run_colgen(inst, time_limit=30, threads=1)
+    res = run_colgen(inst, time_limit=30, threads=1, flow=True, flow_min_trips=0)  # HiGHS ran before: threads reset
+    flow = [e for e in res.raw["log"] if e.get("phase") == "flow"]
+    assert len(flow) == 1 and flow[0]["status"] == "Optimal" and flow[0]["columns"] > 0
+    assert flow[0]["empty_km"] == base.objective  # the flow MIP proves the optimum here
+    assert res.status == base.status and res.objective == base.objective
+    rep = validate(res.plan, inst.timetable, inst.params)
+    assert rep.complete and rep.empty_km == res.objective
