@@ -9,10 +9,15 @@ cycle's own km limit (rule ``"once"``: the LP has only the aggregate row
 :math:`\sum_i km_i + \sum_a e_a x_a \le l_{max} \sum_s x_{wrap(s)}`; rule
 ``"interval"``: none) and the turnaround. This module
 
-1. solves the homes model as a MIP with HiGHS (integer arc flows, trip arcs
-   binary), time-limited and seeded (``random_seed``); its dual bound is a
-   valid lower bound on the empty km of every complete plan (with
-   ``fleet``: of every plan with that many trains);
+1. solves the homes model's LP (HiGHS interior point; its Lagrangian
+   bound ``L`` is valid at any duals) and then MIPs over parts of it
+   (integer arc flows, trip arcs binary; time-limited, seeded with
+   ``random_seed``): over the LP's support plus the arcs of a start plan's
+   flow (the construction heuristic's, :func:`plan_flow`), and over the
+   arcs whose reduced cost is below the gap, whose dual bound is then valid
+   for the whole model (:func:`_mip_flow`); the bound holds for the empty
+   km of every complete plan (with ``fleet``: of every plan with that many
+   trains);
 2. decomposes each commodity's integral circulation into paths, one per
    unit of its wrap arc (the network without wrap arcs is acyclic: every
    arc goes forward in time or from layer 0 to layer 1), and re-pairs the
@@ -90,6 +95,10 @@ class FlowPlanOptions(Options):
         HiGHS ``mip_rel_gap``: the MIP stops at this relative gap (0: proves
         the flow optimum; the objective is whole km, so an absolute gap
         below 1 is set too).
+    lp_share : float
+        Share of the time left after the construction that the LP may
+        spend; stopped there, its duals still give a valid bound (the
+        Lagrangian bound at any duals) and its flow the MIP's support.
     support_share : float
         Share of the time left after the LP that the MIP over the LP's
         support may spend (:func:`_mip_flow`, step 2).
@@ -106,6 +115,7 @@ class FlowPlanOptions(Options):
     fleet_row: str = "eq"
     mip_rel_gap: float = 0.0
     support_share: float = 0.5
+    lp_share: float = 0.7
     construct_share: float = 0.1
 
     def __post_init__(self):
@@ -115,6 +125,7 @@ class FlowPlanOptions(Options):
         one_of(self.fleet_row, "fleet_row", FLEET_ROWS)
         fraction(self.mip_rel_gap, "mip_rel_gap")
         fraction(self.support_share, "support_share", lo_open=True, hi_open=False)
+        fraction(self.lp_share, "lp_share", lo_open=True, hi_open=False)
         fraction(self.construct_share, "construct_share")
 
 
@@ -427,7 +438,9 @@ def _solve_lp(lp, a, opts: FlowPlanOptions, time_limit: float):
         raise RuntimeError(f"flow_plan: HiGHS passModel failed ({lp.num_col_} arcs, {lp.num_row_} rows)")
     _run(h)
     sol = h.getSolution()
-    if h.getModelStatus() != highspy.HighsModelStatus.kOptimal or not sol.dual_valid:
+    status = h.getModelStatus()
+    # stopped by the time limit, the interior point's duals still give a valid (weaker) bound and a guide
+    if status not in (highspy.HighsModelStatus.kOptimal, highspy.HighsModelStatus.kTimeLimit) or not sol.dual_valid:
         return None, None, None, time.perf_counter() - t0
     lo, up = np.asarray(lp.row_lower_), np.asarray(lp.row_upper_)
     y = np.asarray(sol.row_dual, dtype=np.float64).copy()
@@ -506,7 +519,7 @@ def _mip_flow(lp, a, g, opts: FlowPlanOptions, seed: int, t0: float, log: list, 
     """
     n_arcs = lp.num_col_
     left = lambda: opts.time_limit - (time.perf_counter() - t0)  # noqa: E731
-    x_lp, d, L, s_lp = _solve_lp(lp, a, opts, left())
+    x_lp, d, L, s_lp = _solve_lp(lp, a, opts, opts.lp_share * left())
     log.append({"phase": "lp", "seconds": round(time.perf_counter() - t0, 3), "bound": L})
     if x_lp is None:
         status, x, dual, s = _solve_mip(lp, np.ones(n_arcs, dtype=bool), opts, seed, left(), start=x0)
@@ -527,10 +540,17 @@ def _mip_flow(lp, a, g, opts: FlowPlanOptions, seed: int, t0: float, log: list, 
     log.append({"phase": "mip-support", "seconds": round(time.perf_counter() - t0, 3), "status": status,
                 "arcs": int(keep.sum()), "objective": None if x is None else float(np.dot(np.rint(x), g.cost))})
     bound, s2 = L, 0.0
-    if x is None and left() > 0:  # the support has no integral flow: every arc
-        status, x, dual, s2 = _solve_mip(lp, np.ones(n_arcs, dtype=bool), opts, seed, left(), start=x0)
-        log.append({"phase": "mip-all", "seconds": round(time.perf_counter() - t0, 3), "status": status})
-        return status, x, max(L, dual), s1 + s2
+    while x is None and left() > 0:  # the support has no integral flow: twice the arcs, by reduced cost
+        target = min(2 * int(keep.sum()), n_arcs - 1)
+        keep = keep | (d <= np.partition(d, target)[target]) if target < n_arcs - 1 else np.ones(n_arcs, dtype=bool)
+        status, x, dual, s = _solve_mip(lp, keep, opts, seed, left(), start=x0)
+        s2 += s
+        log.append({"phase": "mip-grown", "seconds": round(time.perf_counter() - t0, 3), "status": status,
+                    "arcs": int(keep.sum())})
+        if keep.all():
+            return status, x, max(L, dual), s1 + s2
+        if x is None and not status.startswith("Infeasible"):
+            return status, x, L, s1 + s2  # stopped by the time limit inside a neighbourhood
     cost = lambda y: float(np.dot(np.rint(y), g.cost))  # noqa: E731
     while x is not None and left() > 0:
         u = cost(x)
