@@ -69,6 +69,8 @@ from .options import Options, make_options
 __all__ = ["FlowPlanOptions", "FlowPlanInfo", "flow_plan", "decompose_flow", "path_cycle", "plan_flow"]
 
 FLEET_ROWS = ("eq", "le")
+#: decompositions of a flow at most, while a path stays above l_max (:func:`decompose_flow`)
+DECOMPOSE_TRIES = 50
 #: LP flow above which an arc joins the support MIP
 SUPPORT = 0.05
 #: the reduced-cost window MIP runs only over at most this share of the arcs (or below :data:`WINDOW_SMALL` arcs)
@@ -192,7 +194,8 @@ def _path_km(g, tkm: np.ndarray, arcs: list[int]) -> int:
     return int(g.cost[a].sum() + tkm[t[t >= 0]].sum())
 
 
-def decompose_flow(g, x: np.ndarray, tkm: np.ndarray, l_max: int | None) -> tuple[list[list[int]], dict]:
+def decompose_flow(g, x: np.ndarray, tkm: np.ndarray, l_max: int | None, *, seed: int | None = None,
+                   tries: int = 1) -> tuple[list[list[int]], dict]:
     """Paths (arc lists, each from a wrap arc's head to its tail) of the integral flow ``x`` on ``g``.
 
     Each unit of a wrap arc's flow becomes one path: from the wrap arc's
@@ -201,9 +204,26 @@ def decompose_flow(g, x: np.ndarray, tkm: np.ndarray, l_max: int | None) -> tupl
     make every walk end there and use every unit exactly once. With
     ``l_max`` (rule ``"once"``), tail exchanges at shared station nodes then
     lower the total excess over ``l_max`` (module docstring, step 2), best
-    exchange first, until none lowers it. Returns the paths (wrap arcs not
-    included) and counts ``{"over_limit", "exchanges"}``.
+    exchange first, until none lowers it. While some path stays above
+    ``l_max``, up to ``tries - 1`` more decompositions follow the out-arcs
+    in a seeded random order (``seed``); the one of least excess is kept.
+    Returns the paths (wrap arcs not included) and counts
+    ``{"over_limit", "exchanges", "excess", "tries"}``.
     """
+    best = None
+    rng = np.random.default_rng(seed)
+    for r in range(max(1, int(tries))):
+        paths, counts = _decompose(g, x, tkm, l_max, rng if r > 0 else None)
+        counts["tries"] = r + 1
+        if best is None or counts["excess"] < best[1]["excess"]:
+            best = (paths, counts)
+        if l_max is None or best[1]["excess"] == 0:
+            break
+    return best
+
+
+def _decompose(g, x, tkm, l_max, rng):
+    """One decomposition of :func:`decompose_flow` (out-arcs in index order, or shuffled by ``rng``)."""
     x = np.rint(np.asarray(x, dtype=np.float64)).astype(np.int64)
     use = np.flatnonzero(x > 0)
     left = {int(a): int(x[a]) for a in use}
@@ -212,6 +232,10 @@ def decompose_flow(g, x: np.ndarray, tkm: np.ndarray, l_max: int | None) -> tupl
     for a in order:
         if g.kind[a] != WRAP:
             out.setdefault(int(g.tail[a]), []).append(int(a))
+    if rng is not None:
+        for v in sorted(out):
+            if len(out[v]) > 1:
+                out[v] = [out[v][i] for i in rng.permutation(len(out[v]))]
     paths: list[list[int]] = []
     for w in use[g.kind[use] == WRAP]:
         w = int(w)
@@ -228,10 +252,11 @@ def decompose_flow(g, x: np.ndarray, tkm: np.ndarray, l_max: int | None) -> tupl
                 arcs.append(a)
                 v = int(g.head[a])
             paths.append(arcs)
-    counts = {"over_limit": 0, "exchanges": 0}
+    counts = {"over_limit": 0, "exchanges": 0, "excess": 0}
     if l_max is not None:
         counts["over_limit"] = sum(_path_km(g, tkm, p) > l_max for p in paths)
         counts["exchanges"] = _exchange_tails(g, tkm, paths, int(l_max))
+        counts["excess"] = sum(max(0, _path_km(g, tkm, p) - int(l_max)) for p in paths)
     return paths, counts
 
 
@@ -652,25 +677,31 @@ def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | N
     tkm = np.asarray(tt.km, dtype=np.int64)
     flow_km = int(round(float(np.dot(np.rint(x), g.cost))))
     once = params.maintenance_rule == "once"
-    paths, counts = decompose_flow(g, x, tkm, int(params.l_max_km) if once else None)
+    paths, counts = decompose_flow(g, x, tkm, int(params.l_max_km) if once else None, seed=seed,
+                                   tries=DECOMPOSE_TRIES)
     # a path without a trip (a train maintained at home and standing; only a fleet row makes one) is no cycle
     rows = [r for r in (path_cycle(g, p, tt.network.n_stations) for p in paths) if any(c >= 0 for c in r[1])]
     log.append({"phase": "decompose", "seconds": round(time.perf_counter() - t0, 3), "paths": len(paths), **counts})
     rows, repaired, added = _repair(instance, rows)
     log.append({"phase": "repair", "seconds": round(time.perf_counter() - t0, 3), "repaired": repaired,
                 "added": added, "cycles": len(rows)})
+    if opts.fleet is not None and opts.fleet_row == "eq" and len(rows) < opts.fleet:
+        rows, split = _split_at_home(instance, rows, opts.fleet)
+        log.append({"phase": "split", "seconds": round(time.perf_counter() - t0, 3), "split": split,
+                    "cycles": len(rows)})
     plan = CyclePool.from_cycles(tt, 2, rows).to_plan(range(len(rows))) if rows else None
     rep = validate(plan, tt, params) if plan is not None else None
     if rep is None or not rep.complete:
         return None, FlowPlanInfo(flow_km=flow_km, empty_km=None, trains=None, gap=None, fleet_met=False,
                                   paths=len(paths), repaired=repaired, added=added,
-                                  seconds=time.perf_counter() - t0, **counts, **base)
+                                  seconds=time.perf_counter() - t0, over_limit=counts["over_limit"],
+                                  exchanges=counts["exchanges"], **base)
     e, t = int(rep.empty_km), int(rep.trains)
     met = opts.fleet is None or (t == opts.fleet if opts.fleet_row == "eq" else t <= opts.fleet)
     gap = 0.0 if e <= bound else (e - bound) / e
     return plan, FlowPlanInfo(flow_km=flow_km, empty_km=e, trains=t, gap=gap, fleet_met=met, paths=len(paths),
                               repaired=repaired, added=added, seconds=time.perf_counter() - t0, cycles=rows,
-                              **counts, **base)
+                              over_limit=counts["over_limit"], exchanges=counts["exchanges"], **base)
 
 
 def _repair(instance: Instance, rows: list) -> tuple[list, int, int]:
@@ -705,6 +736,58 @@ def _repair(instance: Instance, rows: list) -> tuple[list, int, int]:
     missing = int((~covered).sum())
     out, _ = _checked(instance, good, [])
     return out, n_bad, missing
+
+
+def _split_at_home(instance: Instance, rows: list, want: int) -> tuple[list, int]:
+    """Cycles split where a train stands at its home, until there are ``want`` (no empty km added).
+
+    A cycle from ``s`` that arrives at ``s`` by its ``k``-th leg, a trip,
+    and leaves ``s`` by its next one is two cycles from ``s``: the legs
+    before (the train then stands at home to the end of the period) and the
+    legs after (it stands at home from minute 0). Both keep every leg, so
+    the empty km stay; a split is taken only when both halves have
+    maintenance stops (:func:`~rsbench.solvers.pricing.maintenance_stops`)
+    and the validator passes them. Returns the cycles and the splits made
+    (none without a pricing network).
+    """
+    from ..formulations.pool import decode_empty
+    from ..formulations.validate import validate
+    from .pricing import PricingNetwork, check_maintenance_rule, maintenance_stops
+
+    try:
+        check_maintenance_rule(instance.params)
+    except ValueError:
+        return rows, 0
+    tt = instance.timetable
+    net = PricingNetwork.from_instance(instance)
+    k_st = tt.network.n_stations
+    org, dst = np.asarray(tt.origin), np.asarray(tt.destination)
+    end = lambda c: int(dst[c]) if c >= 0 else decode_empty(c, k_st)[1]  # noqa: E731
+    begin = lambda c: int(org[c]) if c >= 0 else decode_empty(c, k_st)[0]  # noqa: E731
+    rows = list(rows)
+    done = 0
+    z = 0
+    while len(rows) < want and z < len(rows):
+        start, legs, _ = rows[z]
+        found = False
+        for k in range(1, len(legs)):
+            if legs[k - 1] < 0 or legs[k] < 0 or end(legs[k - 1]) != start or begin(legs[k]) != start:
+                continue
+            a, b = tuple(legs[:k]), tuple(legs[k:])
+            sa, sb = maintenance_stops(net, start, a), maintenance_stops(net, start, b)
+            if sa is None or sb is None:
+                continue
+            halves = [(start, a, tuple(sa)), (start, b, tuple(sb))]
+            rep = validate(CyclePool.from_cycles(tt, 2, halves).to_plan(range(2)), tt, instance.params)
+            if rep.cycle_errors:
+                continue
+            rows[z:z + 1] = halves
+            done += 1
+            found = True
+            break
+        if not found:
+            z += 1
+    return rows, done
 
 
 def _restop(instance: Instance, rows: list, good: list) -> list:
