@@ -483,7 +483,7 @@ def timespace_bound(instance, *, fleet: int | None = None, fleet_row: str = "eq"
     """
     import highspy
 
-    from ..solvers._highs import new_highs
+    from ..solvers._highs import new_highs, run_highs
 
     t0 = time.perf_counter()
     lp, a, g = timespace_lp(instance, fleet=fleet, fleet_row=fleet_row, km_row=km_row, homes=homes, network=network)
@@ -500,7 +500,7 @@ def timespace_bound(instance, *, fleet: int | None = None, fleet_row: str = "eq"
         h.setOptionValue("time_limit", max(float(time_limit), 0.01))
     if h.passModel(lp) == highspy.HighsStatus.kError:
         raise RuntimeError(f"timespace_bound: HiGHS passModel failed ({n_arcs} arcs, {r} rows)")
-    h.run()
+    run_highs(h)  # threads=1 after a HiGHS with other threads in the process ran "Not Set"
     status = h.getModelStatus()
     secs = time.perf_counter() - t0
     sol = h.getSolution()

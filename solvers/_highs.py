@@ -5,7 +5,7 @@ from __future__ import annotations
 import contextlib
 import os
 
-__all__ = ["new_highs"]
+__all__ = ["new_highs", "run_highs"]
 
 
 _BANNER_DONE = False  # the first Highs of this process has been made (and its banner printed)
@@ -31,6 +31,24 @@ def new_highs():
         _BANNER_DONE = True
     h.setOptionValue("output_flag", False)
     return h
+
+
+def run_highs(h) -> None:
+    """``h.run()`` with ``h``'s own ``threads`` option honoured.
+
+    HiGHS keeps one task scheduler per process, sized at its first run; a
+    run whose ``threads`` differs from it fails ("Not Set") unless the
+    scheduler is reset first (as :mod:`rsbench.solvers.ilp` does). It is
+    reset again after the run, so that the next HiGHS of the process (for
+    example column generation's master, with default threads) starts its own.
+    """
+    import highspy
+
+    highspy.Highs.resetGlobalScheduler(True)
+    try:
+        h.run()
+    finally:
+        highspy.Highs.resetGlobalScheduler(True)
 
 
 @contextlib.contextmanager

@@ -422,24 +422,6 @@ def plan_flow(g, rows, n_stations: int) -> np.ndarray | None:
     return x
 
 
-def _run(h) -> None:
-    """``h.run()`` with its own ``threads``.
-
-    HiGHS keeps one task scheduler per process, sized at its first run; a
-    different thread count later fails the run ("Not Set") unless it is
-    reset (as :mod:`rsbench.solvers.ilp` does). It is reset again after the
-    run, so that the caller's next HiGHS (column generation's master, with
-    its default threads) starts its own.
-    """
-    import highspy
-
-    highspy.Highs.resetGlobalScheduler(True)
-    try:
-        h.run()
-    finally:
-        highspy.Highs.resetGlobalScheduler(True)
-
-
 def _solve_lp(lp, a, opts: FlowPlanOptions, time_limit: float):
     r"""The LP by HiGHS's interior point (no crossover): ``(x, d, L, seconds)`` or ``(None, None, None, s)``.
 
@@ -451,7 +433,7 @@ def _solve_lp(lp, a, opts: FlowPlanOptions, time_limit: float):
     import highspy
 
     from ..formulations.timespace import _safe_bound
-    from ._highs import new_highs
+    from ._highs import new_highs, run_highs
 
     t0 = time.perf_counter()
     h = new_highs()
@@ -461,11 +443,15 @@ def _solve_lp(lp, a, opts: FlowPlanOptions, time_limit: float):
     h.setOptionValue("time_limit", max(float(time_limit), 0.01))
     if h.passModel(lp) == highspy.HighsStatus.kError:
         raise RuntimeError(f"flow_plan: HiGHS passModel failed ({lp.num_col_} arcs, {lp.num_row_} rows)")
-    _run(h)
+    run_highs(h)
     sol = h.getSolution()
     status = h.getModelStatus()
-    # stopped by the time limit, the interior point's duals still give a valid (weaker) bound and a guide
-    if status not in (highspy.HighsModelStatus.kOptimal, highspy.HighsModelStatus.kTimeLimit) or not sol.dual_valid:
+    # stopped by the time limit, the interior point's last duals still give a valid (weaker) bound and a
+    # guide: the Lagrangian bound holds at any duals, whether HiGHS calls them valid or not
+    ok = status == highspy.HighsModelStatus.kOptimal and sol.dual_valid
+    late = status == highspy.HighsModelStatus.kTimeLimit and len(sol.row_dual) == lp.num_row_ \
+        and len(sol.col_value) == lp.num_col_
+    if not (ok or late):
         return None, None, None, time.perf_counter() - t0
     lo, up = np.asarray(lp.row_lower_), np.asarray(lp.row_upper_)
     y = np.asarray(sol.row_dual, dtype=np.float64).copy()
@@ -473,6 +459,8 @@ def _solve_lp(lp, a, opts: FlowPlanOptions, time_limit: float):
     y[(y < 0) & ~np.isfinite(up)] = 0.0
     cost = np.asarray(lp.col_cost_, dtype=np.float64)
     L = _safe_bound(a, cost, np.asarray(lp.col_upper_), lo, up, y)
+    if not math.isfinite(L):
+        return None, None, None, time.perf_counter() - t0
     return np.asarray(sol.col_value), cost - a.T @ y, L, time.perf_counter() - t0
 
 
@@ -486,7 +474,7 @@ def _solve_mip(lp, keep: np.ndarray, opts: FlowPlanOptions, seed: int, time_limi
     """
     import highspy
 
-    from ._highs import new_highs
+    from ._highs import new_highs, run_highs
 
     t0 = time.perf_counter()
     h = new_highs()
@@ -509,7 +497,7 @@ def _solve_mip(lp, keep: np.ndarray, opts: FlowPlanOptions, seed: int, time_limi
         sol.col_value = list(map(float, np.rint(start)))
         sol.value_valid = True
         h.setSolution(sol)
-    _run(h)
+    run_highs(h)
     status = h.getModelStatus()
     info = h.getInfo()
     x = np.asarray(h.getSolution().col_value) if info.primal_solution_status == 2 else None
