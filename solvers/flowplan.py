@@ -1,0 +1,807 @@
+r"""Near-optimal complete plans from the time-space model: an integral flow, decomposed into cycles.
+
+:mod:`rsbench.formulations.timespace` states every complete plan as a flow
+in a two-layer time-space network with one copy per home station
+(``homes=True``). In that model every path of commodity ``s`` from ``(s, 0,
+layer 0)`` to ``(s, P, layer 1)`` is a cycle from ``s`` with its
+maintenance stop, except for two rules the network does not see: the
+cycle's own km limit (rule ``"once"``: the LP has only the aggregate row
+:math:`\sum_i km_i + \sum_a e_a x_a \le l_{max} \sum_s x_{wrap(s)}`; rule
+``"interval"``: none) and the turnaround. This module
+
+1. solves the homes model's LP (HiGHS interior point; its Lagrangian
+   bound ``L`` is valid at any duals) and then MIPs over parts of it
+   (integer arc flows, trip arcs binary; time-limited, seeded with
+   ``random_seed``): over the LP's support plus the arcs of a start plan's
+   flow (the construction heuristic's, :func:`plan_flow`), and over the
+   arcs whose reduced cost is below the gap, whose dual bound is then valid
+   for the whole model (:func:`_mip_flow`); the bound holds for the empty
+   km of every complete plan (with ``fleet``: of every plan with that many
+   trains);
+2. decomposes each commodity's integral circulation into paths, one per
+   unit of its wrap arc (the network without wrap arcs is acyclic: every
+   arc goes forward in time or from layer 0 to layer 1), and re-pairs the
+   paths at shared station nodes to meet each cycle's ``l_max``: at a node
+   ``v`` that paths ``p`` and ``q`` of one commodity both pass, exchanging
+   their tails keeps both time-valid (both are at ``v`` at ``v``'s time and
+   layer), so a tail exchange is taken when it lowers the total excess
+   :math:`\sum_p \max(0, km_p - l_{max})`;
+3. reads each path as a cycle: its start is the home ``s``, its legs the
+   trips of its :data:`~rsbench.formulations.timespace.TRIP` arcs and the
+   empty legs of its arcs' metadata, its maintenance stops where the arcs'
+   ``maint`` bits put them;
+4. repairs what the validator still rejects: the trips of such a cycle are
+   re-split into cycles by the construction heuristic's exact DP
+   (:func:`~rsbench.solvers.construct.split_chain`, least ``(N+1) E + T``),
+   and trips still uncovered go to single-trip or priced cycles
+   (:func:`~rsbench.solvers.construct.price_cover`), so the plan is complete
+   whenever the instance is serviceable.
+
+Every plan returned has passed :func:`rsbench.formulations.validate.validate`.
+When nothing was repaired the plan's empty km is the MIP flow's cost; a
+repair may add empty km and trains (then a plan asked for ``fleet`` trains
+may have more: ``info.fleet_met`` says so).
+
+The network has one path that is no cycle: a train maintained at a
+maintenance station at stop 0 that stands there to the end of the period
+(no trip). It costs nothing, so the fleet row ``= m`` is met in the model
+by plans of at most ``m`` cycles; the bound is still valid for plans of
+exactly ``m`` trains (it relaxes them), but above the fleet that the
+empty km need, the plan has fewer trains than asked (``fleet_met`` False).
+The same path makes the aggregate km row weak (it adds ``l_max`` of
+capacity for free).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..formulations.pool import CyclePool, encode_empty
+from ..formulations.timespace import TRIP, WAIT, WRAP, timespace_lp
+from ..instances.args import fraction, one_of, optional_whole, seconds, whole
+from ..instances.model import Instance
+from .options import Options, make_options
+
+__all__ = ["FlowPlanOptions", "FlowPlanInfo", "flow_plan", "decompose_flow", "path_cycle", "plan_flow"]
+
+FLEET_ROWS = ("eq", "le")
+#: decompositions of a flow at most, while a path stays above l_max (:func:`decompose_flow`)
+DECOMPOSE_TRIES = 50
+#: LP flow above which an arc joins the support MIP
+SUPPORT = 0.05
+#: the reduced-cost window MIP runs only over at most this share of the arcs (or below :data:`WINDOW_SMALL` arcs)
+WINDOW_SHARE = 0.5
+WINDOW_SMALL = 20_000
+
+
+@dataclass(frozen=True)
+class FlowPlanOptions(Options):
+    """Options of :func:`flow_plan` (defaults written once; checked on construction).
+
+    Attributes
+    ----------
+    time_limit : float
+        Wall seconds for the LP and the MIPs (building the model and
+        decoding come on top; they take seconds).
+    threads : int
+        HiGHS threads.
+    fleet : int or None
+        Plans of exactly ``fleet`` trains (``fleet_row="eq"``) or at most
+        that many (``"le"``); None: no fleet row.
+    fleet_row : {"eq", "le"}
+    mip_rel_gap : float
+        HiGHS ``mip_rel_gap``: the MIP stops at this relative gap (0: proves
+        the flow optimum; the objective is whole km, so an absolute gap
+        below 1 is set too).
+    lp_share : float
+        Share of the time left after the construction that the LP may
+        spend; stopped there, its duals still give a valid bound (the
+        Lagrangian bound at any duals) and its flow the MIP's support.
+    support_share : float
+        Share of the time left after the LP that the MIP over the LP's
+        support may spend (:func:`_mip_flow`, step 2).
+    construct_share : float
+        Share of ``time_limit`` for the construction heuristic
+        (:func:`~rsbench.solvers.construct.construct_plan`), whose plan,
+        as a flow (:func:`plan_flow`), starts both MIPs (0: no start; a
+        plan without the fleet asked for is not used).
+    """
+
+    time_limit: float = 60.0
+    threads: int = 1
+    fleet: int | None = None
+    fleet_row: str = "eq"
+    mip_rel_gap: float = 0.0
+    support_share: float = 0.5
+    lp_share: float = 0.7
+    construct_share: float = 0.1
+
+    def __post_init__(self):
+        seconds(self.time_limit, "time_limit", hint="the MIP")
+        whole(self.threads, "threads", 1)
+        optional_whole(self.fleet, "fleet", 1)
+        one_of(self.fleet_row, "fleet_row", FLEET_ROWS)
+        fraction(self.mip_rel_gap, "mip_rel_gap")
+        fraction(self.support_share, "support_share", lo_open=True, hi_open=False)
+        fraction(self.lp_share, "lp_share", lo_open=True, hi_open=False)
+        fraction(self.construct_share, "construct_share")
+
+
+@dataclass(frozen=True)
+class FlowPlanInfo:
+    """What :func:`flow_plan` did.
+
+    Attributes
+    ----------
+    status : str
+        The MIP's HiGHS model status (``"Optimal"``, ``"Time limit reached"``,
+        ``"Infeasible"``, ...).
+    bound : int
+        A lower bound on the empty km of every complete plan (with
+        ``fleet``: of every plan with that fleet): ``ceil`` of the MIP's dual
+        bound, 0 when it has none.
+    flow_km : int or None
+        Empty km of the MIP's integral flow (None without one).
+    empty_km, trains : int or None
+        The returned plan's, as the validator counts them (None without a plan).
+    gap : float or None
+        ``(empty_km - bound) / empty_km`` (0 when both are 0).
+    fleet_met : bool
+        The plan has the fleet asked for (always True without ``fleet``).
+    paths, over_limit, exchanges, repaired : int
+        Paths of the flow, paths above ``l_max`` before the tail exchanges,
+        exchanges made, and cycles the validator rejected (their trips
+        re-split); ``added`` trips covered by the completion.
+    seconds, mip_seconds : float
+        The whole call; the MIP alone.
+    arcs, rows : int
+        Size of the MIP.
+    log : list of dict
+        The phases with their seconds.
+    cycles : list
+        The plan's cycles as ``(start, leg codes, maintenance stops)``
+        (pool leg codes, :func:`~rsbench.formulations.pool.encode_empty`).
+    """
+
+    status: str
+    bound: int
+    flow_km: int | None
+    empty_km: int | None
+    trains: int | None
+    gap: float | None
+    fleet_met: bool
+    paths: int
+    over_limit: int
+    exchanges: int
+    repaired: int
+    added: int
+    seconds: float
+    mip_seconds: float
+    arcs: int
+    rows: int
+    log: list = field(default_factory=list, repr=False)
+    cycles: list = field(default_factory=list, repr=False)
+
+
+def _path_km(g, tkm: np.ndarray, arcs: list[int]) -> int:
+    """Full + empty km of the arcs ``arcs``."""
+    a = np.asarray(arcs, dtype=np.int64)
+    t = g.trip[a]
+    return int(g.cost[a].sum() + tkm[t[t >= 0]].sum())
+
+
+def decompose_flow(g, x: np.ndarray, tkm: np.ndarray, l_max: int | None, *, seed: int | None = None,
+                   tries: int = 1) -> tuple[list[list[int]], dict]:
+    """Paths (arc lists, each from a wrap arc's head to its tail) of the integral flow ``x`` on ``g``.
+
+    Each unit of a wrap arc's flow becomes one path: from the wrap arc's
+    head, follow any out-arc with flow left (the lowest index first) until
+    the wrap arc's tail; flow conservation and acyclicity without wrap arcs
+    make every walk end there and use every unit exactly once. With
+    ``l_max`` (rule ``"once"``), tail exchanges at shared station nodes then
+    lower the total excess over ``l_max`` (module docstring, step 2), best
+    exchange first, until none lowers it. While some path stays above
+    ``l_max``, up to ``tries - 1`` more decompositions follow the out-arcs
+    in a seeded random order (``seed``); the one of least excess is kept.
+    Returns the paths (wrap arcs not included) and counts
+    ``{"over_limit", "exchanges", "excess", "tries"}``.
+    """
+    best = None
+    rng = np.random.default_rng(seed)
+    for r in range(max(1, int(tries))):
+        paths, counts = _decompose(g, x, tkm, l_max, rng if r > 0 else None)
+        counts["tries"] = r + 1
+        if best is None or counts["excess"] < best[1]["excess"]:
+            best = (paths, counts)
+        if l_max is None or best[1]["excess"] == 0:
+            break
+    return best
+
+
+def _decompose(g, x, tkm, l_max, rng):
+    """One decomposition of :func:`decompose_flow` (out-arcs in index order, or shuffled by ``rng``)."""
+    x = np.rint(np.asarray(x, dtype=np.float64)).astype(np.int64)
+    use = np.flatnonzero(x > 0)
+    left = {int(a): int(x[a]) for a in use}
+    order = use[np.argsort(g.tail[use], kind="stable")]
+    out: dict[int, list[int]] = {}
+    for a in order:
+        if g.kind[a] != WRAP:
+            out.setdefault(int(g.tail[a]), []).append(int(a))
+    if rng is not None:
+        for v in sorted(out):
+            if len(out[v]) > 1:
+                out[v] = [out[v][i] for i in rng.permutation(len(out[v]))]
+    paths: list[list[int]] = []
+    for w in use[g.kind[use] == WRAP]:
+        w = int(w)
+        for _ in range(int(x[w])):
+            v, end, arcs = int(g.head[w]), int(g.tail[w]), []
+            while v != end:
+                nxt = out.get(v)
+                while nxt and left[nxt[0]] == 0:
+                    nxt.pop(0)
+                if not nxt:
+                    raise RuntimeError(f"decompose_flow: the flow is not balanced at node {v}")
+                a = nxt[0]
+                left[a] -= 1
+                arcs.append(a)
+                v = int(g.head[a])
+            paths.append(arcs)
+    counts = {"over_limit": 0, "exchanges": 0, "excess": 0}
+    if l_max is not None:
+        counts["over_limit"] = sum(_path_km(g, tkm, p) > l_max for p in paths)
+        counts["exchanges"] = _exchange_tails(g, tkm, paths, int(l_max))
+        counts["excess"] = sum(max(0, _path_km(g, tkm, p) - int(l_max)) for p in paths)
+    return paths, counts
+
+
+def _exchange_tails(g, tkm: np.ndarray, paths: list[list[int]], l_max: int) -> int:
+    """Tail exchanges at shared nodes that lower the total excess over ``l_max`` (in place); their number."""
+    step = [g.cost[np.asarray(p, dtype=np.int64)] + np.where(g.trip[p] >= 0, tkm[np.maximum(g.trip[p], 0)], 0)
+            if p else np.zeros(0, dtype=np.int64) for p in paths]
+    pre = [np.concatenate([[0], np.cumsum(s)]).astype(np.int64) for s in step]  # km before position k
+    where: dict[int, dict[int, int]] = {}  # node -> {path: position of the arc leaving it}
+
+    def index(z):
+        for k, a in enumerate(paths[z]):
+            where.setdefault(int(g.tail[a]), {})[z] = k
+
+    def unindex(z):
+        for a in paths[z]:
+            where[int(g.tail[a])].pop(z, None)
+
+    for z in range(len(paths)):
+        index(z)
+    excess = lambda km: max(0, km - l_max)  # noqa: E731
+    done = 0
+    for _ in range(10 * len(paths) + 10):
+        over = [z for z in range(len(paths)) if pre[z][-1] > l_max]
+        if not over:
+            break
+        best = None
+        for p in over:
+            tot_p = int(pre[p][-1])
+            for k, a in enumerate(paths[p]):
+                if k == 0:
+                    continue
+                for q, j in where.get(int(g.tail[a]), {}).items():
+                    if q == p or j == 0:
+                        continue
+                    tot_q = int(pre[q][-1])
+                    np_, nq = int(pre[p][k]) + tot_q - int(pre[q][j]), int(pre[q][j]) + tot_p - int(pre[p][k])
+                    gain = excess(tot_p) + excess(tot_q) - excess(np_) - excess(nq)
+                    if gain > 0 and (best is None or gain > best[0]):
+                        best = (gain, p, k, q, j)
+        if best is None:
+            break
+        _, p, k, q, j = best
+        unindex(p)
+        unindex(q)
+        paths[p], paths[q] = paths[p][:k] + paths[q][j:], paths[q][:j] + paths[p][k:]
+        for z in (p, q):
+            s = g.cost[np.asarray(paths[z], dtype=np.int64)] + np.where(
+                g.trip[paths[z]] >= 0, tkm[np.maximum(g.trip[paths[z]], 0)], 0)
+            pre[z] = np.concatenate([[0], np.cumsum(s)]).astype(np.int64)
+            index(z)
+        done += 1
+    return done
+
+
+def path_cycle(g, arcs: list[int], n_stations: int) -> tuple[int, tuple[int, ...], tuple[int, ...]]:
+    """The cycle ``(start, leg codes, maintenance stops)`` of a path of the homes network.
+
+    Legs: the trip of each TRIP arc, the empty legs of each arc's metadata
+    (:func:`~rsbench.formulations.pool.encode_empty` codes); stops: bit
+    ``k`` of an arc's ``maint`` with ``L`` legs before it is stop ``L + k``.
+    """
+    legs: list[int] = []
+    stops: list[int] = []
+    for a in arcs:
+        if g.kind[a] == TRIP:
+            legs.append(int(g.trip[a]))
+            continue
+        m = int(g.maint[a])
+        if m & 1:
+            stops.append(len(legs))
+        for q in range(2):
+            if g.leg_from[a, q] < 0:
+                break
+            legs.append(encode_empty(int(g.leg_from[a, q]), int(g.leg_to[a, q]), n_stations))
+            if q == 0 and m & 2:
+                stops.append(len(legs))
+    return int(g.home[arcs[0]]), tuple(legs), tuple(sorted(set(stops)))
+
+
+def plan_flow(g, rows, n_stations: int) -> np.ndarray | None:
+    """The flow of the homes network ``g`` that carries the cycles ``rows`` (``(start, leg codes, stops)``).
+
+    The inverse of :func:`path_cycle` up to waiting: each cycle becomes the
+    path from ``(s, 0, layer 0)`` that waits to each trip's departure node,
+    takes the trip's arc, and leaves its trip-end node by the arc with the
+    cycle's empty legs there, the one that changes layer where the
+    cycle's first maintenance stop is (later stops, rule ``"interval"``,
+    take the arc with the same legs: it arrives no later), and waits home to
+    ``(s, P, layer 1)``. Returns None when some cycle has no such path (it
+    breaks a rule the network keeps, or ``g`` is no homes network).
+    """
+    from ..formulations.pool import decode_empty
+    from ..formulations.timespace import MOVE
+
+    x = np.zeros(g.n_arcs, dtype=np.int64)
+    order = np.argsort(g.tail, kind="stable")
+    ptr = np.searchsorted(g.tail[order], np.arange(g.n_nodes + 1))
+    trip_arc = {(int(g.home[a]), int(g.layer[a]), int(g.trip[a])): int(a) for a in np.flatnonzero(g.kind == TRIP)}
+    wrap = {int(g.home[a]): int(a) for a in np.flatnonzero(g.kind == WRAP)}
+    wait_next = {int(g.tail[a]): int(a) for a in np.flatnonzero(g.kind == WAIT)}
+
+    def move(v, empties, layer, bit):
+        """The arc out of ``v`` with exactly the legs ``empties``; changing layer with ``bit`` (0: staying)."""
+        best = None
+        for a in order[ptr[v]:ptr[v + 1]]:
+            if g.kind[a] not in (MOVE,):
+                continue
+            have = [(int(g.leg_from[a, q]), int(g.leg_to[a, q])) for q in range(2) if g.leg_from[a, q] >= 0]
+            m = int(g.maint[a])
+            if have != empties:
+                continue
+            if layer == 0 and (m & bit == 0 if bit else m != 0):
+                continue
+            if best is None or m == 0:
+                best = int(a)
+        return best
+
+    for start, legs, stops in rows:
+        start, legs = int(start), [int(c) for c in legs]
+        m1 = int(stops[0]) if np.ndim(stops) else int(stops)
+        if start not in wrap:
+            return None
+        arcs: list[int] = []
+        v, layer, k = int(g.head[wrap[start]]), 0, 0
+        while True:
+            empties = []
+            while k + len(empties) < len(legs) and legs[k + len(empties)] < 0:
+                empties.append(decode_empty(legs[k + len(empties)], n_stations))
+            change = layer == 0 and (m1 == k or (m1 == k + 1 and len(empties) > 0))
+            if k > 0 or empties or change:  # the start node without a stop or a leg: wait
+                a = move(v, empties, layer, (1 if m1 == k else 2) if change else 0)
+                if a is None:
+                    return None
+                arcs.append(a)
+                v = int(g.head[a])
+                layer = 1 if change else layer
+            k += len(empties)
+            if k >= len(legs):
+                break
+            a = trip_arc.get((start, layer, legs[k]))
+            if a is None:
+                return None
+            while v != int(g.tail[a]):  # wait for the departure
+                w = wait_next.get(v)
+                if w is None:
+                    return None
+                arcs.append(w)
+                v = int(g.head[w])
+            arcs.append(a)
+            v = int(g.head[a])
+            k += 1
+        while v != int(g.tail[wrap[start]]):  # wait home to the end of the period
+            w = wait_next.get(v)
+            if w is None:
+                return None
+            arcs.append(w)
+            v = int(g.head[w])
+        if layer != 1:
+            return None
+        arcs.append(wrap[start])
+        np.add.at(x, np.asarray(arcs, dtype=np.int64), 1)
+    return x
+
+
+def _solve_lp(lp, a, opts: FlowPlanOptions, time_limit: float):
+    r"""The LP by HiGHS's interior point (no crossover): ``(x, d, L, seconds)`` or ``(None, None, None, s)``.
+
+    ``L`` is the Lagrangian bound at the LP's row duals ``y`` (valid for every
+    ``y``, :func:`~rsbench.formulations.timespace._safe_bound`) and ``d = c -
+    A^T y`` the reduced costs at the same (clipped) duals, so that every
+    feasible integral flow has :math:`c^T x \ge L + \sum_{d_j > 0} d_j x_j`.
+    """
+    import highspy
+
+    from ..formulations.timespace import _safe_bound
+    from ._highs import new_highs, run_highs
+
+    t0 = time.perf_counter()
+    h = new_highs()
+    h.setOptionValue("threads", int(opts.threads))
+    h.setOptionValue("solver", "ipm")
+    h.setOptionValue("run_crossover", "off")
+    h.setOptionValue("time_limit", max(float(time_limit), 0.01))
+    if h.passModel(lp) == highspy.HighsStatus.kError:
+        raise RuntimeError(f"flow_plan: HiGHS passModel failed ({lp.num_col_} arcs, {lp.num_row_} rows)")
+    run_highs(h)
+    sol = h.getSolution()
+    status = h.getModelStatus()
+    # stopped by the time limit, the interior point's last duals still give a valid (weaker) bound and a
+    # guide: the Lagrangian bound holds at any duals, whether HiGHS calls them valid or not
+    ok = status == highspy.HighsModelStatus.kOptimal and sol.dual_valid
+    late = status == highspy.HighsModelStatus.kTimeLimit and len(sol.row_dual) == lp.num_row_ \
+        and len(sol.col_value) == lp.num_col_
+    if not (ok or late):
+        return None, None, None, time.perf_counter() - t0
+    lo, up = np.asarray(lp.row_lower_), np.asarray(lp.row_upper_)
+    y = np.asarray(sol.row_dual, dtype=np.float64).copy()
+    y[(y > 0) & ~np.isfinite(lo)] = 0.0  # the clipping of _safe_bound, so that d matches its bound
+    y[(y < 0) & ~np.isfinite(up)] = 0.0
+    cost = np.asarray(lp.col_cost_, dtype=np.float64)
+    L = _safe_bound(a, cost, np.asarray(lp.col_upper_), lo, up, y)
+    if not math.isfinite(L):
+        return None, None, None, time.perf_counter() - t0
+    return np.asarray(sol.col_value), cost - a.T @ y, L, time.perf_counter() - t0
+
+
+def _solve_mip(lp, keep: np.ndarray, opts: FlowPlanOptions, seed: int, time_limit: float, start=None):
+    """HiGHS on ``lp`` with every column integer and those outside ``keep`` fixed at 0.
+
+    ``start``: a flow offered as the first incumbent. Returns ``(status,
+    x or None, dual bound, seconds)``; the dual bound is the restricted
+    MIP's own (valid for the whole model only when ``keep`` holds every
+    column that a better flow may use).
+    """
+    import highspy
+
+    from ._highs import new_highs, run_highs
+
+    t0 = time.perf_counter()
+    h = new_highs()
+    h.setOptionValue("threads", int(opts.threads))
+    h.setOptionValue("random_seed", int(seed))
+    h.setOptionValue("time_limit", max(float(time_limit), 0.01))
+    h.setOptionValue("mip_rel_gap", float(opts.mip_rel_gap))
+    h.setOptionValue("mip_abs_gap", 1.0 - 1e-6)  # whole km: a gap below 1 km is closed
+    upper = lp.col_upper_
+    lp.col_upper_ = np.where(keep, np.asarray(upper), 0.0)
+    try:
+        if h.passModel(lp) == highspy.HighsStatus.kError:
+            raise RuntimeError(f"flow_plan: HiGHS passModel failed ({lp.num_col_} arcs, {lp.num_row_} rows)")
+    finally:
+        lp.col_upper_ = upper
+    n = lp.num_col_
+    h.changeColsIntegrality(n, np.arange(n, dtype=np.int32), np.full(n, highspy.HighsVarType.kInteger))
+    if start is not None:
+        sol = highspy.HighsSolution()
+        sol.col_value = list(map(float, np.rint(start)))
+        sol.value_valid = True
+        h.setSolution(sol)
+    run_highs(h)
+    status = h.getModelStatus()
+    info = h.getInfo()
+    x = np.asarray(h.getSolution().col_value) if info.primal_solution_status == 2 else None
+    dual = float(info.mip_dual_bound)
+    if status == highspy.HighsModelStatus.kOptimal and x is not None:
+        dual = max(dual, float(info.objective_function_value) - (1.0 - 1e-6))  # closed by mip_abs_gap
+    if status == highspy.HighsModelStatus.kInfeasible:
+        dual = math.inf
+    return h.modelStatusToString(status), x, dual, time.perf_counter() - t0
+
+
+def _mip_flow(lp, a, g, opts: FlowPlanOptions, seed: int, t0: float, log: list, x0=None):
+    """The integral flow and its bound: LP, a MIP over the LP's support, a MIP over the reduced-cost window.
+
+    1. The LP (:func:`_solve_lp`): the bound ``L`` and reduced costs ``d``.
+    2. A MIP over the arcs with LP flow above :data:`SUPPORT`, every
+       waiting, wrap and trip arc and the start flow's arcs: a flow of cost
+       ``U`` quickly.
+    3. A MIP over the arcs with ``d_j < U - L`` from that flow: a flow
+       cheaper than ``U`` uses no other arc (``c^T x >= L + d_j`` for each
+       arc it uses), so its dual bound ``b`` gives ``min(b, U)`` as a bound
+       on every flow. It runs only when the window is small
+       (:data:`WINDOW_SHARE`, :data:`WINDOW_SMALL`); otherwise step 2 has
+       the whole time, and while a MIP finishes its neighbourhood before
+       the time limit, the next one doubles it with the arcs of least
+       reduced cost (the bound stays ``L``), until the window is small.
+
+    ``x0``: a flow (of the construction heuristic's plan) offered to both
+    MIPs as a start, its arcs added to the support; it is the result when
+    no MIP finds a flow. Without an LP solution (time), step 2 runs over
+    every arc. Returns ``(status, x or None, bound, mip seconds)``.
+    """
+    n_arcs = lp.num_col_
+    left = lambda: opts.time_limit - (time.perf_counter() - t0)  # noqa: E731
+    x_lp, d, L, s_lp = _solve_lp(lp, a, opts, opts.lp_share * left())
+    log.append({"phase": "lp", "seconds": round(time.perf_counter() - t0, 3), "bound": L})
+    if x_lp is None:
+        status, x, dual, s = _solve_mip(lp, np.ones(n_arcs, dtype=bool), opts, seed, left(), start=x0)
+        log.append({"phase": "mip-all", "seconds": round(time.perf_counter() - t0, 3), "status": status})
+        return status, (x0 if x is None else x), dual, s
+    keep = (x_lp > SUPPORT) | (g.kind == WAIT) | (g.kind == WRAP) | (g.kind == TRIP)
+    if x0 is not None:
+        keep |= x0 > 0
+
+    def small(u):  # whether the window MIP of a flow of cost u is worth its time
+        w = int((d < u - L + 1e-6 * max(1.0, abs(u))).sum())
+        return w <= WINDOW_SMALL or w <= WINDOW_SHARE * n_arcs
+
+    share = opts.support_share if x0 is None or small(float(np.dot(x0, g.cost))) else 1.0
+    status, x, dual, s1 = _solve_mip(lp, keep, opts, seed, share * left(), start=x0)
+    if x is None and x0 is not None:
+        x = x0.astype(np.float64)
+    log.append({"phase": "mip-support", "seconds": round(time.perf_counter() - t0, 3), "status": status,
+                "arcs": int(keep.sum()), "objective": None if x is None else float(np.dot(np.rint(x), g.cost))})
+    bound, s2 = L, 0.0
+    while x is None and left() > 0:  # the support has no integral flow: twice the arcs, by reduced cost
+        target = min(2 * int(keep.sum()), n_arcs - 1)
+        keep = keep | (d <= np.partition(d, target)[target]) if target < n_arcs - 1 else np.ones(n_arcs, dtype=bool)
+        status, x, dual, s = _solve_mip(lp, keep, opts, seed, left(), start=x0)
+        s2 += s
+        log.append({"phase": "mip-grown", "seconds": round(time.perf_counter() - t0, 3), "status": status,
+                    "arcs": int(keep.sum())})
+        if keep.all():
+            return status, x, max(L, dual), s1 + s2
+        if x is None and not status.startswith("Infeasible"):
+            return status, x, L, s1 + s2  # stopped by the time limit inside a neighbourhood
+    cost = lambda y: float(np.dot(np.rint(y), g.cost))  # noqa: E731
+    while x is not None and left() > 0:
+        u = cost(x)
+        if u - L < 1.0 - 1e-6:  # the flow is within a km of the LP bound
+            bound = u
+            break
+        window = d < u - L + 1e-6 * max(1.0, abs(u))
+        if small(u):
+            status2, x2, dual2, s = _solve_mip(lp, window | (x > 0.5), opts, seed, left(), start=x)
+            s2 += s
+            log.append({"phase": "mip-window", "seconds": round(time.perf_counter() - t0, 3), "status": status2,
+                        "arcs": int(window.sum()), "dual": dual2})
+            if x2 is not None and cost(x2) <= u:
+                x, status = x2, status2
+            bound = max(L, min(dual2, cost(x)))
+            break
+        # the window is too large to prove: a neighbourhood twice as large, the arcs of least reduced cost
+        target = min(2 * int(keep.sum()), n_arcs - 1)
+        grown = keep | (d <= np.partition(d, target)[target]) | (x > 0.5)
+        if grown.sum() <= keep.sum() or not status.startswith("Optimal"):
+            break  # nothing to add, or the last MIP did not finish its neighbourhood
+        keep = grown
+        status, x2, _, s = _solve_mip(lp, keep, opts, seed, left(), start=x)
+        s2 += s
+        log.append({"phase": "mip-grown", "seconds": round(time.perf_counter() - t0, 3), "status": status,
+                    "arcs": int(keep.sum()), "objective": None if x2 is None else cost(x2)})
+        if x2 is not None and cost(x2) <= u:
+            x = x2
+    return status, x, bound, s1 + s2
+
+
+def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | None = None, start=None,
+              **overrides):
+    """A complete plan from an integral flow of the homes time-space model (see the module docstring).
+
+    Parameters
+    ----------
+    instance : Instance
+        Either maintenance rule, any number of maintenance stations.
+    seed : int
+        HiGHS ``random_seed`` of the MIP; the same seed gives the same plan
+        whenever the time limit does not bind.
+    options : FlowPlanOptions, optional
+    start : list, optional
+        A complete plan's cycles as ``(start, leg codes, maintenance
+        stops)`` to start the MIPs from, instead of the construction
+        heuristic's.
+    **overrides
+        Fields of :class:`FlowPlanOptions` (``time_limit``, ``threads``,
+        ``fleet``, ...; an unknown name raises ValueError listing the valid ones).
+
+    Returns
+    -------
+    (Plan or None, FlowPlanInfo)
+        The plan (validated: complete, every cycle feasible), or None when
+        the MIP found no flow (infeasible, or stopped without one) or the
+        repair could not cover every trip; and what was done.
+
+    Examples
+    --------
+    >>> from rsbench.instances.generator import generate_sized
+    >>> from rsbench.formulations.validate import validate
+    >>> inst = generate_sized(16, 4, seed=3, days=1)
+    >>> plan, info = flow_plan(inst, time_limit=20)
+    >>> rep = validate(plan, inst.timetable, inst.params)
+    >>> rep.complete, rep.empty_km == info.empty_km >= info.bound
+    (True, True)
+    """
+    from ..formulations.validate import validate
+
+    opts = make_options(FlowPlanOptions, options, overrides)
+    if not isinstance(instance, Instance):
+        raise TypeError(f"instance: expected an Instance, got {type(instance).__name__}")
+    t0 = time.perf_counter()
+    tt, params = instance.timetable, instance.params
+    lp, a, g = timespace_lp(instance, fleet=opts.fleet, fleet_row=opts.fleet_row, homes=True)
+    log = [{"phase": "build", "seconds": round(time.perf_counter() - t0, 3), "arcs": int(lp.num_col_)}]
+    x0 = None
+    if start is not None:
+        x0 = plan_flow(g, list(start), tt.network.n_stations)
+        log.append({"phase": "start", "seconds": round(time.perf_counter() - t0, 3), "start": x0 is not None})
+    elif opts.construct_share > 0:
+        from .construct import construct_plan
+
+        res = construct_plan(instance, seed=seed, time_limit=opts.construct_share * opts.time_limit)
+        met = opts.fleet is None or (res.trains == opts.fleet if opts.fleet_row == "eq" else res.trains <= opts.fleet)
+        x0 = plan_flow(g, res.rows, tt.network.n_stations) if res.complete and met else None
+        log.append({"phase": "construct", "seconds": round(time.perf_counter() - t0, 3), "empty_km": res.empty_km,
+                    "trains": res.trains, "start": x0 is not None})
+    status, x, dual, mip_s = _mip_flow(lp, a, g, opts, seed, t0, log, x0)
+    bound = max(0, math.ceil(dual - 1e-6 * max(1.0, abs(dual)))) if math.isfinite(dual) else 0
+    log.append({"phase": "mip", "seconds": round(time.perf_counter() - t0, 3), "status": status, "dual": dual})
+    base = dict(status=status, bound=bound, arcs=int(lp.num_col_), rows=int(lp.num_row_), mip_seconds=mip_s,
+                log=log)
+    if x is None:
+        return None, FlowPlanInfo(flow_km=None, empty_km=None, trains=None, gap=None, fleet_met=False, paths=0,
+                                  over_limit=0, exchanges=0, repaired=0, added=0,
+                                  seconds=time.perf_counter() - t0, **base)
+    tkm = np.asarray(tt.km, dtype=np.int64)
+    flow_km = int(round(float(np.dot(np.rint(x), g.cost))))
+    once = params.maintenance_rule == "once"
+    paths, counts = decompose_flow(g, x, tkm, int(params.l_max_km) if once else None, seed=seed,
+                                   tries=DECOMPOSE_TRIES)
+    # a path without a trip (a train maintained at home and standing; only a fleet row makes one) is no cycle
+    rows = [r for r in (path_cycle(g, p, tt.network.n_stations) for p in paths) if any(c >= 0 for c in r[1])]
+    log.append({"phase": "decompose", "seconds": round(time.perf_counter() - t0, 3), "paths": len(paths), **counts})
+    rows, repaired, added = _repair(instance, rows)
+    log.append({"phase": "repair", "seconds": round(time.perf_counter() - t0, 3), "repaired": repaired,
+                "added": added, "cycles": len(rows)})
+    if opts.fleet is not None and opts.fleet_row == "eq" and len(rows) < opts.fleet:
+        rows, split = _split_at_home(instance, rows, opts.fleet)
+        log.append({"phase": "split", "seconds": round(time.perf_counter() - t0, 3), "split": split,
+                    "cycles": len(rows)})
+    plan = CyclePool.from_cycles(tt, 2, rows).to_plan(range(len(rows))) if rows else None
+    rep = validate(plan, tt, params) if plan is not None else None
+    if rep is None or not rep.complete:
+        return None, FlowPlanInfo(flow_km=flow_km, empty_km=None, trains=None, gap=None, fleet_met=False,
+                                  paths=len(paths), repaired=repaired, added=added,
+                                  seconds=time.perf_counter() - t0, over_limit=counts["over_limit"],
+                                  exchanges=counts["exchanges"], **base)
+    e, t = int(rep.empty_km), int(rep.trains)
+    met = opts.fleet is None or (t == opts.fleet if opts.fleet_row == "eq" else t <= opts.fleet)
+    gap = 0.0 if e <= bound else (e - bound) / e
+    return plan, FlowPlanInfo(flow_km=flow_km, empty_km=e, trains=t, gap=gap, fleet_met=met, paths=len(paths),
+                              repaired=repaired, added=added, seconds=time.perf_counter() - t0, cycles=rows,
+                              over_limit=counts["over_limit"], exchanges=counts["exchanges"], **base)
+
+
+def _repair(instance: Instance, rows: list) -> tuple[list, int, int]:
+    """The validator's verdict on ``rows``; a rejected cycle's trips re-split, then every trip covered.
+
+    Returns ``(rows, repaired, added)``: the cycles (each passed the
+    validator, or left for :func:`~rsbench.solvers.construct._checked`,
+    which validates them all again and covers what is left), the number of
+    rejected cycles, and trips covered by the completion.
+    """
+    from ..formulations.validate import validate
+    from .construct import _checked, _Data, split_chain
+
+    tt = instance.timetable
+    if not rows:
+        return _checked(instance, [], [])[0], 0, tt.n_trips
+    rep = validate(CyclePool.from_cycles(tt, 2, rows).to_plan(range(len(rows))), tt, instance.params)
+    bad = sorted(rep.cycle_errors)
+    if not bad:
+        return rows, 0, 0
+    n_bad = len(bad)
+    good = [r for z, r in enumerate(rows) if z not in set(bad)]
+    bad = _restop(instance, [rows[z] for z in bad], good)
+    D = _Data(instance)
+    for z in bad:
+        seq = [c for c in z[1] if c >= 0]  # the path's trips, in time order
+        cost, cycles = split_chain(D, seq)
+        good += [(cyc[1], tuple(cyc[2]), tuple(cyc[3])) for cyc in cycles]
+    covered = np.zeros(tt.n_trips, dtype=bool)
+    for r in good:
+        covered[[c for c in r[1] if c >= 0]] = True
+    missing = int((~covered).sum())
+    out, _ = _checked(instance, good, [])
+    return out, n_bad, missing
+
+
+def _split_at_home(instance: Instance, rows: list, want: int) -> tuple[list, int]:
+    """Cycles split where a train stands at its home, until there are ``want`` (no empty km added).
+
+    A cycle from ``s`` that arrives at ``s`` by its ``k``-th leg, a trip,
+    and leaves ``s`` by its next one is two cycles from ``s``: the legs
+    before (the train then stands at home to the end of the period) and the
+    legs after (it stands at home from minute 0). Both keep every leg, so
+    the empty km stay; a split is taken only when both halves have
+    maintenance stops (:func:`~rsbench.solvers.pricing.maintenance_stops`)
+    and the validator passes them. Returns the cycles and the splits made
+    (none without a pricing network).
+    """
+    from ..formulations.pool import decode_empty
+    from ..formulations.validate import validate
+    from .pricing import PricingNetwork, check_maintenance_rule, maintenance_stops
+
+    try:
+        check_maintenance_rule(instance.params)
+    except ValueError:
+        return rows, 0
+    tt = instance.timetable
+    net = PricingNetwork.from_instance(instance)
+    k_st = tt.network.n_stations
+    org, dst = np.asarray(tt.origin), np.asarray(tt.destination)
+    end = lambda c: int(dst[c]) if c >= 0 else decode_empty(c, k_st)[1]  # noqa: E731
+    begin = lambda c: int(org[c]) if c >= 0 else decode_empty(c, k_st)[0]  # noqa: E731
+    rows = list(rows)
+    done = 0
+    z = 0
+    while len(rows) < want and z < len(rows):
+        start, legs, _ = rows[z]
+        found = False
+        for k in range(1, len(legs)):
+            if legs[k - 1] < 0 or legs[k] < 0 or end(legs[k - 1]) != start or begin(legs[k]) != start:
+                continue
+            a, b = tuple(legs[:k]), tuple(legs[k:])
+            sa, sb = maintenance_stops(net, start, a), maintenance_stops(net, start, b)
+            if sa is None or sb is None:
+                continue
+            halves = [(start, a, tuple(sa)), (start, b, tuple(sb))]
+            rep = validate(CyclePool.from_cycles(tt, 2, halves).to_plan(range(2)), tt, instance.params)
+            if rep.cycle_errors:
+                continue
+            rows[z:z + 1] = halves
+            done += 1
+            found = True
+            break
+        if not found:
+            z += 1
+    return rows, done
+
+
+def _restop(instance: Instance, rows: list, good: list) -> list:
+    """Rows whose legs are a cycle with other maintenance stops join ``good``; the others are returned.
+
+    The stops are the pricing's canonical ones
+    (:func:`~rsbench.solvers.pricing.maintenance_stops`: under
+    ``"interval"`` they may add a free stop the path's arcs did not mark),
+    judged again by the validator; without a pricing network (rule
+    ``"once"`` with several maintenance stations) every row is returned.
+    """
+    from ..formulations.validate import validate
+    from .pricing import PricingNetwork, check_maintenance_rule, maintenance_stops
+
+    try:
+        check_maintenance_rule(instance.params)
+    except ValueError:
+        return rows
+    net = PricingNetwork.from_instance(instance)
+    cand, rest = [], []
+    for start, legs, _ in rows:
+        stops = maintenance_stops(net, start, legs)
+        (rest if stops is None else cand).append((start, legs, tuple(int(v) for v in stops or ())))
+    if cand:
+        tt = instance.timetable
+        rep = validate(CyclePool.from_cycles(tt, 2, cand).to_plan(range(len(cand))), tt, instance.params)
+        good += [r for z, r in enumerate(cand) if z not in rep.cycle_errors]
+        rest += [r for z, r in enumerate(cand) if z in rep.cycle_errors]
+    return rest
