@@ -97,6 +97,7 @@ def run_pareto(args: argparse.Namespace) -> int:
     flag_seconds(args.time_limit, "--time-limit")
     flag_seconds(args.end_time_limit, "--end-time-limit")
     flag_seconds(args.total_limit, "--total-limit")
+    flag_seconds(args.flow_seconds, "--flow-seconds")
     flag_whole(args.max_cycles, "--max-cycles", 1)
     flag_seconds(args.max_seconds, "--max-seconds")
     flag_whole(args.threads, "--threads", 1)
@@ -105,7 +106,7 @@ def run_pareto(args: argparse.Namespace) -> int:
         opts = ParetoOptions(solver=args.solver, time_limit=args.time_limit, threads=args.threads,
                              max_cycles=args.max_cycles, max_seconds=args.max_seconds, seed=args.seed,
                              method=args.method, end_time_limit=args.end_time_limit,
-                             total_limit=args.total_limit)
+                             total_limit=args.total_limit, flow_seconds=args.flow_seconds)
     except ValueError as exc:
         raise BadInput(str(exc)) from None
     check_outputs({"--out": args.out}, {"source": args.source})
@@ -171,6 +172,9 @@ def register(subparsers) -> None:
                    help="colgen: seconds of the empty-km end (default: --time-limit)")
     p.add_argument("--total-limit", dest="total_limit", type=float,
                    help="colgen: wall seconds for the whole frontier (default: none)")
+    p.add_argument("--flow-seconds", dest="flow_seconds", type=float,
+                   help="colgen: seconds per fleet size for the time-space flow MIP, from the least fleet up "
+                        "(default: off)")
     p.add_argument("--threads", type=int, help="solver threads (CP-SAT: one worker by default)")
     p.add_argument("--max-cycles", dest="max_cycles", type=int, default=2_000_000,
                    help="mode-2 enumeration budget in cycles (default 2,000,000)")

@@ -120,6 +120,11 @@ class ParetoOptions(Options):
         With ``colgen``: wall seconds for the whole frontier (None: none);
         each solve gets at most what is left, and a point whose solve would
         start after it is listed unsolved (``no plan``, not proven).
+    flow_seconds : float or None
+        With ``colgen``: seconds per fleet size for the time-space flow MIP
+        (:func:`~rsbench.solvers.flowplan.flow_plan` with ``fleet=m``),
+        tried from the least fleet upward before the cardinality solves,
+        until its plan meets the empty-km end's bound (None: off).
     """
 
     solver: str = "highs"
@@ -133,6 +138,7 @@ class ParetoOptions(Options):
     method: str = "auto"
     end_time_limit: float | None = None
     total_limit: float | None = None
+    flow_seconds: float | None = None
 
     def __post_init__(self):
         one_of(self.solver, "solver", SOLVERS)
@@ -146,6 +152,7 @@ class ParetoOptions(Options):
         one_of(self.method, "method", METHODS)
         optional_seconds(self.end_time_limit, "end_time_limit", hint="the empty-km end")
         optional_seconds(self.total_limit, "total_limit", hint="the whole frontier")
+        optional_seconds(self.flow_seconds, "flow_seconds", hint="per fleet size")
 
 
 @dataclass
@@ -585,7 +592,11 @@ def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None,
     e_lb = float(by_km.bound) if by_km.bound is not None else 0.0  # bounds E(m) at every m
     hi = int(by_km.raw["trains"])
     points = {hi: _judge(FrontierPoint(hi, "", source="min-km"), by_km, instance, "instance")}
-    if lo < hi:  # the min-fleet end, within a short limit (it stalls where a column's cost dwarfs the duals)
+    if opts.flow_seconds and lo < hi:
+        _flow_points(points, instance, lo, hi, e_lb, opts, left, progress)
+    if lo < hi and not (lo in points and points[lo].proven):
+        # the min-fleet end, within a short limit (it stalls where a column's cost dwarfs the duals); not needed
+        # where the flow MIP proved the chain cover's fleet size (no plan has fewer trains)
         by_trains = run(objective="trains", time_limit=min(base.time_limit, TRAINS_SECONDS))
         ends["min-fleet-solve"] = _ends(by_trains, by_km)["min-fleet"]
         if by_trains.status == Status.OPTIMAL:
@@ -628,6 +639,41 @@ def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None,
     frontier.pool_size = len(store) if store is not None else 0
     frontier.seconds = time.perf_counter() - t0
     return frontier
+
+
+def _flow_points(points: dict, instance: Instance, lo: int, hi: int, e_lb: float, opts, left, progress) -> None:
+    r"""Points ``m = lo, lo + 1, ...`` from the time-space flow MIP with ``fleet=m``, until one meets ``E^*``'s bound.
+
+    Each plan is judged by the validator (:func:`_judge`: exactly ``m`` trains); its bound is the
+    larger of the empty-km end's (every plan) and the flow MIP's (every plan of at most ``m``
+    trains, so of exactly ``m``), and the point is proven when its plan meets it. A plan at the
+    empty-km end's bound ends the sweep: :math:`E(m) = E^*`, and the frontier ends at ``m``.
+    """
+    from .flowplan import flow_plan
+
+    for m in range(lo, hi):
+        if m in points or left() <= 0:
+            continue
+        t = time.perf_counter()
+        plan, info = flow_plan(instance, seed=opts.seed, time_limit=max(min(opts.flow_seconds, left()), 0.5),
+                               threads=opts.threads or 1, fleet=m)
+        secs = time.perf_counter() - t
+        if plan is None or info.trains != m:
+            if progress is not None:
+                progress(f"flow fleet={m}: no plan of {m} trains ({info.status}), {secs:.1f} s")
+            continue
+        bound = km_floor(max(e_lb, float(info.bound or 0)))
+        e = int(info.empty_km)
+        res = Result("flow", Status.OPTIMAL if e <= bound else Status.LIMIT, objective=float(e),
+                     bound=float(min(bound, e)), plan=plan, seconds=secs)
+        res.raw.update(empty_km=e, trains=m)
+        res.termination = (f"time-space flow MIP with fleet {m}: {e} km against the bound {bound:.0f} "
+                           f"(the empty-km end's and the flow MIP's)")
+        points[m] = _judge(FrontierPoint(m, "", source="flow"), res, instance, "instance")
+        if progress is not None:
+            progress(f"flow fleet={m}: {points[m].status}, {e} km, bound {bound:.0f}, {secs:.1f} s")
+        if points[m].valid and e <= km_floor(e_lb):
+            break
 
 
 def _recorder(side: dict):
