@@ -604,6 +604,9 @@ def colgen_frontier(instance: Instance, *, options: ParetoOptions | None = None,
             lo = int(by_trains.objective)
             points[lo] = _judge(FrontierPoint(lo, "", source="min-fleet"), by_trains, instance, "instance")
     order = range(lo, hi) if ORDER == "up" else range(hi - 1, lo - 1, -1)
+    at_bound = [m for m, p in points.items() if m < hi and p.valid and p.empty_km <= km_floor(e_lb)]
+    if at_bound:  # a flow point at every plan's bound: E(m) = E*, the frontier ends there (step 4)
+        order = range(lo, min(at_bound))
     for m in (m for m in order if m not in points):
         if m in side and side[m][0] <= km_floor(max([e_lb] + [c.bound(m) for c in cuts])):
             points[m] = FrontierPoint(m, "", source="cover")  # proven by the bounds alone: no solve
