@@ -78,7 +78,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["TimeSpaceNetwork", "TimeSpaceBound", "timespace_network", "timespace_lp", "timespace_bound", "by_home",
-           "by_groups"]
+           "by_groups", "lagrangian", "solve_lp"]
 
 #: Arc kinds.
 WAIT, WRAP, TRIP, MOVE = 0, 1, 2, 3
@@ -117,8 +117,9 @@ class TimeSpaceNetwork:
         empty leg (at that leg's destination). With ``L`` legs already on
         the cycle, bit ``k`` is the cycle's maintenance stop ``L + k``.
     home : ndarray of int64
-        The home station (commodity) of the arc's copy after the per-home
-        split (``timespace_bound(homes=True)``); ``-1`` in the single network.
+        The copy of the arc (:func:`by_groups`: the group's index; with
+        :func:`by_home`, ``timespace_bound(homes=True)``, the home station);
+        ``-1`` in the single network.
 
     Notes
     -----
@@ -158,8 +159,9 @@ class TimeSpaceBound:
     lp_value : float
         The LP optimum (``nan`` unless optimal).
     status : str
-        ``"optimal"``, ``"infeasible"`` (no plan has that fleet) or the
-        HiGHS model status otherwise (then no bound is claimed).
+        ``"optimal"``, ``"time limit"`` (stopped, with duals HiGHS marks
+        valid), ``"infeasible"`` (no plan has that fleet) or the HiGHS model
+        status otherwise (then no bound is claimed).
     trains : float
         The LP's trains (wrap flow).
     arcs, rows : int
@@ -308,14 +310,15 @@ def timespace_network(timetable, params) -> TimeSpaceNetwork:
     )
 
 
-def _safe_bound(a, cost, col_upper, row_lower, row_upper, y) -> float:
-    r"""The Lagrangian bound of the LP at the row duals ``y``, valid for every ``y``.
+def lagrangian(a, cost, col_upper, row_lower, row_upper, y) -> tuple[float, np.ndarray]:
+    r"""The Lagrangian bound of the LP at the row duals ``y``, valid for every ``y``, and the reduced costs there.
 
     For :math:`\min\{c^T x : l \le A x \le u, 0 \le x \le \bar u\}` and any ``y``,
     :math:`c^T x \ge y^T A x + (c - A^T y)^T x \ge \sum_r \phi_r(y_r) + \sum_j \bar u_j \min(0, d_j)`
     with :math:`\phi_r(y_r) = y_r l_r` for :math:`y_r > 0`, :math:`y_r u_r` for :math:`y_r < 0`
-    (a dual sign that points at an infinite row bound is clipped to 0 first). An interior-point
-    solution without crossover is only nearly dual feasible; this bound is exact for what it is.
+    (a dual sign that points at an infinite row bound is clipped to 0 first) and :math:`d = c - A^T y`
+    at the clipped duals, returned with the bound. An interior-point solution without crossover is
+    only nearly dual feasible; this bound is exact for what it is.
     """
     y = np.asarray(y, dtype=np.float64).copy()
     y[(y > 0) & ~np.isfinite(row_lower)] = 0.0
@@ -323,7 +326,38 @@ def _safe_bound(a, cost, col_upper, row_lower, row_upper, y) -> float:
     d = np.asarray(cost, dtype=np.float64) - a.T @ y
     rows = np.where(y > 0, y * np.where(np.isfinite(row_lower), row_lower, 0.0),
                     y * np.where(np.isfinite(row_upper), row_upper, 0.0))
-    return float(rows.sum() + (np.asarray(col_upper) * np.minimum(d, 0.0)).sum())
+    return float(rows.sum() + (np.asarray(col_upper) * np.minimum(d, 0.0)).sum()), d
+
+
+def _safe_bound(a, cost, col_upper, row_lower, row_upper, y) -> float:
+    """:func:`lagrangian`'s bound alone."""
+    return lagrangian(a, cost, col_upper, row_lower, row_upper, y)[0]
+
+
+def solve_lp(lp, *, solver: str = "ipm", threads: int = 1, time_limit: float | None = None, what: str = "timespace"):
+    """``lp`` (a :func:`timespace_lp`) solved by HiGHS: ``(model status, solution)``.
+
+    ``solver`` as in :func:`timespace_bound` (interior points without crossover); the run is
+    :func:`~rsbench.formulations._highs.run_highs`'s (the scheduler reset, so that ``threads``
+    holds beside other HiGHS of the process).
+    """
+    import highspy
+
+    from ._highs import new_highs, run_highs
+
+    h = new_highs()
+    h.setOptionValue("threads", int(threads))
+    if solver in ("ipm", "hipo", "ipx", "pdlp"):
+        h.setOptionValue("solver", solver)
+        h.setOptionValue("run_crossover", "off")
+    elif solver != "simplex":
+        raise ValueError(f"{what}: solver: expected 'ipm', 'hipo', 'ipx', 'pdlp' or 'simplex', got {solver!r}")
+    if time_limit is not None:
+        h.setOptionValue("time_limit", max(float(time_limit), 0.01))
+    if h.passModel(lp) == highspy.HighsStatus.kError:
+        raise RuntimeError(f"{what}: HiGHS passModel failed ({lp.num_col_} arcs, {lp.num_row_} rows)")
+    run_highs(h)  # threads=1 after a HiGHS with other threads in the process ran "Not Set"
+    return h.getModelStatus(), h.getSolution(), h
 
 
 def by_home(g: TimeSpaceNetwork, K: int) -> TimeSpaceNetwork:
@@ -355,12 +389,12 @@ def by_groups(g: TimeSpaceNetwork, groups) -> TimeSpaceNetwork:
         head=cat([g.head[i] + off(c) for c, i in parts]), cost=cat([g.cost[i] for _, i in parts]),
         kind=cat([g.kind[i] for _, i in parts]), trip=cat([g.trip[i] for _, i in parts]),
         layer=cat([g.layer[i] for _, i in parts]), trip_km=g.trip_km, n_trips=g.n_trips,
-        **_by_home_metadata(g, parts),
+        **_copy_metadata(g, parts),
     )
 
 
-def _by_home_metadata(g: TimeSpaceNetwork, parts) -> dict:
-    """The per-arc metadata of the per-home copies ``parts`` (``(home, arc indices)``) of ``g``."""
+def _copy_metadata(g: TimeSpaceNetwork, parts) -> dict:
+    """The per-arc metadata of the copies ``parts`` (``(copy, arc indices)``) of ``g``; ``home`` is the copy."""
     if g.leg_from is None:
         return {}
     cat = np.concatenate
@@ -484,8 +518,11 @@ def timespace_bound(instance, *, fleet: int | None = None, fleet_row: str = "eq"
     solver : {"ipm", "ipx", "hipo", "pdlp", "simplex"}
         HiGHS's LP solver (interior points without crossover).
     time_limit : float, optional
-        Seconds for HiGHS; a run stopped by it claims no bound unless it has
-        duals (``bound = 0``; the interior point has none then).
+        Seconds for HiGHS; a run stopped by it claims no bound (``bound =
+        0``) unless HiGHS marks its duals valid. The interior point's duals
+        when stopped are marked invalid, and are useless anyway: their
+        Lagrangian bound on gen-800 (homes) was -0.03 after 5 s and -1.6e11
+        after 20 s.
     threads : int
         HiGHS threads.
     keep_x : bool
@@ -505,31 +542,16 @@ def timespace_bound(instance, *, fleet: int | None = None, fleet_row: str = "eq"
     """
     import highspy
 
-    from ._highs import new_highs, run_highs
-
     t0 = time.perf_counter()
     lp, a, g = timespace_lp(instance, fleet=fleet, fleet_row=fleet_row, km_row=km_row, homes=homes, network=network)
-    n_arcs, r, col_upper = lp.num_col_, lp.num_row_, lp.col_upper_
+    n_arcs, r = lp.num_col_, lp.num_row_
     wrap = g.kind == WRAP
-    h = new_highs()
-    h.setOptionValue("threads", int(threads))
-    if solver in ("ipm", "hipo", "ipx", "pdlp"):
-        h.setOptionValue("solver", solver)
-        h.setOptionValue("run_crossover", "off")
-    elif solver != "simplex":
-        raise ValueError(f"timespace_bound: solver: expected 'ipm', 'hipo', 'ipx', 'pdlp' or 'simplex', got {solver!r}")
-    if time_limit is not None:
-        h.setOptionValue("time_limit", max(float(time_limit), 0.01))
-    if h.passModel(lp) == highspy.HighsStatus.kError:
-        raise RuntimeError(f"timespace_bound: HiGHS passModel failed ({n_arcs} arcs, {r} rows)")
-    run_highs(h)  # threads=1 after a HiGHS with other threads in the process ran "Not Set"
-    status = h.getModelStatus()
+    status, sol, h = solve_lp(lp, solver=solver, threads=threads, time_limit=time_limit, what="timespace_bound")
     secs = time.perf_counter() - t0
-    sol = h.getSolution()
     if status == highspy.HighsModelStatus.kOptimal or (sol.dual_valid and status == highspy.HighsModelStatus.kTimeLimit):
         val = float(h.getInfo().objective_function_value)
         x = np.asarray(sol.col_value)
-        safe = _safe_bound(a, lp.col_cost_, col_upper, lp.row_lower_, lp.row_upper_, np.asarray(sol.row_dual))
+        safe = _safe_bound(a, lp.col_cost_, lp.col_upper_, lp.row_lower_, lp.row_upper_, np.asarray(sol.row_dual))
         tol = 1e-7 * max(1.0, abs(safe))
         return TimeSpaceBound(bound=max(0, math.ceil(safe - tol)), lp_value=val,
                               status="optimal" if status == highspy.HighsModelStatus.kOptimal else "time limit",

@@ -301,7 +301,7 @@ class ColgenOptions(Options):
         maintenance station and one for the other homes
         (:func:`~rsbench.formulations.timespace.by_groups`), then the
         home-station LP, each only up to this many arcs: an LP stopped by
-        its time limit returns no duals, hence no bound (README "The
+        its time limit has no usable duals, hence no bound (README "The
         time-space bound" has the measured times).
     flow : bool
         Start from the plan of the time-space flow MIP

@@ -426,26 +426,16 @@ def _solve_lp(lp, a, opts: FlowPlanOptions, time_limit: float):
     r"""The LP by HiGHS's interior point (no crossover): ``(x, d, L, seconds)`` or ``(None, None, None, s)``.
 
     ``L`` is the Lagrangian bound at the LP's row duals ``y`` (valid for every
-    ``y``, :func:`~rsbench.formulations.timespace._safe_bound`) and ``d = c -
+    ``y``, :func:`~rsbench.formulations.timespace.lagrangian`) and ``d = c -
     A^T y`` the reduced costs at the same (clipped) duals, so that every
     feasible integral flow has :math:`c^T x \ge L + \sum_{d_j > 0} d_j x_j`.
     """
     import highspy
 
-    from ..formulations.timespace import _safe_bound
-    from ._highs import new_highs, run_highs
+    from ..formulations.timespace import lagrangian, solve_lp
 
     t0 = time.perf_counter()
-    h = new_highs()
-    h.setOptionValue("threads", int(opts.threads))
-    h.setOptionValue("solver", "ipm")
-    h.setOptionValue("run_crossover", "off")
-    h.setOptionValue("time_limit", max(float(time_limit), 0.01))
-    if h.passModel(lp) == highspy.HighsStatus.kError:
-        raise RuntimeError(f"flow_plan: HiGHS passModel failed ({lp.num_col_} arcs, {lp.num_row_} rows)")
-    run_highs(h)
-    sol = h.getSolution()
-    status = h.getModelStatus()
+    status, sol, _ = solve_lp(lp, solver="ipm", threads=opts.threads, time_limit=time_limit, what="flow_plan")
     # stopped by the time limit, the interior point's last duals still give a valid (weaker) bound and a
     # guide: the Lagrangian bound holds at any duals, whether HiGHS calls them valid or not
     ok = status == highspy.HighsModelStatus.kOptimal and sol.dual_valid
@@ -453,15 +443,11 @@ def _solve_lp(lp, a, opts: FlowPlanOptions, time_limit: float):
         and len(sol.col_value) == lp.num_col_
     if not (ok or late):
         return None, None, None, time.perf_counter() - t0
-    lo, up = np.asarray(lp.row_lower_), np.asarray(lp.row_upper_)
-    y = np.asarray(sol.row_dual, dtype=np.float64).copy()
-    y[(y > 0) & ~np.isfinite(lo)] = 0.0  # the clipping of _safe_bound, so that d matches its bound
-    y[(y < 0) & ~np.isfinite(up)] = 0.0
-    cost = np.asarray(lp.col_cost_, dtype=np.float64)
-    L = _safe_bound(a, cost, np.asarray(lp.col_upper_), lo, up, y)
+    L, d = lagrangian(a, lp.col_cost_, np.asarray(lp.col_upper_), np.asarray(lp.row_lower_),
+                      np.asarray(lp.row_upper_), sol.row_dual)
     if not math.isfinite(L):
         return None, None, None, time.perf_counter() - t0
-    return np.asarray(sol.col_value), cost - a.T @ y, L, time.perf_counter() - t0
+    return np.asarray(sol.col_value), d, L, time.perf_counter() - t0
 
 
 def _solve_mip(lp, keep: np.ndarray, opts: FlowPlanOptions, seed: int, time_limit: float, start=None):
