@@ -659,13 +659,17 @@ class BranchAndPrice:
 
         The reduced cost is then minus the paper's weight ``2 full_km -
         empty_km``; every returned column joins the master, the chosen ones
-        are completed by :meth:`complete`.
+        are completed by :meth:`complete`. A round starts only while twice
+        the longest round so far fits before ``deadline`` (one more round and
+        the completion, which costs about a round).
         """
         allowed = np.ones(self.n, dtype=bool)
         pi = 2.0 * self.instance.timetable.km.astype(np.float64)
         chosen: list[int] = []
+        longest = 0.0  # the longest round so far: a round and the completion after it must fit the deadline
         for _ in range(GREEDY_ROUNDS):
-            if not allowed.any() or self.elapsed() >= deadline:
+            t = self.elapsed()
+            if not allowed.any() or t + 2.0 * longest >= deadline:
                 break
             res = price(self.net, np.where(allowed, pi, 0.0), allowed=allowed, max_columns=self.max_cols,
                         max_labels=GREEDY_LABELS, threads=self.threads)
@@ -677,6 +681,7 @@ class BranchAndPrice:
                 if allowed[list(c.trips)].all():
                     chosen.append(j)
                     allowed[list(c.trips)] = False
+            longest = max(longest, self.elapsed() - t)
         return self.complete(chosen)
 
     def round_lp(self, lp, source: str = "rounding") -> None:
