@@ -2,7 +2,8 @@
 
 Rows (two-day part): the real DB Fernverkehr 2019 timetable of 2019-05-14/15
 between 5, 9 and 13 hubs, and ``generate_sized(n, 13, days=2)`` for ``n`` =
-400, 800, 1,600, 3,200 and 6,400 trips. Week-long part: the same feed
+400, 800, 1,600, 3,200 and 6,400 trips (the issue's ladder) and 100 and 200
+(below it, so that the exponent has three rows that finish optimal). Week-long part: the same feed
 between the 5 hubs from 2019-05-14 over 3, 4 and 7 days under the
 maintenance rule ``"interval"`` at HAM and MUC, built as in README
 "Week-long instances" (:data:`WEEK`).
@@ -39,6 +40,8 @@ ROWS = {
     "db-5hub-2d": ("gtfs", 5),
     "db-9hub-2d": ("gtfs", 9),
     "db-13hub-2d": ("gtfs", 13),
+    "gen-100": ("sized", 100),
+    "gen-200": ("sized", 200),
     "gen-400": ("sized", 400),
     "gen-800": ("sized", 800),
     "gen-1600": ("sized", 1600),
