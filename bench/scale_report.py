@@ -181,11 +181,20 @@ def _markdown(records: list[dict], command: str, load: str) -> str:
             and str(r["row"]).startswith("gen-")]
     exp = _exponent(done)
     fit = (f"Fitted exponent of seconds against trips (least squares in log-log over the {len(done)} generated "
-           f"rows that finished optimal; rows stopped by the limit left out): {exp:.2f}." if exp is not None
+           f"rows that finished optimal; rows stopped by the limit left out): {exp:.2f}, from "
+           + ", ".join(f"{_fmt(r['trips'])} trips in {r['seconds']:.1f} s" for r in sorted(done, key=lambda r: r["trips"]))
+           + (" (the seconds are not monotone in trips: a row's branch-and-price tree varies, so this is a rough "
+              "guide)." if not _monotone(done) else ".") if exp is not None
            else f"Fitted exponent: only {len(done)} generated row(s) finished optimal (3 needed), none fitted; "
                 "the DB rows differ in hubs, days and rule as well as trips, so they are not fitted.")
     lines += ["", fit, "", "![seconds against trips](seconds_vs_trips.png)", ""]
     return "\n".join(lines)
+
+
+def _monotone(rows: list[dict]) -> bool:
+    """Whether seconds grow with trips over ``rows``."""
+    secs = [r["seconds"] for r in sorted(rows, key=lambda r: r["trips"])]
+    return all(a <= b for a, b in zip(secs, secs[1:]))
 
 
 def _exponent(rows: list[dict]) -> float | None:
