@@ -51,3 +51,11 @@ def test_week_rows_are_the_readme_instances():
     assert inst.params.maintenance_rule == "interval"
     assert inst.params.maintenance_stations == ("HAM", "MUC")
     assert set(inst.network.codes) == {"KOE", "MUC", "BER", "FRA", "HAM"}
+
+
+def test_fit_line_names_its_rows_and_flags_seconds_that_do_not_grow():
+    recs = [r for r in _records() if r["method"] == "colgen" and r["row"].startswith("gen-")]
+    md = sr._markdown(recs, "cmd", "1.00")
+    assert "exponent" in md and "400 trips in 8.0 s" in md and "not monotone" not in md
+    recs[0] = dict(recs[0], seconds=100.0)  # gen-400 slower than gen-800
+    assert "not monotone" in sr._markdown(recs, "cmd", "1.00")
