@@ -57,6 +57,12 @@ WEEK = {"hubs": "KOE,MUC,BER,FRA,HAM", "maintenance_rule": "interval", "maintena
 PENDING: list[str] = []
 COLGEN_LIMIT_S = 600.0
 PIPELINE_TIMEOUT_S = 600.0
+#: a row's run may take this much longer than its time limit before it is stopped (validation, the record)
+RUN_GRACE_S = 120.0
+#: the child's start (imports, the instance, the kernels' compilation) before its run, at most
+STARTUP_S = 1800.0
+#: the line a child prints when its clock starts
+READY = "ready"
 
 
 def _instance(name: str, feed: Path):
@@ -86,8 +92,12 @@ def _peak_rss_mib() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # kB on Linux
 
 
-def run_row(name: str, feed: Path, method: str = "colgen", time_limit: float = COLGEN_LIMIT_S) -> dict:
-    """Solve one row with ``method`` in this process; the record of :mod:`rsbench.scale_report`."""
+def run_row(name: str, feed: Path, method: str = "colgen", time_limit: float = COLGEN_LIMIT_S, ready=None) -> dict:
+    """Solve one row with ``method`` in this process; the record of :mod:`rsbench.scale_report`.
+
+    ``ready()`` is called once the instance is built and the kernels are
+    compiled, just before the solver's clock starts.
+    """
     from rsbench.formulations.validate import validate
     from rsbench.solvers.api import solve
     from rsbench.solvers.warmup import warm_up
@@ -96,6 +106,8 @@ def run_row(name: str, feed: Path, method: str = "colgen", time_limit: float = C
     inst = _instance(name, feed)
     opts = {"time_limit": time_limit}
     warm_up(method, opts)
+    if ready is not None:
+        ready()
     t0 = time.perf_counter()
     res = solve(inst, method, seed=0, **opts)
     secs = time.perf_counter() - t0
@@ -118,17 +130,50 @@ def run_row(name: str, feed: Path, method: str = "colgen", time_limit: float = C
     return rec
 
 
-def _child(name: str, feed: Path, method: str, timeout: float) -> dict:
-    cmd = [sys.executable, "-m", "rsbench.scale_report", "--row", name, "--method", method, "--feed", str(feed)]
+def _child(name: str, feed: Path, method: str, timeout: float, cmd: list[str] | None = None) -> dict:
+    """Run one row in its own interpreter; ``timeout + RUN_GRACE_S`` seconds from the child's :data:`READY` line.
+
+    The imports, the instance and the kernels' compilation (an empty numba
+    cache on a fresh clone) come before that line and have their own, wide
+    limit :data:`STARTUP_S`: the run's timeout never counts them.
+    """
+    import queue
+    import threading
+
+    cmd = cmd or [sys.executable, "-m", "rsbench.scale_report", "--row", name, "--method", method, "--feed", str(feed)]
     t0 = time.perf_counter()
-    try:
-        out = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout + 120)
-    except subprocess.TimeoutExpired:
-        return {"row": name, "method": method, "status": "timeout", "seconds": round(time.perf_counter() - t0, 1)}
-    lines = [ln for ln in out.stdout.splitlines() if ln.startswith("{")]
-    if out.returncode != 0 or not lines:
-        return {"row": name, "method": method, "status": "error", "termination": out.stderr.strip()[-300:]}
-    return json.loads(lines[-1])
+    lines: queue.Queue = queue.Queue()
+    err: list[str] = []
+    with subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as proc:
+        def pump(stream, put):
+            for ln in stream:
+                put(ln.rstrip("\n"))
+            put(None)
+
+        threading.Thread(target=pump, args=(proc.stdout, lines.put), daemon=True).start()
+        threading.Thread(target=pump, args=(proc.stderr, lambda ln: ln is not None and err.append(ln)),
+                         daemon=True).start()
+        started, out = None, []
+        while True:
+            end = (t0 + STARTUP_S) if started is None else (started + timeout + RUN_GRACE_S)
+            try:
+                ln = lines.get(timeout=max(0.0, end - time.perf_counter()))
+            except queue.Empty:
+                proc.kill()
+                proc.wait()
+                what = "before the run (imports, instance, compilation)" if started is None else "in the run"
+                return {"row": name, "method": method, "status": "timeout", "termination": f"timeout {what}",
+                        "seconds": round(time.perf_counter() - (started or t0), 1)}
+            if ln is None:
+                break
+            if ln == READY:
+                started = time.perf_counter()
+            elif ln.startswith("{"):
+                out.append(ln)
+        proc.wait()
+    if proc.returncode != 0 or not out:
+        return {"row": name, "method": method, "status": "error", "termination": "\n".join(err).strip()[-300:]}
+    return json.loads(out[-1])
 
 
 def _fmt(v, nd=0):
@@ -249,7 +294,7 @@ def main(argv=None) -> int:
     if a.row:  # child: one row, one JSON line
         if a.row not in ROWS:
             p.error(f"--row: expected one of {', '.join(ROWS)}, got {a.row!r}")
-        print(json.dumps(run_row(a.row, a.feed, a.method)))
+        print(json.dumps(run_row(a.row, a.feed, a.method, ready=lambda: print(READY, flush=True))))
         return 0
     if a.out is None:
         p.error("--out: required")

@@ -59,3 +59,23 @@ def test_fit_line_names_its_rows_and_flags_seconds_that_do_not_grow():
     assert "exponent" in md and "400 trips in 8.0 s" in md and "not monotone" not in md
     recs[0] = dict(recs[0], seconds=100.0)  # gen-400 slower than gen-800
     assert "not monotone" in sr._markdown(recs, "cmd", "1.00")
+
+
+def _fake_child(startup: float, run: float) -> list[str]:
+    import sys
+
+    code = (f"import time; time.sleep({startup}); print({sr.READY!r}, flush=True); time.sleep({run}); "
+            "print('{\"row\": \"gen-100\", \"status\": \"optimal\"}', flush=True)")
+    return [sys.executable, "-c", code]
+
+
+def test_a_rows_timeout_does_not_count_its_start(monkeypatch):
+    monkeypatch.setattr(sr, "RUN_GRACE_S", 1.0)
+    # 2 s of imports and compilation before the clock, 0.1 s of run: inside a 1 s run limit
+    rec = sr._child("gen-100", None, "colgen", 0.0, cmd=_fake_child(2.0, 0.1))
+    assert rec == {"row": "gen-100", "status": "optimal"}
+    rec = sr._child("gen-100", None, "colgen", 0.0, cmd=_fake_child(0.1, 5.0))
+    assert rec["status"] == "timeout" and rec["termination"] == "timeout in the run" and rec["seconds"] < 4.0
+    monkeypatch.setattr(sr, "STARTUP_S", 0.5)
+    rec = sr._child("gen-100", None, "colgen", 0.0, cmd=_fake_child(5.0, 0.1))
+    assert rec["status"] == "timeout" and "before the run" in rec["termination"]
