@@ -78,7 +78,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["TimeSpaceNetwork", "TimeSpaceBound", "timespace_network", "timespace_lp", "timespace_bound", "by_home",
-           "by_groups", "lagrangian", "solve_lp"]
+           "by_groups", "copies", "lagrangian", "solve_lp"]
 
 #: Arc kinds.
 WAIT, WRAP, TRIP, MOVE = 0, 1, 2, 3
@@ -391,6 +391,29 @@ def by_groups(g: TimeSpaceNetwork, groups) -> TimeSpaceNetwork:
         layer=cat([g.layer[i] for _, i in parts]), trip_km=g.trip_km, n_trips=g.n_trips,
         **_copy_metadata(g, parts),
     )
+
+
+def copies(g: TimeSpaceNetwork, keep) -> tuple[TimeSpaceNetwork, np.ndarray]:
+    """Copies of ``g``, copy ``c`` with only the arcs of the mask ``keep[c]`` (then those on a cycle through a wrap arc).
+
+    Like :func:`by_groups` with an arc mask per copy in place of a group of
+    wrap arcs: ``home`` is the copy's index. A restricted model (say, one
+    copy per home station whose arcs are those some plan's cycles from that
+    home use) is a restriction of the homes model (:func:`by_home`, the
+    copies with every arc and one wrap arc each): every flow of it is one
+    of that model. Returns the network and each arc's index in ``g``.
+    """
+    parts = []
+    for c, mask in enumerate(keep):
+        idx = np.flatnonzero(np.asarray(mask, dtype=bool))
+        parts.append((c, idx[_alive(g, idx, g.n_nodes)]))
+    off = np.concatenate([np.full(len(i), c * g.n_nodes, dtype=np.int64) for c, i in parts])
+    src = np.concatenate([i for _, i in parts]).astype(np.int64)
+    return TimeSpaceNetwork(
+        n_nodes=len(parts) * g.n_nodes, tail=g.tail[src] + off, head=g.head[src] + off, cost=g.cost[src],
+        kind=g.kind[src], trip=g.trip[src], layer=g.layer[src], trip_km=g.trip_km, n_trips=g.n_trips,
+        **_copy_metadata(g, parts),
+    ), src
 
 
 def _copy_metadata(g: TimeSpaceNetwork, parts) -> dict:

@@ -391,6 +391,10 @@ class ColgenOptions(Options):
         return Objective(self.objective, self.train_cost, self.km_cost)
 
 
+#: flow_plan's networks as the steps of BranchAndPrice.timespace_bound
+FLOW_STEPS = {"one": "one", "groups": "depots", "homes": "homes"}
+
+
 @dataclass
 class _NodeLP:
     """What column generation at one node ended with."""
@@ -608,7 +612,9 @@ class BranchAndPrice:
         time_limit`` seconds (with ``flow``, on at least ``flow_min_trips``
         trips), with the fleet row of the run and from the incumbent's
         cycles (the construction start's, where it ran); every plan it
-        returns passed the validator. Its bound is logged, not used.
+        returns passed the validator. Its bound (the MIP's dual bound over the
+        network it chose, :func:`~rsbench.solvers.flowplan.flow_network`) stands in
+        for the same network's LP in :meth:`timespace_bound`.
         """
         from .flowplan import flow_plan
 
@@ -625,6 +631,8 @@ class BranchAndPrice:
                                fleet=opt.fleet, fleet_row=opt.fleet_row)
         better = False
         ids: list = []
+        if info.bound > 0:  # the same LP as a step of timespace_bound's (its bound or better): not solved twice
+            self.flow_lp = {FLOW_STEPS[info.network]: info.bound}
         if plan is not None:
             ids = self.add_rows(info.cycles)
             better = self.offer(self.complete(ids), "flow")
@@ -738,6 +746,11 @@ class BranchAndPrice:
             limit = deadline - self.elapsed()
             if limit <= 0:
                 break
+            if name in getattr(self, "flow_lp", {}):  # flow_start solved this LP (and a MIP over it)
+                best = max(best, self.flow_lp[name])
+                self.log.append({"phase": "timespace", "t": round(self.elapsed(), 3), "homes": name,
+                                 "empty_km": self.flow_lp[name], "status": "flow_start's"})
+                continue
             if network is None:
                 network = by_home(single, self.k)
                 if network.n_arcs > opt.timespace_max_arcs:

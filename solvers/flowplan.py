@@ -37,6 +37,30 @@ cycle's own km limit (rule ``"once"``: the LP has only the aggregate row
    (:func:`~rsbench.solvers.construct.price_cover`), so the plan is complete
    whenever the instance is serviceable.
 
+The homes model has ``K`` copies of the network (1.1 M arcs on 13 hubs,
+whose LP HiGHS does not finish in 900 s). ``network="groups"`` (one copy
+for each maintenance station's home, one for all other homes) and
+``"one"`` (the one-commodity network) relax it, so their LP and MIP bounds
+are valid too; ``"auto"`` takes the largest of the three within
+``max_arcs``. A path of their integral flow may end at another station
+than its start (within its group), and in the one-commodity network a
+unit may wrap on through several periods; so
+
+5. the flow is cut into one-period paths (one per unit of each wrap arc),
+   re-paired at shared station nodes so that most end at their start
+   (:func:`rehome_paths`: per node, the pairing of heads and tails that
+   closes most paths, then least excess over ``l_max``), and each path
+   still open is closed by an empty leg home (:func:`close_path`) where the
+   validator accepts it; rejected cycles are re-split, and trips no split
+   covers are planned together by the construction heuristic
+   (:func:`_rebuild`);
+6. a MIP over the homes model restricted to the arcs of the decoded plan,
+   the start plan and the flow's paths (in every copy), plus the empty
+   legs home after each path's trips (:func:`home_flow`), started from
+   the better of the two plans, re-homes the flow's stretches; the best
+   validated plan of the decoded one, the start and this MIP's is returned
+   (``info.source``).
+
 Every plan returned has passed :func:`rsbench.formulations.validate.validate`.
 When nothing was repaired the plan's empty km is the MIP flow's cost; a
 repair may add empty km and trains (then a plan asked for ``fleet`` trains
@@ -56,7 +80,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -66,11 +90,17 @@ from ..instances.args import fraction, one_of, optional_whole, seconds, whole
 from ..instances.model import Instance
 from .options import Options, make_options
 
-__all__ = ["FlowPlanOptions", "FlowPlanInfo", "flow_plan", "decompose_flow", "path_cycle", "plan_flow"]
+__all__ = ["FlowPlanOptions", "FlowPlanInfo", "flow_plan", "flow_network", "decompose_flow", "decompose_open",
+           "rehome_paths", "wrap_stations", "path_cycle", "close_path", "plan_flow"]
 
 FLEET_ROWS = ("eq", "le")
+NETWORKS = ("auto", "homes", "groups", "one")
 #: decompositions of a flow at most, while a path stays above l_max (:func:`decompose_flow`)
 DECOMPOSE_TRIES = 50
+#: decompositions of a smaller network's flow (each re-paired, :func:`rehome_paths`: 2.5 s on db-13hub-2d)
+OPEN_TRIES = 3
+#: seconds of the construction heuristic over the trips a repair could not re-split (:func:`_rebuild`)
+REBUILD_SECONDS = 10.0
 #: LP flow above which an arc joins the support MIP
 SUPPORT = 0.05
 #: the reduced-cost window MIP runs only over at most this share of the arcs (or below :data:`WINDOW_SMALL` arcs)
@@ -109,6 +139,22 @@ class FlowPlanOptions(Options):
         (:func:`~rsbench.solvers.construct.construct_plan`), whose plan,
         as a flow (:func:`plan_flow`), starts both MIPs (0: no start; a
         plan without the fleet asked for is not used).
+    network : {"auto", "homes", "groups", "one"}
+        The time-space network of the model: one copy per home station
+        (:func:`~rsbench.formulations.timespace.by_home`: every path is a
+        cycle), one copy for each maintenance station's home and one for
+        all other homes (:func:`~rsbench.formulations.timespace.by_groups`),
+        or the one-commodity network; the smaller ones relax ``"homes"``
+        (their bound is valid) and their paths are re-paired and closed to
+        go home (:func:`rehome_paths`, :func:`close_path`). ``"auto"``:
+        the first of homes, groups, one with at most ``max_arcs`` arcs.
+    max_arcs : int
+        The arc budget of ``network="auto"`` (the one-commodity network is
+        taken whatever its size).
+    home_share : float
+        Outside the homes network: the share of ``time_limit`` kept for the
+        MIP over the homes model restricted to the arcs of the decoded
+        plan, the start plan and the open paths (:func:`home_flow`).
     """
 
     time_limit: float = 60.0
@@ -119,6 +165,9 @@ class FlowPlanOptions(Options):
     support_share: float = 0.5
     lp_share: float = 0.7
     construct_share: float = 0.1
+    network: str = "auto"
+    max_arcs: int = 250_000
+    home_share: float = 0.2
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="the MIP")
@@ -129,6 +178,9 @@ class FlowPlanOptions(Options):
         fraction(self.support_share, "support_share", lo_open=True, hi_open=False)
         fraction(self.lp_share, "lp_share", lo_open=True, hi_open=False)
         fraction(self.construct_share, "construct_share")
+        one_of(self.network, "network", NETWORKS)
+        whole(self.max_arcs, "max_arcs", 1)
+        fraction(self.home_share, "home_share")
 
 
 @dataclass(frozen=True)
@@ -165,6 +217,17 @@ class FlowPlanInfo:
     cycles : list
         The plan's cycles as ``(start, leg codes, maintenance stops)``
         (pool leg codes, :func:`~rsbench.formulations.pool.encode_empty`).
+    network : str
+        The network of the model (``"homes"``, ``"groups"`` or ``"one"``).
+    open_paths, closed : int
+        Paths that end away from their start after the re-pairing
+        (:func:`rehome_paths`; 0 in the homes network), and of those the
+        ones closed by an empty leg home that the validator accepted
+        (:func:`close_path`); the others were re-split.
+    source : str
+        ``"flow"``, or ``"start"`` where the start plan (the construction
+        heuristic's, or ``start``) was kept because the decoded flow of a
+        smaller network cost more (never in the homes network).
     """
 
     status: str
@@ -185,6 +248,10 @@ class FlowPlanInfo:
     rows: int
     log: list = field(default_factory=list, repr=False)
     cycles: list = field(default_factory=list, repr=False)
+    network: str = "homes"
+    open_paths: int = 0
+    closed: int = 0
+    source: str = "flow"
 
 
 def _path_km(g, tkm: np.ndarray, arcs: list[int]) -> int:
@@ -224,6 +291,22 @@ def decompose_flow(g, x: np.ndarray, tkm: np.ndarray, l_max: int | None, *, seed
 
 def _decompose(g, x, tkm, l_max, rng):
     """One decomposition of :func:`decompose_flow` (out-arcs in index order, or shuffled by ``rng``)."""
+    paths, _, _ = _walk(g, x, rng)
+    counts = {"over_limit": 0, "exchanges": 0, "excess": 0}
+    if l_max is not None:
+        counts["over_limit"] = sum(_path_km(g, tkm, p) > l_max for p in paths)
+        counts["exchanges"] = _exchange_tails(g, tkm, paths, int(l_max))
+        counts["excess"] = sum(max(0, _path_km(g, tkm, p) - int(l_max)) for p in paths)
+    return paths, counts
+
+
+def _walk(g, x, rng):
+    """The integral flow ``x`` as paths, one per unit of each wrap arc, each to the first wrap arc's tail it meets.
+
+    Returns ``(paths, wrap arc of each path's start, end node of each path)``.
+    In the homes network the only wrap tail a path of a copy reaches is its
+    own wrap arc's; in the smaller networks it may be another station's.
+    """
     x = np.rint(np.asarray(x, dtype=np.float64)).astype(np.int64)
     use = np.flatnonzero(x > 0)
     left = {int(a): int(x[a]) for a in use}
@@ -236,12 +319,15 @@ def _decompose(g, x, tkm, l_max, rng):
         for v in sorted(out):
             if len(out[v]) > 1:
                 out[v] = [out[v][i] for i in rng.permutation(len(out[v]))]
+    ends = {int(v) for v in g.tail[g.kind == WRAP]}
     paths: list[list[int]] = []
+    wraps: list[int] = []
+    last: list[int] = []
     for w in use[g.kind[use] == WRAP]:
         w = int(w)
         for _ in range(int(x[w])):
-            v, end, arcs = int(g.head[w]), int(g.tail[w]), []
-            while v != end:
+            v, arcs = int(g.head[w]), []
+            while v not in ends:
                 nxt = out.get(v)
                 while nxt and left[nxt[0]] == 0:
                     nxt.pop(0)
@@ -252,12 +338,158 @@ def _decompose(g, x, tkm, l_max, rng):
                 arcs.append(a)
                 v = int(g.head[a])
             paths.append(arcs)
-    counts = {"over_limit": 0, "exchanges": 0, "excess": 0}
-    if l_max is not None:
-        counts["over_limit"] = sum(_path_km(g, tkm, p) > l_max for p in paths)
-        counts["exchanges"] = _exchange_tails(g, tkm, paths, int(l_max))
-        counts["excess"] = sum(max(0, _path_km(g, tkm, p) - int(l_max)) for p in paths)
-    return paths, counts
+            wraps.append(w)
+            last.append(v)
+    return paths, wraps, last
+
+
+def wrap_stations(g, base) -> np.ndarray:
+    """The station of each wrap arc of ``g`` (``base`` or copies of it, :func:`~rsbench.formulations.timespace.by_groups`); -1 on other arcs.
+
+    The wrap arc of station ``s`` ends at ``(s, 0, layer 0)``, the node
+    ``offset_s`` of its copy; ``base``'s wrap arcs are added station by station.
+    """
+    bw = np.flatnonzero(base.kind == WRAP)
+    heads = base.head[bw]  # offset_s, increasing in s
+    out = np.full(g.n_arcs, -1, dtype=np.int64)
+    w = np.flatnonzero(g.kind == WRAP)
+    local = g.head[w] % base.n_nodes
+    k = np.searchsorted(heads, local)
+    if (k >= len(heads)).any() or (heads[np.minimum(k, len(heads) - 1)] != local).any():
+        raise ValueError("wrap_stations: g is no copy of base")
+    out[w] = k
+    return out
+
+
+def decompose_open(g, x: np.ndarray, tkm: np.ndarray, l_max: int | None, stations: np.ndarray, *,
+                   seed: int | None = None, tries: int = 1):
+    """Paths of the integral flow ``x`` of a network whose paths may end away from their start, re-paired to go home.
+
+    The flow is cut into one-period paths (:func:`decompose_flow`'s walk,
+    one per unit of each wrap arc, ending at the first period end it
+    reaches: in the one-commodity network a unit may wrap on through
+    several periods, each period is one path); ``stations`` (from
+    :func:`wrap_stations`) names each path's start and end station; then
+    :func:`rehome_paths` re-pairs them. While some path stays open or
+    above ``l_max``, up to ``tries - 1`` more decompositions follow the
+    out-arcs in a seeded random order; the least ``(open, excess)`` is kept.
+    Returns ``(paths, starts, ends, counts)`` with counts ``{"over_limit",
+    "exchanges", "excess", "open_before", "open", "tries"}``.
+    """
+    end_station = {int(g.tail[w]): int(stations[w]) for w in np.flatnonzero(g.kind == WRAP)}
+    best = None
+    rng = np.random.default_rng(seed)
+    for r in range(max(1, int(tries))):
+        paths, wraps, last = _walk(g, x, rng if r > 0 else None)
+        starts = [int(stations[w]) for w in wraps]
+        ends = [end_station[v] for v in last]
+        counts = {"over_limit": 0 if l_max is None else sum(_path_km(g, tkm, p) > l_max for p in paths),
+                  "open_before": sum(a != b for a, b in zip(starts, ends))}
+        counts["exchanges"] = rehome_paths(g, tkm, paths, starts, ends, l_max)
+        counts["open"] = sum(a != b for a, b in zip(starts, ends))
+        counts["excess"] = 0 if l_max is None else sum(max(0, _path_km(g, tkm, p) - int(l_max)) for p in paths)
+        counts["tries"] = r + 1
+        key = (counts["open"], counts["excess"])
+        if best is None or key < best[0]:
+            best = (key, paths, starts, ends, counts)
+        if best[0] == (0, 0):
+            break
+    return best[1:]
+
+
+def rehome_paths(g, tkm: np.ndarray, paths: list[list[int]], starts: list[int], ends: list[int],
+                 l_max: int | None, *, sweeps: int = 20) -> int:
+    r"""Re-pair the paths at shared nodes so that most end at their start, then least excess over ``l_max`` (in place).
+
+    At a node ``v`` that the paths ``Z`` pass (at the same time and layer,
+    so that any re-pairing of their heads (before ``v``) with their tails
+    (from ``v``) keeps every path time-valid), the pairing that closes most
+    paths closes :math:`\sum_s \min(H_s, T_s)` of them (``H_s`` heads that
+    start at ``s``, ``T_s`` tails that end at ``s``): per station the heads
+    of least km before ``v`` meet the tails of least km after ``v``, paired
+    in opposite order of km (for a convex excess :math:`\max(0, km - l_{max})`
+    the opposite order minimises the sum); the heads and tails left are
+    paired the same way. It is taken where it lowers ``(open paths, total
+    excess)`` at ``v``; sweeps over the nodes (in index order) repeat until
+    none does, at most ``sweeps`` times. ``ends`` is updated; returns the
+    number of re-pairings made.
+    """
+    lim = math.inf if l_max is None else int(l_max)
+    excess = lambda km: 0 if km <= lim else km - lim  # noqa: E731
+    step_km = lambda p: (g.cost[p] + np.where(g.trip[p] >= 0, tkm[np.maximum(g.trip[p], 0)], 0)) \
+        if len(p) else np.zeros(0, dtype=np.int64)  # noqa: E731
+    pre = [np.concatenate([[0], np.cumsum(step_km(np.asarray(p, dtype=np.int64)))]).astype(np.int64).tolist()
+           for p in paths]
+    where: dict[int, dict[int, int]] = {}
+    tails_of = [g.tail[np.asarray(p, dtype=np.int64)].tolist() for p in paths]
+
+    def index(z):
+        for k, v in enumerate(tails_of[z]):
+            if k > 0:  # position 0 is the start node: every path there starts at the same station
+                where.setdefault(v, {})[z] = k
+
+    def unindex(z):
+        for k, v in enumerate(tails_of[z]):
+            if k > 0:
+                where[v].pop(z, None)
+
+    for z in range(len(paths)):
+        index(z)
+    done = 0
+    for _ in range(max(1, int(sweeps))):
+        changed = False
+        for v in sorted(where):
+            at = where[v]
+            if len(at) < 2:
+                continue
+            zs = sorted(at)
+            head = {z: pre[z][at[z]] for z in zs}
+            tail = {z: pre[z][-1] - pre[z][at[z]] for z in zs}
+            cur = (sum(starts[z] != ends[z] for z in zs), sum(excess(pre[z][-1]) for z in zs))
+            pair = _best_pairing(zs, starts, ends, head, tail)
+            new = (sum(starts[z] != ends[pair[z]] for z in zs), sum(excess(head[z] + tail[pair[z]]) for z in zs))
+            if new >= cur:
+                continue
+            pos = dict(at)
+            for z in zs:
+                unindex(z)
+            np_ = {z: paths[z][:pos[z]] + paths[pair[z]][pos[pair[z]]:] for z in zs}
+            ne = {z: ends[pair[z]] for z in zs}
+            npre = {z: pre[z][:pos[z] + 1] + [head[z] + c - pre[pair[z]][pos[pair[z]]]
+                                                for c in pre[pair[z]][pos[pair[z]] + 1:]] for z in zs}
+            nt = {z: tails_of[z][:pos[z]] + tails_of[pair[z]][pos[pair[z]]:] for z in zs}
+            for z in zs:
+                paths[z], ends[z], pre[z], tails_of[z] = np_[z], ne[z], npre[z], nt[z]
+                index(z)
+            done += 1
+            changed = True
+        if not changed:
+            break
+    return done
+
+
+def _best_pairing(zs, starts, ends, head, tail) -> dict:
+    """Head of path ``z`` -> the path whose tail it takes: most closed, then opposite order of km (:func:`rehome_paths`)."""
+    by_start: dict[int, list[int]] = {}
+    by_end: dict[int, list[int]] = {}
+    for z in zs:
+        by_start.setdefault(starts[z], []).append(z)
+        by_end.setdefault(ends[z], []).append(z)
+    pair: dict[int, int] = {}
+    rest_h, rest_t = [], []
+    for s in sorted(set(by_start) | set(by_end)):
+        hs = sorted(by_start.get(s, []), key=lambda z: (head[z], z))
+        ts = sorted(by_end.get(s, []), key=lambda z: (tail[z], z))
+        m = min(len(hs), len(ts))
+        for a, b in zip(reversed(hs[:m]), ts[:m]):  # longest head with the shortest tail
+            pair[a] = b
+        rest_h += hs[m:]
+        rest_t += ts[m:]
+    rest_h.sort(key=lambda z: (-head[z], z))
+    rest_t.sort(key=lambda z: (tail[z], z))
+    for a, b in zip(rest_h, rest_t):
+        pair[a] = b
+    return pair
 
 
 def _exchange_tails(g, tkm: np.ndarray, paths: list[list[int]], l_max: int) -> int:
@@ -312,12 +544,14 @@ def _exchange_tails(g, tkm: np.ndarray, paths: list[list[int]], l_max: int) -> i
     return done
 
 
-def path_cycle(g, arcs: list[int], n_stations: int) -> tuple[int, tuple[int, ...], tuple[int, ...]]:
+def path_cycle(g, arcs: list[int], n_stations: int, start: int | None = None) -> tuple[int, tuple[int, ...], tuple[int, ...]]:
     """The cycle ``(start, leg codes, maintenance stops)`` of a path of the homes network.
 
     Legs: the trip of each TRIP arc, the empty legs of each arc's metadata
     (:func:`~rsbench.formulations.pool.encode_empty` codes); stops: bit
     ``k`` of an arc's ``maint`` with ``L`` legs before it is stop ``L + k``.
+    ``start``: the path's start station (needed outside the homes network,
+    where the arcs' ``home`` is a group or -1).
     """
     legs: list[int] = []
     stops: list[int] = []
@@ -334,11 +568,42 @@ def path_cycle(g, arcs: list[int], n_stations: int) -> tuple[int, tuple[int, ...
             legs.append(encode_empty(int(g.leg_from[a, q]), int(g.leg_to[a, q]), n_stations))
             if q == 0 and m & 2:
                 stops.append(len(legs))
-    return int(g.home[arcs[0]]), tuple(legs), tuple(sorted(set(stops)))
+    return int(g.home[arcs[0]]) if start is None else int(start), tuple(legs), tuple(sorted(set(stops)))
 
 
-def plan_flow(g, rows, n_stations: int) -> np.ndarray | None:
+def close_path(row, end: int, n_stations: int):
+    """The cycle ``row`` of a path that ends at station ``end``, made to end at its start by an empty leg home.
+
+    If the last leg is a trip, an empty leg ``end -> start`` follows it; if
+    it is an empty leg ``x -> end`` (after a trip or a maintenance stop,
+    the only places one may be), it goes ``x -> start`` instead (or is
+    dropped where ``x`` is the start). Whether the train is home in time and
+    within ``l_max`` is the validator's to judge; the maintenance stops are
+    kept (the repair recomputes them where the validator disagrees).
+    """
+    from ..formulations.pool import decode_empty, encode_empty
+
+    start, legs, stops = row
+    if end == start or not legs:
+        return row
+    legs = list(legs)
+    if legs[-1] >= 0:
+        legs.append(encode_empty(end, start, n_stations))
+    else:
+        x, _ = decode_empty(legs[-1], n_stations)
+        if x == start:
+            legs.pop()
+        else:
+            legs[-1] = encode_empty(x, start, n_stations)
+    return start, tuple(legs), tuple(sorted({min(int(k), len(legs)) for k in stops}))
+
+
+def plan_flow(g, rows, n_stations: int, stations: np.ndarray | None = None) -> np.ndarray | None:
     """The flow of the homes network ``g`` that carries the cycles ``rows`` (``(start, leg codes, stops)``).
+
+    ``stations``: the station of each wrap arc (:func:`wrap_stations`), for
+    the smaller networks (groups, one commodity; a cycle is a path in the
+    copy of its start's wrap arc); without it ``g`` is the homes network.
 
     The inverse of :func:`path_cycle` up to waiting: each cycle becomes the
     path from ``(s, 0, layer 0)`` that waits to each trip's departure node,
@@ -356,7 +621,7 @@ def plan_flow(g, rows, n_stations: int) -> np.ndarray | None:
     order = np.argsort(g.tail, kind="stable")
     ptr = np.searchsorted(g.tail[order], np.arange(g.n_nodes + 1))
     trip_arc = {(int(g.home[a]), int(g.layer[a]), int(g.trip[a])): int(a) for a in np.flatnonzero(g.kind == TRIP)}
-    wrap = {int(g.home[a]): int(a) for a in np.flatnonzero(g.kind == WRAP)}
+    wrap = {int(g.home[a] if stations is None else stations[a]): int(a) for a in np.flatnonzero(g.kind == WRAP)}
     wait_next = {int(g.tail[a]): int(a) for a in np.flatnonzero(g.kind == WAIT)}
 
     def move(v, empties, layer, bit):
@@ -397,7 +662,7 @@ def plan_flow(g, rows, n_stations: int) -> np.ndarray | None:
             k += len(empties)
             if k >= len(legs):
                 break
-            a = trip_arc.get((start, layer, legs[k]))
+            a = trip_arc.get((int(g.home[wrap[start]]), layer, legs[k]))
             if a is None:
                 return None
             while v != int(g.tail[a]):  # wait for the departure
@@ -625,25 +890,31 @@ def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | N
         raise TypeError(f"instance: expected an Instance, got {type(instance).__name__}")
     t0 = time.perf_counter()
     tt, params = instance.timetable, instance.params
-    lp, a, g = timespace_lp(instance, fleet=opts.fleet, fleet_row=opts.fleet_row, homes=True)
-    log = [{"phase": "build", "seconds": round(time.perf_counter() - t0, 3), "arcs": int(lp.num_col_)}]
+    name, g, stations, src = flow_network(instance, opts.network, opts.max_arcs)
+    lp, a, g = timespace_lp(instance, fleet=opts.fleet, fleet_row=opts.fleet_row, network=g)
+    log = [{"phase": "build", "seconds": round(time.perf_counter() - t0, 3), "arcs": int(lp.num_col_),
+            "network": name}]
+    K = tt.network.n_stations
     x0 = None
+    start_rows = None if start is None else list(start)
     if start is not None:
-        x0 = plan_flow(g, list(start), tt.network.n_stations)
+        x0 = plan_flow(g, list(start), K, stations)
         log.append({"phase": "start", "seconds": round(time.perf_counter() - t0, 3), "start": x0 is not None})
     elif opts.construct_share > 0:
         from .construct import construct_plan
 
         res = construct_plan(instance, seed=seed, time_limit=opts.construct_share * opts.time_limit)
-        met = opts.fleet is None or (res.trains == opts.fleet if opts.fleet_row == "eq" else res.trains <= opts.fleet)
-        x0 = plan_flow(g, res.rows, tt.network.n_stations) if res.complete and met else None
+        met = _fleet_met(opts, res.trains)
+        x0 = plan_flow(g, res.rows, K, stations) if res.complete and met else None
+        start_rows = list(res.rows) if res.complete and met else None
         log.append({"phase": "construct", "seconds": round(time.perf_counter() - t0, 3), "empty_km": res.empty_km,
                     "trains": res.trains, "start": x0 is not None})
-    status, x, dual, mip_s = _mip_flow(lp, a, g, opts, seed, t0, log, x0)
+    main = opts if name == "homes" else replace(opts, time_limit=(1.0 - opts.home_share) * opts.time_limit)
+    status, x, dual, mip_s = _mip_flow(lp, a, g, main, seed, t0, log, x0)
     bound = max(0, math.ceil(dual - 1e-6 * max(1.0, abs(dual)))) if math.isfinite(dual) else 0
     log.append({"phase": "mip", "seconds": round(time.perf_counter() - t0, 3), "status": status, "dual": dual})
     base = dict(status=status, bound=bound, arcs=int(lp.num_col_), rows=int(lp.num_row_), mip_seconds=mip_s,
-                log=log)
+                log=log, network=name)
     if x is None:
         return None, FlowPlanInfo(flow_km=None, empty_km=None, trains=None, gap=None, fleet_met=False, paths=0,
                                   over_limit=0, exchanges=0, repaired=0, added=0,
@@ -651,40 +922,206 @@ def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | N
     tkm = np.asarray(tt.km, dtype=np.int64)
     flow_km = int(round(float(np.dot(np.rint(x), g.cost))))
     once = params.maintenance_rule == "once"
-    paths, counts = decompose_flow(g, x, tkm, int(params.l_max_km) if once else None, seed=seed,
-                                   tries=DECOMPOSE_TRIES)
+    l_max = int(params.l_max_km) if once else None
+    if name == "homes":
+        paths, counts = decompose_flow(g, x, tkm, l_max, seed=seed, tries=DECOMPOSE_TRIES)
+        cand = [path_cycle(g, p, K) for p in paths]
+        opened: set = set()
+    else:  # paths may end away from home: re-paired, and the open ones closed by an empty leg home
+        paths, starts, ends, counts = decompose_open(g, x, tkm, l_max, stations, seed=seed, tries=OPEN_TRIES)
+        cand = [close_path(path_cycle(g, p, K, start=s0), e0, K) for p, s0, e0 in zip(paths, starts, ends)]
+        opened = {cand[z][:2] for z in range(len(paths)) if starts[z] != ends[z]}
     # a path without a trip (a train maintained at home and standing; only a fleet row makes one) is no cycle
-    rows = [r for r in (path_cycle(g, p, tt.network.n_stations) for p in paths) if any(c >= 0 for c in r[1])]
+    rows = [r for r in cand if any(c >= 0 for c in r[1])]
     log.append({"phase": "decompose", "seconds": round(time.perf_counter() - t0, 3), "paths": len(paths), **counts})
-    rows, repaired, added = _repair(instance, rows)
+    rows, repaired, added = _repair(instance, rows, 0.0 if name == "homes" else REBUILD_SECONDS)
+    n_open = int(counts.get("open", 0))
+    closed = sum(r[:2] in opened for r in rows)
+    base.update(open_paths=n_open, closed=closed)
     log.append({"phase": "repair", "seconds": round(time.perf_counter() - t0, 3), "repaired": repaired,
-                "added": added, "cycles": len(rows)})
+                "added": added, "cycles": len(rows), "closed": closed})
     if opts.fleet is not None and opts.fleet_row == "eq" and len(rows) < opts.fleet:
         rows, split = _split_at_home(instance, rows, opts.fleet)
         log.append({"phase": "split", "seconds": round(time.perf_counter() - t0, 3), "split": split,
                     "cycles": len(rows)})
-    plan = CyclePool.from_cycles(tt, 2, rows).to_plan(range(len(rows))) if rows else None
-    rep = validate(plan, tt, params) if plan is not None else None
+    plan, rep = _judge(instance, rows)
+    if name != "homes":  # decoding a smaller network's flow may cost more than the start plan: both to a homes MIP
+        cands = [("flow", rows, plan, rep)]
+        if start_rows:
+            cands.append(("start", start_rows) + _judge(instance, start_rows))
+        good = sorted((c for c in cands if c[3] is not None and _fleet_met(opts, c[3].trains)),
+                      key=lambda c: (c[3].empty_km, c[3].trains))
+        left = opts.time_limit - (time.perf_counter() - t0)
+        if left > 0:
+            open_paths = [(src[np.asarray(p, dtype=np.int64)], s0, e0) for p, s0, e0 in zip(paths, starts, ends)]
+            h_rows, _ = home_flow(instance, [c[1] for c in good], open_paths, opts=opts, seed=seed,
+                                  time_limit=left, log=log, t0=t0)
+            if h_rows is not None:
+                hp, hr = _judge(instance, h_rows)
+                if hr is not None and _fleet_met(opts, hr.trains):
+                    good.append(("home-mip", h_rows, hp, hr))
+                    good.sort(key=lambda c: (c[3].empty_km, c[3].trains))
+        if good:
+            base["source"], rows, plan, rep = good[0]
+            log.append({"phase": "chosen", "seconds": round(time.perf_counter() - t0, 3), "source": good[0][0],
+                        "empty_km": int(rep.empty_km), "trains": int(rep.trains)})
     if rep is None or not rep.complete:
         return None, FlowPlanInfo(flow_km=flow_km, empty_km=None, trains=None, gap=None, fleet_met=False,
                                   paths=len(paths), repaired=repaired, added=added,
                                   seconds=time.perf_counter() - t0, over_limit=counts["over_limit"],
                                   exchanges=counts["exchanges"], **base)
     e, t = int(rep.empty_km), int(rep.trains)
-    met = opts.fleet is None or (t == opts.fleet if opts.fleet_row == "eq" else t <= opts.fleet)
+    met = _fleet_met(opts, t)
     gap = 0.0 if e <= bound else (e - bound) / e
     return plan, FlowPlanInfo(flow_km=flow_km, empty_km=e, trains=t, gap=gap, fleet_met=met, paths=len(paths),
                               repaired=repaired, added=added, seconds=time.perf_counter() - t0, cycles=rows,
                               over_limit=counts["over_limit"], exchanges=counts["exchanges"], **base)
 
 
-def _repair(instance: Instance, rows: list) -> tuple[list, int, int]:
+def _judge(instance: Instance, rows) -> tuple:
+    """``(plan, validation report)`` of the cycles ``rows``; ``(None, None)`` unless they are a complete plan."""
+    from ..formulations.validate import validate
+
+    if not rows:
+        return None, None
+    tt = instance.timetable
+    plan = CyclePool.from_cycles(tt, 2, list(rows)).to_plan(range(len(rows)))
+    rep = validate(plan, tt, instance.params)
+    return (plan, rep) if rep.complete else (None, None)
+
+
+def _fleet_met(opts: FlowPlanOptions, trains: int) -> bool:
+    """Whether a plan of ``trains`` trains has the fleet of ``opts`` (always without one)."""
+    return opts.fleet is None or (trains == opts.fleet if opts.fleet_row == "eq" else trains <= opts.fleet)
+
+
+def flow_network(instance: Instance, network: str = "auto", max_arcs: int = 250_000):
+    """The time-space network of :func:`flow_plan`: ``(name, network, station of each wrap arc, base arc)``.
+
+    ``"homes"``: one copy per home station (as
+    :func:`~rsbench.formulations.timespace.by_home`); ``"groups"``: one copy
+    per maintenance station (its home) and one for every other home (as
+    :func:`~rsbench.formulations.timespace.by_groups`); ``"one"``: the
+    one-commodity network (:func:`~rsbench.formulations.timespace.timespace_network`,
+    the *base*); ``"auto"``: the first of these with at most ``max_arcs``
+    arcs (the homes network is not built where ``K`` times the base's arcs
+    exceed ``4 max_arcs``; the copies drop dead arcs, so they have fewer
+    than ``K`` times as many). ``base arc``: each arc's index in the base.
+    """
+    from ..formulations.timespace import copies, timespace_network
+
+    one_of(network, "network", NETWORKS)
+    whole(max_arcs, "max_arcs", 1)
+    single = timespace_network(instance.timetable, instance.params)
+    K = instance.timetable.network.n_stations
+    st = wrap_stations(single, single)
+    auto = network == "auto"
+
+    def grouped(groups):
+        return copies(single, [(single.kind != WRAP) | np.isin(st, grp) for grp in groups])
+
+    if network == "homes" or (auto and K * single.n_arcs <= 4 * max_arcs):
+        g, src = grouped([[s] for s in range(K)])
+        if not auto or g.n_arcs <= max_arcs:
+            return "homes", g, wrap_stations(g, single), src
+    if network in ("groups", "auto"):
+        depots = list(instance.maintenance_indices)
+        rest = [s for s in range(K) if s not in depots]
+        g, src = grouped([[d] for d in depots] + ([rest] if rest else []))
+        if not auto or g.n_arcs <= max_arcs:
+            return "groups", g, wrap_stations(g, single), src
+    return "one", single, st, np.arange(single.n_arcs)
+
+
+def _rows_arcs(single, rows, K: int, stations: np.ndarray) -> list[np.ndarray]:
+    """Per home station, the base arcs that the cycles ``rows`` from it use (:func:`plan_flow` in the base).
+
+    A cycle :func:`plan_flow` cannot lay (it breaks a rule the network keeps) adds nothing.
+    """
+    out = [np.zeros(0, dtype=np.int64) for _ in range(K)]
+    for h in range(K):
+        rs = [r for r in rows if int(r[0]) == h]
+        if not rs:
+            continue
+        x = plan_flow(single, rs, K, stations)
+        if x is None:  # lay them one by one
+            xs = [plan_flow(single, [r], K, stations) for r in rs]
+            x = sum((y for y in xs if y is not None), np.zeros(single.n_arcs, dtype=np.int64))
+        out[h] = np.flatnonzero(x > 0)
+    return out
+
+
+def home_flow(instance: Instance, plans, paths=(), *, opts: FlowPlanOptions, seed: int, time_limit: float,
+              log: list, t0: float):
+    """A MIP over the homes model restricted to the arcs that complete plans and open paths use from each home.
+
+    Copy ``h`` of the base network (:func:`flow_network`) keeps the waiting
+    arcs, ``h``'s wrap arc, the arcs of the cycles from ``h`` of each plan
+    in ``plans`` (lists of ``(start, leg codes, stops)``; the first is the
+    MIP's start) and, for each path ``(base arcs, start h, end)`` of
+    ``paths`` (a decomposed flow of a smaller network), the arcs that bring
+    the train home to ``h`` after each of its trips (stay,
+    or an empty leg, maintenance on the way included, that ends at ``h``).
+    The paths' arcs are in every copy (a stretch of the flow may belong to
+    a train of any home). A flow of this restriction of the homes model is
+    a set of cycles that come home; the MIP can combine cycles of the plans
+    with re-homed stretches of the paths. Returns ``(rows, status)``: the decoded, repaired
+    cycles (None without a flow) and the MIP's status.
+    """
+    from ..formulations.timespace import MOVE, copies, timespace_lp, timespace_network
+
+    tt = instance.timetable
+    K, n = tt.network.n_stations, tt.n_trips
+    single = timespace_network(tt, instance.params)
+    st = wrap_stations(single, single)
+    keep = np.zeros((K, single.n_arcs), dtype=bool)
+    keep[:, single.kind == WAIT] = True
+    for w in np.flatnonzero(single.kind == WRAP):
+        keep[st[w], w] = True
+    for rows in plans:
+        for h, arcs in enumerate(_rows_arcs(single, rows, K, st)):
+            keep[h, arcs] = True
+    if len(paths):
+        last = np.where(single.leg_to[:, 1] >= 0, single.leg_to[:, 1], single.leg_to[:, 0])
+        ns = (single.n_nodes - 2 * n) // 2
+        te_trip = np.where(single.tail >= 2 * ns, (single.tail - 2 * ns) % max(n, 1), -1)  # trip of a trip-end tail
+        move = (single.kind == MOVE) & (te_trip >= 0)
+        by_trip = [[] for _ in range(n)]
+        for a in np.flatnonzero(move):
+            by_trip[int(te_trip[a])].append(int(a))
+        for arcs, h0, h1 in paths:
+            arcs = np.asarray(arcs, dtype=np.int64)
+            keep[:, arcs] = True  # any home's train may run a stretch of the flow
+            for h in {int(h0), int(h1)}:
+                for t in single.trip[arcs][single.trip[arcs] >= 0]:
+                    cand = np.asarray(by_trip[int(t)], dtype=np.int64)
+                    keep[h, cand[(last[cand] == h) | (last[cand] < 0)]] = True
+    sub, _ = copies(single, list(keep))
+    lp, a, sub = timespace_lp(instance, fleet=opts.fleet, fleet_row=opts.fleet_row, network=sub)
+    x0 = plan_flow(sub, plans[0], K) if plans else None
+    status, x, _, secs = _solve_mip(lp, np.ones(sub.n_arcs, dtype=bool), opts, seed, time_limit, start=x0)
+    log.append({"phase": "home-mip", "seconds": round(time.perf_counter() - t0, 3), "status": status,
+                "arcs": int(sub.n_arcs), "start": x0 is not None,
+                "objective": None if x is None else float(np.dot(np.rint(x), sub.cost))})
+    if x is None:
+        return None, status
+    once = instance.params.maintenance_rule == "once"
+    p2, _ = decompose_flow(sub, x, np.asarray(tt.km, dtype=np.int64), int(instance.params.l_max_km) if once else None,
+                           seed=seed, tries=DECOMPOSE_TRIES)
+    rows = [r for r in (path_cycle(sub, p, K) for p in p2) if any(c >= 0 for c in r[1])]
+    return _repair(instance, rows, REBUILD_SECONDS)[0], status
+
+
+def _repair(instance: Instance, rows: list, rebuild: float = 0.0) -> tuple[list, int, int]:
     """The validator's verdict on ``rows``; a rejected cycle's trips re-split, then every trip covered.
 
     Returns ``(rows, repaired, added)``: the cycles (each passed the
     validator, or left for :func:`~rsbench.solvers.construct._checked`,
     which validates them all again and covers what is left), the number of
-    rejected cycles, and trips covered by the completion.
+    rejected cycles, and trips covered by the completion. ``rebuild``
+    seconds (0: none): the trips of rejected cycles that no split covers
+    are planned together by the construction heuristic first
+    (:func:`_rebuild`), instead of one cheapest cycle each.
     """
     from ..formulations.validate import validate
     from .construct import _checked, _Data, split_chain
@@ -700,16 +1137,36 @@ def _repair(instance: Instance, rows: list) -> tuple[list, int, int]:
     good = [r for z, r in enumerate(rows) if z not in set(bad)]
     bad = _restop(instance, [rows[z] for z in bad], good)
     D = _Data(instance)
+    lost: list[int] = []
     for z in bad:
         seq = [c for c in z[1] if c >= 0]  # the path's trips, in time order
         cost, cycles = split_chain(D, seq)
         good += [(cyc[1], tuple(cyc[2]), tuple(cyc[3])) for cyc in cycles]
+        if not cycles:
+            lost += seq
+    if rebuild > 0 and lost:
+        good += _rebuild(instance, lost, rebuild)
     covered = np.zeros(tt.n_trips, dtype=bool)
     for r in good:
         covered[[c for c in r[1] if c >= 0]] = True
     missing = int((~covered).sum())
     out, _ = _checked(instance, good, [])
     return out, n_bad, missing
+
+
+def _rebuild(instance: Instance, trips: list[int], seconds: float) -> list:
+    """Cycles over ``trips`` alone by the construction heuristic, in the trips' numbering; those the validator passes.
+
+    (:func:`~rsbench.solvers.construct.construct_plan` on the timetable of
+    those trips, ``seconds`` at most.)
+    """
+    from .construct import construct_plan
+
+    idx = np.asarray(sorted(set(int(t) for t in trips)), dtype=np.int64)
+    sub = instance.replace(timetable=instance.timetable.subset(idx))
+    res = construct_plan(sub, time_limit=max(float(seconds), 0.01))
+    return [(int(st), tuple(int(idx[c]) if c >= 0 else int(c) for c in legs), tuple(stops))
+            for st, legs, stops in res.rows]
 
 
 def _split_at_home(instance: Instance, rows: list, want: int) -> tuple[list, int]:

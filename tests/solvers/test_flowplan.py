@@ -14,7 +14,8 @@ from rsbench.formulations.timespace import timespace_lp
 from rsbench.formulations.validate import validate
 from rsbench.instances.generator import generate_sized
 from rsbench.solvers.construct import construct_plan
-from rsbench.solvers.flowplan import FlowPlanOptions, decompose_flow, flow_plan, path_cycle, plan_flow
+from rsbench.solvers.flowplan import (FlowPlanOptions, close_path, decompose_flow, decompose_open, flow_network,
+                                     flow_plan, path_cycle, plan_flow, rehome_paths)
 from tests.oracles.pool_ilp import pool_optimum
 
 CASES = [(10, 4, 0, 1), (12, 4, 1, 1), (14, 5, 2, 1), (16, 4, 3, 1), (18, 5, 5, 1), (16, 4, 8, 2)]
@@ -157,3 +158,135 @@ def test_colgen_flow_start_is_an_incumbent_and_columns():
     assert res.status == base.status and res.objective == base.objective
     rep = validate(res.plan, inst.timetable, inst.params)
     assert rep.complete and rep.empty_km == res.objective
+
+
+# ---------------------------------------------------------------- the smaller networks (groups, one commodity)
+
+NETWORKS = ["groups", "one"]
+
+
+@pytest.mark.parametrize("network", NETWORKS)
+@pytest.mark.parametrize("n,k,seed,days", [(14, 5, 2, 1), (18, 5, 5, 1), (40, 5, 1, 2)])
+def test_smaller_networks_give_complete_valid_plans(network, n, k, seed, days):
+    inst = generate_sized(n, k, seed=seed, days=days)
+    plan, info = flow_plan(inst, time_limit=30, network=network)
+    assert info.network == network
+    _checked(inst, plan, info)
+    opt = pool_optimum(inst)
+    assert info.bound <= opt <= info.empty_km  # the smaller network's bound relaxes every plan
+
+
+@pytest.mark.parametrize("network", NETWORKS)
+@pytest.mark.parametrize("rule", ["once", "interval"])
+def test_smaller_networks_two_maintenance_stations_both_rules(network, rule):
+    inst = _two_depots(generate_sized(24, 5, seed=3, days=2), rule)
+    plan, info = flow_plan(inst, time_limit=30, network=network)
+    _checked(inst, plan, info)
+    opt = pool_optimum(inst)
+    assert info.bound <= opt <= info.empty_km
+
+
+@pytest.mark.parametrize("n,k,seed,days", CASES[:4])
+def test_smaller_bounds_are_below_the_exact_homes_bound(n, k, seed, days):
+    # on these the homes bound is the pool optimum (test_plan_is_the_pool_optimum); the relaxations are below it
+    inst = generate_sized(n, k, seed=seed, days=days)
+    homes = flow_plan(inst, time_limit=30, network="homes")[1].bound
+    assert homes == pool_optimum(inst)
+    groups = flow_plan(inst, time_limit=30, network="groups")[1].bound
+    one = flow_plan(inst, time_limit=30, network="one")[1].bound
+    assert one <= homes and groups <= homes
+
+
+@pytest.mark.parametrize("network", NETWORKS)
+def test_smaller_networks_same_seed_same_plan(network):
+    inst = generate_sized(40, 5, seed=4, days=2)
+    a, ia = flow_plan(inst, time_limit=30, seed=5, network=network)
+    b, ib = flow_plan(inst, time_limit=30, seed=5, network=network)
+    assert a == b and ia.empty_km == ib.empty_km and ia.source == ib.source
+
+
+def test_auto_takes_the_largest_network_within_the_budget():
+    inst = generate_sized(40, 5, seed=4, days=2)
+    sizes = {name: flow_network(inst, name)[1].n_arcs for name in ("homes", "groups", "one")}
+    assert sizes["one"] < sizes["groups"] < sizes["homes"]
+    assert flow_network(inst, "auto", sizes["homes"])[0] == "homes"
+    assert flow_network(inst, "auto", sizes["homes"] - 1)[0] == "groups"
+    assert flow_network(inst, "auto", sizes["groups"] - 1)[0] == "one"
+    with pytest.raises(ValueError, match="network"):
+        FlowPlanOptions(network="two")
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_rehoming_keeps_paths_time_valid(seed):
+    # the construction plan's flow in the one-commodity network, cut into one-period paths and re-paired:
+    # each path stays a walk of the network (so time-valid), the arcs are the flow's, and the validator
+    # accepts every path that ends at its start except for the km limit
+    inst = generate_sized(80, 6, seed=seed, days=2)
+    tt, K = inst.timetable, inst.timetable.network.n_stations
+    name, g, st, _ = flow_network(inst, "one")
+    res = construct_plan(inst, time_limit=5)
+    x = plan_flow(g, res.rows, K, st)
+    assert x is not None and int(x @ g.cost) == res.empty_km
+    tkm = np.asarray(tt.km)
+    paths, starts, ends, counts = decompose_open(g, x, tkm, int(inst.params.l_max_km), st, seed=seed)
+    assert counts["open"] <= counts["open_before"]
+    wraps = {int(g.head[w]): int(st[w]) for w in np.flatnonzero(st >= 0)}
+    y = np.zeros(g.n_arcs, dtype=np.int64)
+    for p, s0, e0 in zip(paths, starts, ends):
+        assert all(g.head[a] == g.tail[b] for a, b in zip(p[:-1], p[1:]))  # a walk
+        assert wraps[int(g.tail[p[0]])] == s0
+        np.add.at(y, p, 1)
+    y[st >= 0] = x[st >= 0]
+    assert (y == x).all()  # re-paired, not changed
+    closed = [path_cycle(g, p, K, start=s0) for p, s0, e0 in zip(paths, starts, ends) if s0 == e0]
+    assert closed
+    rep = validate(CyclePool.from_cycles(tt, 2, closed).to_plan(range(len(closed))), tt, inst.params)
+    assert all("l_max_km" in v for v in rep.violations if "cycle" in v)
+
+
+def test_rehome_closes_two_crossed_paths():
+    # p runs a -> b and q runs b -> a through a shared node: one re-pairing closes both
+    inst = generate_sized(40, 5, seed=1, days=2)
+    name, g, st, _ = flow_network(inst, "one")
+    res = construct_plan(inst, time_limit=5)
+    K = inst.timetable.network.n_stations
+    tkm = np.asarray(inst.timetable.km)
+    found = 0
+    for r1 in res.rows:
+        for r2 in res.rows:
+            if r1[0] >= r2[0]:
+                continue
+            x1, x2 = plan_flow(g, [r1], K, st), plan_flow(g, [r2], K, st)
+            p1, _ = decompose_flow(g, x1, tkm, None)
+            p2, _ = decompose_flow(g, x2, tkm, None)
+            shared = set(g.tail[p1[0][1:]]) & set(g.tail[p2[0][1:]])
+            if not shared:
+                continue
+            v = min(shared)  # cross the two cycles' tails there: two open paths
+            k1, k2 = list(g.tail[p1[0]]).index(v), list(g.tail[p2[0]]).index(v)
+            paths = [p1[0][:k1] + p2[0][k2:], p2[0][:k2] + p1[0][k1:]]
+            starts, ends = [r1[0], r2[0]], [r2[0], r1[0]]
+            assert rehome_paths(g, tkm, paths, starts, ends, None) >= 1
+            assert ends == starts
+            assert sorted(paths[0] + paths[1]) == sorted(p1[0] + p2[0])  # the same arcs, re-paired
+            assert all(g.head[a] == g.tail[b] for p in paths for a, b in zip(p[:-1], p[1:]))
+            found += 1
+            break
+        if found:
+            break
+    assert found
+
+
+def test_close_path_adds_or_redirects_the_last_empty_leg():
+    from rsbench.formulations.pool import decode_empty
+
+    K = 5
+    row = (0, (3, 7), (0,))
+    s, legs, stops = close_path(row, 2, K)
+    assert s == 0 and legs[:2] == (3, 7) and decode_empty(legs[2], K) == (2, 0) and stops == (0,)
+    from rsbench.formulations.pool import encode_empty
+    s, legs, _ = close_path((0, (3, encode_empty(1, 2, K)), (0,)), 2, K)
+    assert legs == (3, encode_empty(1, 0, K))
+    s, legs, stops = close_path((0, (3, encode_empty(0, 2, K)), (2,)), 2, K)
+    assert legs == (3,) and stops == (1,)
+    assert close_path(row, 0, K) == row
