@@ -313,6 +313,10 @@ class ColgenOptions(Options):
     flow_min_trips : int
         The flow start runs only on instances of at least this many trips
         (0: always).
+    flow_large_only : bool
+        The flow start runs only where the homes time-space network has more
+        than ``timespace_max_arcs`` arcs (its model is then the grouped or
+        the one-commodity network, :func:`~rsbench.solvers.flowplan.flow_network`).
     """
 
     time_limit: float = 60.0
@@ -353,6 +357,7 @@ class ColgenOptions(Options):
     flow: bool = False
     flow_share: float = 0.3
     flow_min_trips: int = 500
+    flow_large_only: bool = True
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="whole run")
@@ -385,6 +390,8 @@ class ColgenOptions(Options):
             raise ValueError(f"flow: expected True or False, got {self.flow!r}")
         fraction(self.flow_share, "flow_share", lo_open=True)
         whole(self.flow_min_trips, "flow_min_trips", 0)
+        if not isinstance(self.flow_large_only, bool):
+            raise ValueError(f"flow_large_only: expected True or False, got {self.flow_large_only!r}")
 
     def objective_spec(self) -> Objective:
         """The :class:`~rsbench.formulations.objective.Objective` of these options."""
@@ -614,12 +621,17 @@ class BranchAndPrice:
         cycles (the construction start's, where it ran); every plan it
         returns passed the validator. Its bound (the MIP's dual bound over the
         network it chose, :func:`~rsbench.solvers.flowplan.flow_network`) stands in
-        for the same network's LP in :meth:`timespace_bound`.
+        for the same network's LP in :meth:`timespace_bound`. With
+        ``flow_large_only`` it runs only where the homes network has more
+        than ``timespace_max_arcs`` arcs (where :meth:`timespace_bound`
+        solves the homes LP, the root converges well without it).
         """
-        from .flowplan import flow_plan
+        from .flowplan import flow_network, flow_plan
 
         opt = self.options
         if not opt.flow or self.n < opt.flow_min_trips or self.left() <= 0:
+            return
+        if opt.flow_large_only and flow_network(self.instance, "auto", opt.timespace_max_arcs)[0] == "homes":
             return
         t = self.elapsed()
         start = None
@@ -628,6 +640,7 @@ class BranchAndPrice:
             start = [(c.start, c.legs, c.stops) for c in cols]
         plan, info = flow_plan(self.instance, seed=self.seed, start=start, threads=1,
                                time_limit=min(opt.flow_share * opt.time_limit, max(self.left(), 0.01)),
+                               max_arcs=opt.timespace_max_arcs,
                                fleet=opt.fleet, fleet_row=opt.fleet_row)
         better = False
         ids: list = []

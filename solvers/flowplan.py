@@ -97,8 +97,6 @@ FLEET_ROWS = ("eq", "le")
 NETWORKS = ("auto", "homes", "groups", "one")
 #: decompositions of a flow at most, while a path stays above l_max (:func:`decompose_flow`)
 DECOMPOSE_TRIES = 50
-#: decompositions of a smaller network's flow (each re-paired, :func:`rehome_paths`: 2.5 s on db-13hub-2d)
-OPEN_TRIES = 3
 #: seconds of the construction heuristic over the trips a repair could not re-split (:func:`_rebuild`)
 REBUILD_SECONDS = 10.0
 #: LP flow above which an arc joins the support MIP
@@ -154,7 +152,8 @@ class FlowPlanOptions(Options):
     home_share : float
         Outside the homes network: the share of ``time_limit`` kept for the
         MIP over the homes model restricted to the arcs of the decoded
-        plan, the start plan and the open paths (:func:`home_flow`).
+        plan, the start plan and the open paths (:func:`home_flow`); seeded
+        re-decompositions of the flow (each re-paired) run until then.
     """
 
     time_limit: float = 60.0
@@ -344,7 +343,7 @@ def _walk(g, x, rng):
 
 
 def wrap_stations(g, base) -> np.ndarray:
-    """The station of each wrap arc of ``g`` (``base`` or copies of it, :func:`~rsbench.formulations.timespace.by_groups`); -1 on other arcs.
+    """The station of each wrap arc of ``g`` (``base`` or its copies, :func:`flow_network`); -1 on other arcs.
 
     The wrap arc of station ``s`` ends at ``(s, 0, layer 0)``, the node
     ``offset_s`` of its copy; ``base``'s wrap arcs are added station by station.
@@ -362,7 +361,7 @@ def wrap_stations(g, base) -> np.ndarray:
 
 
 def decompose_open(g, x: np.ndarray, tkm: np.ndarray, l_max: int | None, stations: np.ndarray, *,
-                   seed: int | None = None, tries: int = 1):
+                   seed: int | None = None, tries: int = 1, deadline: float | None = None):
     """Paths of the integral flow ``x`` of a network whose paths may end away from their start, re-paired to go home.
 
     The flow is cut into one-period paths (:func:`decompose_flow`'s walk,
@@ -372,7 +371,8 @@ def decompose_open(g, x: np.ndarray, tkm: np.ndarray, l_max: int | None, station
     :func:`wrap_stations`) names each path's start and end station; then
     :func:`rehome_paths` re-pairs them. While some path stays open or
     above ``l_max``, up to ``tries - 1`` more decompositions follow the
-    out-arcs in a seeded random order; the least ``(open, excess)`` is kept.
+    out-arcs in a seeded random order (none after ``deadline``, a
+    ``time.perf_counter()`` value); the least ``(open, excess)`` is kept.
     Returns ``(paths, starts, ends, counts)`` with counts ``{"over_limit",
     "exchanges", "excess", "open_before", "open", "tries"}``.
     """
@@ -392,7 +392,7 @@ def decompose_open(g, x: np.ndarray, tkm: np.ndarray, l_max: int | None, station
         key = (counts["open"], counts["excess"])
         if best is None or key < best[0]:
             best = (key, paths, starts, ends, counts)
-        if best[0] == (0, 0):
+        if best[0] == (0, 0) or (deadline is not None and time.perf_counter() >= deadline):
             break
     return best[1:]
 
@@ -760,7 +760,7 @@ def _solve_mip(lp, keep: np.ndarray, opts: FlowPlanOptions, seed: int, time_limi
     return h.modelStatusToString(status), x, dual, time.perf_counter() - t0
 
 
-def _mip_flow(lp, a, g, opts: FlowPlanOptions, seed: int, t0: float, log: list, x0=None):
+def _mip_flow(lp, a, g, opts: FlowPlanOptions, seed: int, t0: float, log: list, x0=None, grow: bool = True):
     """The integral flow and its bound: LP, a MIP over the LP's support, a MIP over the reduced-cost window.
 
     1. The LP (:func:`_solve_lp`): the bound ``L`` and reduced costs ``d``.
@@ -772,9 +772,10 @@ def _mip_flow(lp, a, g, opts: FlowPlanOptions, seed: int, t0: float, log: list, 
        arc it uses), so its dual bound ``b`` gives ``min(b, U)`` as a bound
        on every flow. It runs only when the window is small
        (:data:`WINDOW_SHARE`, :data:`WINDOW_SMALL`); otherwise step 2 has
-       the whole time, and while a MIP finishes its neighbourhood before
-       the time limit, the next one doubles it with the arcs of least
-       reduced cost (the bound stays ``L``), until the window is small.
+       the whole time, and (``grow``) while a MIP finishes its
+       neighbourhood before the time limit, the next one doubles it with
+       the arcs of least reduced cost (the bound stays ``L``), until the
+       window is small.
 
     ``x0``: a flow (of the construction heuristic's plan) offered to both
     MIPs as a start, its arcs added to the support; it is the result when
@@ -830,6 +831,8 @@ def _mip_flow(lp, a, g, opts: FlowPlanOptions, seed: int, t0: float, log: list, 
             if x2 is not None and cost(x2) <= u:
                 x, status = x2, status2
             bound = max(L, min(dual2, cost(x)))
+            break
+        if not grow:  # (outside the homes network the time left goes to home_flow)
             break
         # the window is too large to prove: a neighbourhood twice as large, the arcs of least reduced cost
         target = min(2 * int(keep.sum()), n_arcs - 1)
@@ -910,7 +913,7 @@ def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | N
         log.append({"phase": "construct", "seconds": round(time.perf_counter() - t0, 3), "empty_km": res.empty_km,
                     "trains": res.trains, "start": x0 is not None})
     main = opts if name == "homes" else replace(opts, time_limit=(1.0 - opts.home_share) * opts.time_limit)
-    status, x, dual, mip_s = _mip_flow(lp, a, g, main, seed, t0, log, x0)
+    status, x, dual, mip_s = _mip_flow(lp, a, g, main, seed, t0, log, x0, grow=name == "homes")
     bound = max(0, math.ceil(dual - 1e-6 * max(1.0, abs(dual)))) if math.isfinite(dual) else 0
     log.append({"phase": "mip", "seconds": round(time.perf_counter() - t0, 3), "status": status, "dual": dual})
     base = dict(status=status, bound=bound, arcs=int(lp.num_col_), rows=int(lp.num_row_), mip_seconds=mip_s,
@@ -928,7 +931,8 @@ def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | N
         cand = [path_cycle(g, p, K) for p in paths]
         opened: set = set()
     else:  # paths may end away from home: re-paired, and the open ones closed by an empty leg home
-        paths, starts, ends, counts = decompose_open(g, x, tkm, l_max, stations, seed=seed, tries=OPEN_TRIES)
+        paths, starts, ends, counts = decompose_open(g, x, tkm, l_max, stations, seed=seed, tries=DECOMPOSE_TRIES,
+                                                     deadline=t0 + (1.0 - opts.home_share) * opts.time_limit)
         cand = [close_path(path_cycle(g, p, K, start=s0), e0, K) for p, s0, e0 in zip(paths, starts, ends)]
         opened = {cand[z][:2] for z in range(len(paths)) if starts[z] != ends[z]}
     # a path without a trip (a train maintained at home and standing; only a fleet row makes one) is no cycle

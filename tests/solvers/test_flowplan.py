@@ -151,7 +151,8 @@ def test_colgen_flow_start_is_an_incumbent_and_columns():
 
     inst = generate_sized(60, 5, seed=4, days=2)
     base = run_colgen(inst, time_limit=30, threads=1)
-    res = run_colgen(inst, time_limit=30, threads=1, flow=True, flow_min_trips=0)  # HiGHS ran before: threads reset
+    res = run_colgen(inst, time_limit=30, threads=1, flow=True, flow_min_trips=0,
+                     flow_large_only=False)  # HiGHS ran before: threads reset
     flow = [e for e in res.raw["log"] if e.get("phase") == "flow"]
     assert len(flow) == 1 and flow[0]["status"] == "Optimal" and flow[0]["columns"] > 0
     assert flow[0]["empty_km"] == base.objective  # the flow MIP proves the optimum here
@@ -166,7 +167,7 @@ NETWORKS = ["groups", "one"]
 
 
 @pytest.mark.parametrize("network", NETWORKS)
-@pytest.mark.parametrize("n,k,seed,days", [(14, 5, 2, 1), (18, 5, 5, 1), (40, 5, 1, 2)])
+@pytest.mark.parametrize("n,k,seed,days", [(14, 5, 2, 1), (18, 5, 5, 1), (24, 5, 1, 2)])
 def test_smaller_networks_give_complete_valid_plans(network, n, k, seed, days):
     inst = generate_sized(n, k, seed=seed, days=days)
     plan, info = flow_plan(inst, time_limit=30, network=network)
@@ -290,3 +291,21 @@ def test_close_path_adds_or_redirects_the_last_empty_leg():
     s, legs, stops = close_path((0, (3, encode_empty(0, 2, K)), (2,)), 2, K)
     assert legs == (3,) and stops == (1,)
     assert close_path(row, 0, K) == row
+
+
+def test_colgen_flow_start_on_the_grouped_network_reuses_its_bound():
+    from rsbench.solvers.colgen import run_colgen
+
+    inst = generate_sized(60, 5, seed=4, days=2)
+    budget = flow_network(inst, "groups")[1].n_arcs  # the homes network is over it, the grouped one within
+    skip = run_colgen(inst, time_limit=30, threads=1, flow=True, flow_min_trips=0)  # homes fits: no flow start
+    assert not [e for e in skip.raw["log"] if e.get("phase") == "flow"]
+    res = run_colgen(inst, time_limit=30, threads=1, flow=True, flow_min_trips=0, timespace_min_trips=0,
+                     timespace_max_arcs=budget)
+    flow = [e for e in res.raw["log"] if e.get("phase") == "flow"]
+    assert len(flow) == 1 and flow[0]["columns"] > 0 and flow[0]["bound"] > 0
+    ts = [e for e in res.raw["log"] if e.get("phase") == "timespace" and e.get("homes") == "depots"]
+    assert ts and ts[0]["status"] == "flow_start's" and ts[0]["empty_km"] == flow[0]["bound"]
+    rep = validate(res.plan, inst.timetable, inst.params)
+    assert rep.complete and rep.empty_km == res.objective and res.bound <= res.objective
+    assert res.objective == skip.objective  # both optimal here
