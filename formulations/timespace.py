@@ -67,6 +67,68 @@ mode-2 pool.
 
 The optional fleet row ``sum_s x_wrap(s) = m`` (or ``<= m``) bounds the
 empty km of plans with exactly (at most) ``m`` trains.
+
+The duals as master duals
+-------------------------
+:func:`timespace_duals` turns the LP's row duals into the form the
+set-partitioning master of column generation takes them. Write ``p_v``
+for the conservation duals, ``y_t`` for the cover duals, ``lambda <= 0``
+for the km row's (0 without it), ``mu`` for the fleet row's (0 without
+it), ``theta >= 0`` for the cost of a wrap arc (0 in :func:`timespace_lp`;
+a train's cost where a caller sets one), and
+
+.. math::
+
+    d_a = c_a - p_{tail(a)} + p_{head(a)} - y_{t(a)} [a \text{ trip arc}]
+          - \lambda k_a - \mu [a \text{ wrap}]
+
+for the arc reduced costs (``k_a = e_a`` on an arc of ``e_a > 0`` empty
+km, ``-l_max`` on a wrap arc, 0 otherwise). A cycle
+``j`` from home ``s`` with empty km ``e_j`` and trip km ``f_j`` maps to a
+path from ``(s, 0, 0)`` to ``(s, P, 1)`` with the same empty km (above),
+closed by ``s``'s wrap arc. This holds in each of the three networks the
+LP is solved over: the one-commodity network (every wrap arc in one
+copy), :func:`by_groups` (the path lies in the copy of the group of
+``s``, which holds ``s``'s wrap arc; arcs on no cycle through a wrap arc
+of the copy are dropped, and the cycle's own arcs are on such a cycle)
+and :func:`by_home` (singleton groups). So the potentials cancel along
+the closed path:
+
+.. math::
+
+    \sum_{a \in j} d_a = e_j + \theta - \mu - \sum_{t \in j} y_t - \lambda (e_j - l_{max}).
+
+Without the km row (``lambda = 0``, and always under ``"interval"``) the
+master reduced cost of ``j`` at duals ``(y, mu)``, column cost ``e_j +
+theta``, is exactly ``sum_{a in j} d_a``. With it, the cycle's own limit ``e_j +
+f_j <= l_max`` and ``lambda <= 0`` give ``-lambda (e_j - l_max) >=
+-lambda f_j``, so at the *folded* duals ``pi_t = y_t - lambda km_t``
+
+.. math::
+
+    rc_j = e_j + \theta - \mu - \sum_{t \in j} \pi_t
+         = \sum_{a \in j} d_a - \lambda (l_{max} - e_j - f_j) \ge \sum_{a \in j} d_a .
+
+At an optimal dual solution every ``d_a >= 0`` where the arc bounds ``x
+<= u`` have dual 0. A trip arc's ``x <= 1`` is implied by its cover row,
+but a vertex may hold a copy at it with ``d_a < 0``; :func:`timespace_duals`
+folds that into the cover dual (``y_t + min(0, min_a d_a)`` over the
+trip's copies, which keeps the dual objective since at most one copy
+carries the 1); ``x <= N`` on the other arcs can bind only on an arc
+that carries ``N`` units (the tests check the claim over enumerated
+mode-2 pools, and column generation never assumes it: it prices at the
+duals before it claims their bound). So every cycle prices at ``>= 0`` and
+the master's Lagrangian bound at ``(pi, mu)`` is ``sum_t pi_t + m mu``:
+the dual objective, the LP value. With ``theta = 0`` a column that pays a
+train ``tau >= 0`` (the master's ``e_j + tau``) prices at ``>= tau``: the
+duals stay feasible, the bound misses ``tau`` per train. (With ``theta =
+0`` the km row never raises the LP value: it bounds the empty km, which
+the LP minimises, from above by ``l_max`` times the wrap flow less the
+trip km, and a wrap flow costs nothing; its dual matters with a train
+cost.) An interior point
+without crossover leaves some ``d_a`` slightly negative: the bound at its
+duals is then what an exact pricing proves (any duals give a valid
+Lagrangian bound), and :func:`lagrangian` bounds the LP at any duals too.
 """
 
 from __future__ import annotations
@@ -77,8 +139,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["TimeSpaceNetwork", "TimeSpaceBound", "timespace_network", "timespace_lp", "timespace_bound", "by_home",
-           "by_groups", "lagrangian", "solve_lp"]
+__all__ = ["TimeSpaceNetwork", "TimeSpaceBound", "TimeSpaceDuals", "timespace_network", "timespace_lp",
+           "timespace_bound", "timespace_duals", "by_home", "by_groups", "lagrangian", "solve_lp"]
 
 #: Arc kinds.
 WAIT, WRAP, TRIP, MOVE = 0, 1, 2, 3
@@ -168,6 +230,11 @@ class TimeSpaceBound:
         Size of the LP.
     seconds : float
         Build plus solve time.
+    x : ndarray of float or None
+        The arc flows (``keep_x``).
+    duals : TimeSpaceDuals or None
+        The row duals as master duals (``duals=True``, where the LP gave
+        duals): :func:`timespace_duals`.
     """
 
     bound: int
@@ -178,6 +245,34 @@ class TimeSpaceBound:
     rows: int
     seconds: float
     x: np.ndarray | None = field(default=None, repr=False)
+    duals: TimeSpaceDuals | None = field(default=None, repr=False)
+
+
+@dataclass(frozen=True)
+class TimeSpaceDuals:
+    """The time-space LP's row duals in the master's form (:func:`timespace_duals`; module docstring, "The duals").
+
+    Attributes
+    ----------
+    pi : ndarray of float
+        Per trip, the folded duals ``y_t - lambda km_t`` (dual feasible for
+        the master at an optimal dual solution).
+    cover : ndarray of float
+        The cover rows' duals ``y_t``, the trip arcs' bound duals folded in.
+    km_dual : float
+        ``lambda <= 0``, the km row's dual (0 without it).
+    fleet_dual : float
+        ``mu``, the fleet row's dual (0 without it; ``<= 0`` for ``"le"``).
+    bound : float
+        :func:`lagrangian`'s bound of the LP at its row duals (valid at any
+        duals): at most the LP value, equal at an optimal dual solution.
+    """
+
+    pi: np.ndarray = field(repr=False)
+    cover: np.ndarray = field(repr=False)
+    km_dual: float
+    fleet_dual: float
+    bound: float
 
 
 def _landing(times: list[np.ndarray], station: np.ndarray, t: np.ndarray, offset: np.ndarray) -> np.ndarray:
@@ -497,10 +592,69 @@ def timespace_lp(instance, *, fleet: int | None = None, fleet_row: str = "eq", k
     return lp, a, g
 
 
+def timespace_duals(instance, lp, a, g: TimeSpaceNetwork, row_dual, *, fleet: int | None = None,
+                    fleet_row: str = "eq") -> TimeSpaceDuals:
+    r"""The row duals of a solved :func:`timespace_lp` as master duals: ``pi_t = y_t - lambda km_t`` and ``mu``.
+
+    ``y_t`` is the cover row's dual with the trip arcs' bound duals folded
+    in (``y_t + min(0, min_a d_a)`` over the trip's arcs ``a``, ``d`` the
+    arc reduced costs at the row duals), ``lambda <= 0`` the km row's
+    dual, ``mu`` the fleet row's. At an optimal dual solution every mode-2
+    cycle has master reduced cost ``e_j - mu - sum_{t in j} pi_t >= 0`` and
+    the master's Lagrangian bound at ``(pi, mu)`` is the LP value, for the
+    one-commodity network, :func:`by_groups` and :func:`by_home` alike
+    (proof: module docstring, "The duals as master duals").
+
+    Parameters
+    ----------
+    instance : Instance
+        The instance ``lp`` was built for.
+    lp, a, g
+        :func:`timespace_lp`'s return values.
+    row_dual : array_like of float
+        HiGHS's row duals of the solved ``lp`` (its sign convention:
+        ``d = c - A^T y``).
+    fleet, fleet_row
+        The fleet row as given to :func:`timespace_lp` (``"le"``: ``mu``
+        clipped to ``<= 0``).
+
+    Examples
+    --------
+    >>> from rsbench.instances.generator import generate_sized
+    >>> inst = generate_sized(12, 4, seed=0, days=1)
+    >>> d = timespace_bound(inst, homes=True, solver="simplex", duals=True)
+    >>> d.status, round(float(d.duals.pi.sum() - d.lp_value), 6)
+    ('optimal', 0.0)
+    """
+    n, n_nodes = g.n_trips, g.n_nodes
+    y = np.asarray(row_dual, dtype=np.float64)
+    if y.shape != (lp.num_row_,):
+        raise ValueError(f"timespace_duals: row_dual: expected {lp.num_row_} row duals, got shape {y.shape}")
+    row_lower, row_upper = np.asarray(lp.row_lower_), np.asarray(lp.row_upper_)
+    bound, d = lagrangian(a, lp.col_cost_, lp.col_upper_, row_lower, row_upper, y)
+    tr = np.flatnonzero(g.kind == TRIP)
+    worst = np.zeros(n)
+    np.minimum.at(worst, g.trip[tr], d[tr])
+    cover = y[n_nodes: n_nodes + n] + worst
+    extra = list(range(n_nodes + n, lp.num_row_))  # the km row (rule "once", with km_row), then the fleet row
+    has_fleet = fleet is not None and bool(extra) and row_upper[extra[-1]] == float(fleet)
+    if (fleet is not None and not has_fleet) or len(extra) - has_fleet > 1:
+        raise ValueError(f"timespace_duals: lp: expected {n_nodes} node rows, {n} cover rows, at most the km row "
+                         f"and {'a' if fleet is not None else 'no'} fleet row; got {lp.num_row_} rows")
+    fleet_dual = 0.0
+    if has_fleet:
+        fleet_dual = float(y[extra.pop()])
+        if fleet_row == "le":
+            fleet_dual = min(fleet_dual, 0.0)
+    km_dual = min(float(y[extra[0]]), 0.0) if extra else 0.0  # a <= row: dual <= 0 (as lagrangian clips)
+    pi = cover - km_dual * np.asarray(instance.timetable.km, dtype=np.float64)
+    return TimeSpaceDuals(pi=pi, cover=cover, km_dual=km_dual, fleet_dual=fleet_dual, bound=float(bound))
+
+
 def timespace_bound(instance, *, fleet: int | None = None, fleet_row: str = "eq", km_row: bool = True,
                     homes: bool = False, solver: str = "ipm", time_limit: float | None = None, threads: int = 1,
-                    keep_x: bool = False,
-                    network: TimeSpaceNetwork | None = None) -> TimeSpaceBound:
+                    keep_x: bool = False, network: TimeSpaceNetwork | None = None,
+                    duals: bool = False) -> TimeSpaceBound:
     """The LP bound of the time-space relaxation on the empty km of every complete plan of ``instance``.
 
     Parameters
@@ -530,6 +684,9 @@ def timespace_bound(instance, *, fleet: int | None = None, fleet_row: str = "eq"
     network : TimeSpaceNetwork, optional
         A network built before (:func:`timespace_network`, or its
         :func:`by_home` copy with ``homes`` False).
+    duals : bool
+        Keep the row duals as master duals (:func:`timespace_duals`) in
+        ``duals``, from this same LP run.
 
     Examples
     --------
@@ -556,6 +713,9 @@ def timespace_bound(instance, *, fleet: int | None = None, fleet_row: str = "eq"
         return TimeSpaceBound(bound=max(0, math.ceil(safe - tol)), lp_value=val,
                               status="optimal" if status == highspy.HighsModelStatus.kOptimal else "time limit",
                               trains=float(x[wrap].sum()), arcs=n_arcs, rows=r, seconds=secs,
-                              x=x if keep_x else None)
+                              x=x if keep_x else None,
+                              duals=timespace_duals(instance, lp, a, g, sol.row_dual, fleet=fleet,
+                                                     fleet_row=fleet_row)
+                              if duals else None)
     name = "infeasible" if status == highspy.HighsModelStatus.kInfeasible else h.modelStatusToString(status)
     return TimeSpaceBound(bound=0, lp_value=math.nan, status=name, trains=math.nan, arcs=n_arcs, rows=r, seconds=secs)

@@ -313,6 +313,19 @@ class ColgenOptions(Options):
     flow_min_trips : int
         The flow start runs only on instances of at least this many trips
         (0: always).
+    timespace_center : bool
+        The root's dual point (the Wentges centre, the ``transport_box``
+        centre, the ``transport_warm`` pricing point and the probes'
+        origin) is the time-space LP's duals folded into master duals
+        (:func:`~rsbench.formulations.timespace.timespace_duals`,
+        :meth:`BranchAndPrice.timespace_point`) instead of the
+        transportation duals: the duals of the best LP that ``timespace``
+        solved anyway, no second solve. Needs ``timespace``; falls back to
+        the transportation duals where that LP gave no duals.
+    timespace_center_min_trips : int
+        Trips below which ``timespace_center`` does nothing (0: always):
+        DB 2019 5 hubs (623 trips) is optimal sooner without it (README
+        "The root from the time-space duals").
     """
 
     time_limit: float = 60.0
@@ -353,6 +366,8 @@ class ColgenOptions(Options):
     flow: bool = False
     flow_share: float = 0.3
     flow_min_trips: int = 500
+    timespace_center: bool = True
+    timespace_center_min_trips: int = 700
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="whole run")
@@ -385,6 +400,9 @@ class ColgenOptions(Options):
             raise ValueError(f"flow: expected True or False, got {self.flow!r}")
         fraction(self.flow_share, "flow_share", lo_open=True)
         whole(self.flow_min_trips, "flow_min_trips", 0)
+        if not isinstance(self.timespace_center, bool):
+            raise ValueError(f"timespace_center: expected True or False, got {self.timespace_center!r}")
+        whole(self.timespace_center_min_trips, "timespace_center_min_trips", 0)
 
     def objective_spec(self) -> Objective:
         """The :class:`~rsbench.formulations.objective.Objective` of these options."""
@@ -718,6 +736,8 @@ class BranchAndPrice:
         every node (a node only removes plans) and for every objective.
         Skipped below ``timespace_min_trips`` trips; given
         ``timespace_share * time_limit`` seconds, at most the time left.
+        Where :meth:`wants_timespace_duals`, the duals of the LP with the
+        best bound are kept for :meth:`timespace_point`.
         """
         opt = self.options
         if not opt.timespace or self.n < opt.timespace_min_trips:
@@ -745,9 +765,11 @@ class BranchAndPrice:
                                      "arcs": network.n_arcs, "status": "skipped (timespace_max_arcs)"})
                     break
             res = timespace_bound(self.instance, fleet=self.fleet, fleet_row=opt.fleet_row, time_limit=limit,
-                                  threads=max(opt.threads, 1), network=network)
+                                  threads=max(opt.threads, 1), network=network, duals=self.wants_timespace_duals())
             self.log.append({"phase": "timespace", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
                              "homes": name, "empty_km": res.bound, "status": res.status, "arcs": res.arcs})
+            if res.duals is not None and res.duals.bound > getattr(self, "_timespace_duals", (None, -math.inf))[1]:
+                self._timespace_duals = (res.duals, res.duals.bound, name)  # the tightest LP's: the root's point
             best = max(best, res.bound)
             if res.status == "infeasible":
                 break
@@ -768,9 +790,16 @@ class BranchAndPrice:
         return self.transport_point()
 
     def transport_point(self) -> tuple[np.ndarray | None, float]:
-        """:meth:`transport_center` whatever the option (computed once per run)."""
+        """:meth:`transport_center` whatever the option (computed once per run).
+
+        With ``timespace_center`` (on at least ``timespace_center_min_trips`` trips) the point is
+        :meth:`timespace_point`'s where the time-space LP gave duals.
+        """
         if self.km_cost <= 0:
             return None, -math.inf
+        y, lb = self.timespace_point()
+        if y is not None:
+            return y, lb
         if getattr(self, "_transport_y", None) is None:
             td = transport_duals(self.instance.timetable)
             y = self.km_cost * td.pi.astype(np.float64)
@@ -779,6 +808,44 @@ class BranchAndPrice:
             return None, -math.inf
         y = self._transport_y.copy()
         return y, self.lagrangian(y, np.zeros(self.k))
+
+    def wants_timespace_duals(self) -> bool:
+        """Whether the root takes its dual point from the time-space LP (``timespace_center``, enough trips)."""
+        opt = self.options
+        return opt.timespace_center and self.n >= opt.timespace_center_min_trips and self.km_cost > 0
+
+    def timespace_point(self) -> tuple[np.ndarray | None, float]:
+        r"""The time-space LP's duals as the root's dual point, and a valid root bound there (computed once per run).
+
+        The duals :meth:`timespace_bound` kept (its tightest LP's; :func:`~rsbench.formulations.timespace.
+        timespace_duals`), in LP units: ``y = km_cost (pi, mu)``. The LP's wrap arcs cost nothing, so
+        every mode-2 cycle has master reduced cost ``km_cost (e_j - mu - sum_{t in j} pi_t) + tau >= tau``
+        at an optimal dual solution (module docstring of :mod:`rsbench.formulations.timespace`); but an
+        interior point without crossover is only nearly optimal, so the bound is not assumed: it is
+        :meth:`lagrangian` at ``y`` after one exact pricing, valid at the root. ``(None, -inf)`` unless
+        :meth:`wants_timespace_duals` and the LP gave duals.
+        """
+        if not self.wants_timespace_duals() or getattr(self, "_timespace_duals", None) is None:
+            return None, -math.inf
+        if getattr(self, "_timespace_y", None) is None:
+            d, _, name = self._timespace_duals
+            y = self.km_cost * d.pi
+            if self.fleet is not None:
+                y = np.append(y, self.km_cost * d.fleet_dual)
+            t = self.elapsed()
+            res = price(self.net, y[: self.n], max_columns=1, km_cost=self.km_cost, col_cost=self.col_cost(y),
+                        threads=self.threads)
+            lb = self.lagrangian(y, res.station_min_rc)
+            self._timespace_y = (y, lb)
+            self.log.append({"phase": "timespace-point", "t": round(self.elapsed(), 3), "homes": name,
+                             "seconds": round(self.elapsed() - t, 3), "lagrangian": lb, "min_rc": res.min_rc})
+        y, lb = self._timespace_y
+        return y.copy(), lb
+
+    def root_center(self) -> tuple[np.ndarray | None, float]:
+        """The root's Wentges centre: :meth:`timespace_point` where it has one, else :meth:`transport_center`."""
+        y, lb = self.timespace_point()
+        return (y, lb) if y is not None else self.transport_center()
 
     def transport_box(self, delta: float) -> None:
         r"""A dual box around the transportation duals: each trip's artificial column costs ``y_t + delta``.
@@ -927,8 +994,8 @@ class BranchAndPrice:
             self.transport_warm(deadline)
         if root and opt.transport_box > 0 and getattr(self, "_box_delta", None) is None:
             self.transport_box(opt.transport_box * self.km_cost)
-        center, center_lb = self.transport_center() if root else (None, -math.inf)
-        node_lb = center_lb  # valid at the root: no column prices negative at the transportation duals
+        center, center_lb = self.root_center() if root else (None, -math.inf)
+        node_lb = center_lb  # valid at the root: the transportation duals price no column negative, the time-space point was priced
         lp = None
         n_exact = 0  # exact pricing rounds at this node (the bound probes' clock)
         active, n_partial = None, 0  # stations of the last full exact round with a negative column; partial rounds since
@@ -1029,7 +1096,7 @@ class BranchAndPrice:
                     else:
                         self.master.set_art_cost(4 * self.master.art_cost)
                     self.stats["art_raises"] += 1
-                    center, center_lb = self.transport_center() if root else (None, -math.inf)
+                    center, center_lb = self.root_center() if root else (None, -math.inf)
                     continue
                 if true_node:
                     self.unbox()
