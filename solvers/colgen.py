@@ -326,6 +326,11 @@ class ColgenOptions(Options):
         Trips below which ``timespace_center`` does nothing (0: always):
         DB 2019 5 hubs (623 trips) is optimal sooner without it (README
         "The root from the time-space duals").
+    timespace_box : float
+        Where the root's dual point is the time-space point
+        (``timespace_center``), the width of the dual box around it in km
+        instead of ``transport_box`` (the same box:
+        :meth:`BranchAndPrice.transport_box`; 0: no box).
     """
 
     time_limit: float = 60.0
@@ -368,6 +373,7 @@ class ColgenOptions(Options):
     flow_min_trips: int = 500
     timespace_center: bool = True
     timespace_center_min_trips: int = 700
+    timespace_box: float = 5.0
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="whole run")
@@ -376,7 +382,7 @@ class ColgenOptions(Options):
         fraction(self.construct_share, "construct_share", lo_open=True)
         fraction(self.timespace_share, "timespace_share", lo_open=True)
         seconds(self.mip_seconds, "mip_seconds")
-        for name in ("dual_box", "transport_box"):
+        for name in ("dual_box", "transport_box", "timespace_box"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name}: expected a finite number >= 0, got {v!r}")
@@ -992,8 +998,10 @@ class BranchAndPrice:
         if root and opt.transport_warm and not getattr(self, "_warmed", False):
             self._warmed = True
             self.transport_warm(deadline)
-        if root and opt.transport_box > 0 and getattr(self, "_box_delta", None) is None:
-            self.transport_box(opt.transport_box * self.km_cost)
+        if root and getattr(self, "_box_delta", None) is None:
+            width = opt.timespace_box if self.timespace_point()[0] is not None else opt.transport_box
+            if width > 0:
+                self.transport_box(width * self.km_cost)
         center, center_lb = self.root_center() if root else (None, -math.inf)
         node_lb = center_lb  # valid at the root: the transportation duals price no column negative, the time-space point was priced
         lp = None

@@ -62,9 +62,10 @@ def test_point_only_where_asked():
     assert bp.timespace_point() == (None, -np.inf)  # no LP solved yet: nothing to take
 
 
-@pytest.mark.parametrize("kw", [dict(ON), dict(ON, transport_box=0.0), dict(ON, transport_warm=True),
-                                dict(ON, timespace_max_arcs=1), dict(ON, timespace_center=False)],
-                         ids=["centre-box", "centre", "warm", "one-commodity", "off"])
+@pytest.mark.parametrize("kw", [dict(ON), dict(ON, timespace_box=20.0), dict(ON, timespace_box=0.0),
+                                dict(ON, transport_warm=True), dict(ON, timespace_max_arcs=1),
+                                dict(ON, timespace_center=False)],
+                         ids=["centre-box", "centre-box-20", "centre", "warm", "one-commodity", "off"])
 def test_colgen_stays_optimal_with_the_timespace_point(kw):
     for n, k, seed in INSTANCES:
         inst = generate_sized(n, k, seed=seed)
@@ -76,6 +77,10 @@ def test_colgen_stays_optimal_with_the_timespace_point(kw):
         assert len(ran) == (1 if kw["timespace_center"] else 0)
         if ran:
             assert ran[0]["lagrangian"] <= _objective_units(inst, want) + 1e-6
+        boxes = [e["delta"] for e in res.raw["log"] if e["phase"] == "transport-box"]
+        width = kw.get("timespace_box", ColgenOptions().timespace_box)
+        if kw["timespace_center"]:  # the box around the point has its own width (widened x4 from it)
+            assert boxes[:1] == ([width] if width > 0 else [])
         rep = validate(res.plan, inst.timetable, inst.params)
         assert rep.valid and rep.complete
 
@@ -85,4 +90,6 @@ def test_options():
         ColgenOptions(timespace_center_min_trips=-1)
     with pytest.raises(ValueError, match="timespace_center"):
         ColgenOptions(timespace_center=1)
+    with pytest.raises(ValueError, match="timespace_box"):
+        ColgenOptions(timespace_box=-1.0)
     assert (ColgenOptions().timespace_center, ColgenOptions().timespace_center_min_trips) == (True, 700)
