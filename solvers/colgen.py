@@ -307,7 +307,10 @@ class ColgenOptions(Options):
         Start from the plan of the time-space flow MIP
         (:func:`~rsbench.solvers.flowplan.flow_plan`, after the
         construction start and from its plan): its cycles join the master
-        as columns, its plan is an incumbent when it is better.
+        as columns, its plan is an incumbent when it is better. On by
+        default; with ``flow_min_trips`` and ``flow_large_only`` it runs only
+        where the root converges poorly without it (db-13hub-2d at 600 s:
+        42,219 km / 200 trains against 102,446 / 332 without it).
     flow_share : float
         Share of ``time_limit`` the flow MIP may spend.
     flow_min_trips : int
@@ -372,7 +375,7 @@ class ColgenOptions(Options):
     timespace_share: float = 0.3
     timespace_min_trips: int = 500
     timespace_max_arcs: int = 250_000
-    flow: bool = False
+    flow: bool = True
     flow_share: float = 0.3
     flow_min_trips: int = 500
     flow_large_only: bool = True
@@ -648,7 +651,8 @@ class BranchAndPrice:
         for the same network's LP in :meth:`timespace_bound`. With
         ``flow_large_only`` it runs only where the homes network has more
         than ``timespace_max_arcs`` arcs (where :meth:`timespace_bound`
-        solves the homes LP, the root converges well without it).
+        solves the homes LP, the root converges well without it). It does not
+        run where the incumbent already meets the transportation bound.
         """
         from .flowplan import flow_network, flow_plan
 
@@ -657,6 +661,8 @@ class BranchAndPrice:
             return
         if opt.flow_large_only and flow_network(self.instance, "auto", opt.timespace_max_arcs)[0] == "homes":
             return
+        if self.incumbent is not None and self.inc_cost[0] <= transport_bound(self.instance.timetable) * (1.0 + opt.gap):
+            return  # the plan already meets the transportation bound (as in relaxation_bound): no better flow
         t = self.elapsed()
         start = None
         if self.incumbent is not None:

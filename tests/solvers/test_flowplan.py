@@ -309,3 +309,24 @@ def test_colgen_flow_start_on_the_grouped_network_reuses_its_bound():
     rep = validate(res.plan, inst.timetable, inst.params)
     assert rep.complete and rep.empty_km == res.objective and res.bound <= res.objective
     assert res.objective == skip.objective  # both optimal here
+
+
+def test_colgen_flow_start_is_skipped_where_the_plan_meets_the_transportation_bound():
+    """A-B shuttles: the construction start's plan has 0 empty km, the transportation bound; no flow MIP follows."""
+    from rsbench.instances.model import Instance, Network, Params, Timetable, Trip
+    from rsbench.solvers.colgen import run_colgen
+
+    net = Network(("A", "B"), [[0, 100], [100, 0]], [[0, 60], [60, 0]])
+    trips, t = [], 150
+    for r in range(4):
+        trips += [Trip(f"o{r}", "A", "B", t, t + 60, 100), Trip(f"r{r}", "B", "A", t + 70, t + 130, 100)]
+        t += 140
+    inst = Instance("line", Timetable.from_trips(net, trips, days=1),
+                    Params(maintenance_station="A", maintenance_minutes=120, l_max_km=4000))
+    res = run_colgen(inst, time_limit=30, threads=1, flow_min_trips=0, flow_large_only=False, construct_min_trips=0)
+    phases = [e.get("phase") for e in res.raw["log"]]
+    assert "construct" in phases and "flow" not in phases
+    assert res.status.value == "optimal" and res.objective == 0
+    # the same instance with a plan above the bound (no construction start): the flow start runs
+    res = run_colgen(inst, time_limit=30, threads=1, flow_min_trips=0, flow_large_only=False, construct=False)
+    assert "flow" in [e.get("phase") for e in res.raw["log"]] and res.objective == 0
