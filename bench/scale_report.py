@@ -232,6 +232,11 @@ def _markdown(records: list[dict], command: str, load: str) -> str:
               "guide)." if not _monotone(done) else ".") if exp is not None
            else f"Fitted exponent: only {len(done)} generated row(s) finished optimal (3 needed), none fitted; "
                 "the DB rows differ in hubs, days and rule as well as trips, so they are not fitted.")
+    if any(pipes.get((n, m)) is None for n in cg for m in ("greedy", "dnc")):
+        lines += ["", "`not run`: no pipeline record for that row in this report. The paper's pipelines enumerate "
+                  "the cycle pool first; on DB 2019 5 hubs (623 trips) neither finishes (reports/db-2019: mode-1 "
+                  "enumeration passes its 30-million-cycle budget, greedy's completion exceeds its budget, dnc "
+                  "does not finish in 600 s)."]
     lines += ["", fit, "", "![seconds against trips](seconds_vs_trips.png)", ""]
     return "\n".join(lines)
 

@@ -32,7 +32,11 @@ def test_markdown_has_every_row_the_pending_ones_and_the_command():
         assert f"| gen-{n} | {n:,} |" in md
     assert "| db-5hub-7d-interval | 2,237 |" in md and "9,000 / 300" in md and "10.00 %" in md
     assert all(p in md for p in sr.PENDING) and "make report-scale" in md and "exponent" in md
-    assert "not run" in md  # dnc was not run in these records
+    assert "not run" in md and "`not run`: no pipeline record" in md  # dnc was not run in these records
+    cg = [r for r in _records() if r["method"] == "colgen"]
+    every = cg + [{"row": r["row"], "method": m, "status": "feasible", "empty_km": 1, "trains": 1, "seconds": 1}
+                  for r in cg for m in ("greedy", "dnc")]
+    assert "not run" not in sr._markdown(every, "make report-scale", "1.00 1.00 1.00")
 
 
 def test_unknown_rows_are_refused(capsys, tmp_path):
