@@ -91,7 +91,7 @@ from ..instances.model import Instance
 from .options import Options, make_options
 
 __all__ = ["FlowPlanOptions", "FlowPlanInfo", "flow_plan", "flow_network", "decompose_flow", "decompose_open",
-           "rehome_paths", "wrap_stations", "path_cycle", "close_path", "plan_flow"]
+           "rehome_paths", "wrap_stations", "path_cycle", "close_path", "plan_flow", "polish_rows", "rows_empty_km"]
 
 FLEET_ROWS = ("eq", "le")
 NETWORKS = ("auto", "homes", "groups", "one")
@@ -104,6 +104,11 @@ SUPPORT = 0.05
 #: the reduced-cost window MIP runs only over at most this share of the arcs (or below :data:`WINDOW_SMALL` arcs)
 WINDOW_SHARE = 0.5
 WINDOW_SMALL = 20_000
+#: seconds and sweeps at most of the re-matching of a decoded plan (:func:`polish_rows`)
+POLISH_SECONDS = 30.0
+POLISH_ROUNDS = 20
+#: seconds at most of the re-matching that absorbs the trips a repair could not cover (:func:`_repair`)
+REPAIR_SECONDS = 10.0
 
 
 @dataclass(frozen=True)
@@ -154,6 +159,13 @@ class FlowPlanOptions(Options):
         MIP over the homes model restricted to the arcs of the decoded
         plan, the start plan and the open paths (:func:`home_flow`); seeded
         re-decompositions of the flow (each re-paired) run until then.
+    polish_seconds : float
+        Seconds at most of the re-matching of the decoded plan and of the
+        plan returned (:func:`polish_rows`: tail exchanges and moved pieces
+        between cycles, taken only where they lower the empty km or the
+        trains; 0: none). It comes on top of ``time_limit`` for the plan
+        returned; outside the homes network the decoded plan's comes out of
+        the homes MIP's time.
     """
 
     time_limit: float = 60.0
@@ -167,6 +179,7 @@ class FlowPlanOptions(Options):
     network: str = "auto"
     max_arcs: int = 250_000
     home_share: float = 0.2
+    polish_seconds: float = POLISH_SECONDS
 
     def __post_init__(self):
         seconds(self.time_limit, "time_limit", hint="the MIP")
@@ -180,6 +193,10 @@ class FlowPlanOptions(Options):
         one_of(self.network, "network", NETWORKS)
         whole(self.max_arcs, "max_arcs", 1)
         fraction(self.home_share, "home_share")
+        if not (isinstance(self.polish_seconds, (int, float)) and not isinstance(self.polish_seconds, bool)
+                and math.isfinite(self.polish_seconds) and self.polish_seconds >= 0):
+            raise ValueError(f"polish_seconds: expected finite seconds >= 0 (0: no re-matching), "
+                             f"got {self.polish_seconds!r}")
 
 
 @dataclass(frozen=True)
@@ -226,7 +243,15 @@ class FlowPlanInfo:
     source : str
         ``"flow"``, or ``"start"`` where the start plan (the construction
         heuristic's, or ``start``) was kept because the decoded flow of a
-        smaller network cost more (never in the homes network).
+        smaller network cost more (never in the homes network), or
+        ``"home-mip"`` (:func:`home_flow`'s plan).
+    decode_km : dict
+        Empty km after each step of the decoding: ``"flow"`` (the MIP's
+        flow), ``"closed"`` (its paths as cycles, the open ones closed by
+        an empty leg home), ``"repaired"`` (rejected cycles re-split, every
+        trip covered), ``"polished"`` (after :func:`polish_rows`), and
+        outside the homes network the candidates ``"start"``,
+        ``"home-mip"`` and the chosen one's ``"<source>-polished"``.
     """
 
     status: str
@@ -251,6 +276,7 @@ class FlowPlanInfo:
     open_paths: int = 0
     closed: int = 0
     source: str = "flow"
+    decode_km: dict = field(default_factory=dict)
 
 
 def _path_km(g, tkm: np.ndarray, arcs: list[int]) -> int:
@@ -937,18 +963,27 @@ def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | N
         opened = {cand[z][:2] for z in range(len(paths)) if starts[z] != ends[z]}
     # a path without a trip (a train maintained at home and standing; only a fleet row makes one) is no cycle
     rows = [r for r in cand if any(c >= 0 for c in r[1])]
-    log.append({"phase": "decompose", "seconds": round(time.perf_counter() - t0, 3), "paths": len(paths), **counts})
+    km_closed = rows_empty_km(instance, rows)
+    log.append({"phase": "decompose", "seconds": round(time.perf_counter() - t0, 3), "paths": len(paths), **counts,
+                "empty_km": km_closed, "closing_km": km_closed - flow_km})
     rows, repaired, added = _repair(instance, rows, 0.0 if name == "homes" else REBUILD_SECONDS)
     n_open = int(counts.get("open", 0))
     closed = sum(r[:2] in opened for r in rows)
     base.update(open_paths=n_open, closed=closed)
+    km_repaired = rows_empty_km(instance, rows)
     log.append({"phase": "repair", "seconds": round(time.perf_counter() - t0, 3), "repaired": repaired,
-                "added": added, "cycles": len(rows), "closed": closed})
+                "added": added, "cycles": len(rows), "closed": closed, "empty_km": km_repaired,
+                "repair_km": km_repaired - km_closed})
     if opts.fleet is not None and opts.fleet_row == "eq" and len(rows) < opts.fleet:
         rows, split = _split_at_home(instance, rows, opts.fleet)
         log.append({"phase": "split", "seconds": round(time.perf_counter() - t0, 3), "split": split,
                     "cycles": len(rows)})
     plan, rep = _judge(instance, rows)
+    decode_km = {"flow": flow_km, "closed": km_closed, "repaired": km_repaired}
+    if rep is not None and opts.polish_seconds > 0:
+        rows, plan, rep = _polished(instance, rows, plan, rep, opts, seed, log, t0)
+        decode_km["polished"] = int(rep.empty_km)
+    base["decode_km"] = decode_km
     if name != "homes":  # decoding a smaller network's flow may cost more than the start plan: both to a homes MIP
         cands = [("flow", rows, plan, rep)]
         if start_rows:
@@ -965,10 +1000,17 @@ def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | N
                 if hr is not None and _fleet_met(opts, hr.trains):
                     good.append(("home-mip", h_rows, hp, hr))
                     good.sort(key=lambda c: (c[3].empty_km, c[3].trains))
+        for c in good:
+            decode_km.setdefault(c[0], int(c[3].empty_km))
+        if good and good[0][0] != "flow" and opts.polish_seconds > 0:  # the flow's plan is polished already
+            src0, rows0, plan0, rep0 = good[0]
+            good[0] = (src0,) + _polished(instance, rows0, plan0, rep0, opts, seed, log, t0)
+            decode_km[src0 + "-polished"] = int(good[0][3].empty_km)
         if good:
             base["source"], rows, plan, rep = good[0]
             log.append({"phase": "chosen", "seconds": round(time.perf_counter() - t0, 3), "source": good[0][0],
-                        "empty_km": int(rep.empty_km), "trains": int(rep.trains)})
+                        "empty_km": int(rep.empty_km), "trains": int(rep.trains),
+                        "candidates": {c[0]: [int(c[3].empty_km), int(c[3].trains)] for c in good}})
     if rep is None or not rep.complete:
         return None, FlowPlanInfo(flow_km=flow_km, empty_km=None, trains=None, gap=None, fleet_met=False,
                                   paths=len(paths), repaired=repaired, added=added,
@@ -980,6 +1022,119 @@ def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | N
     return plan, FlowPlanInfo(flow_km=flow_km, empty_km=e, trains=t, gap=gap, fleet_met=met, paths=len(paths),
                               repaired=repaired, added=added, seconds=time.perf_counter() - t0, cycles=rows,
                               over_limit=counts["over_limit"], exchanges=counts["exchanges"], **base)
+
+
+def _polished(instance: Instance, rows, plan, rep, opts: FlowPlanOptions, seed: int, log: list, t0: float):
+    """``(rows, plan, report)`` of the complete plan ``rows`` after :func:`polish_rows`, where it is better.
+
+    A polished plan that loses the fleet asked for (``opts``) is not taken,
+    unless ``rows`` did not have it either.
+    """
+    new, c = polish_rows(instance, rows, seed=seed, time_limit=opts.polish_seconds)
+    log.append({**c, "phase": "polish", "took": c["seconds"], "seconds": round(time.perf_counter() - t0, 3)})
+    if new is not rows and (_fleet_met(opts, len(new)) or not _fleet_met(opts, int(rep.trains))):
+        p2, r2 = _judge(instance, new)
+        if r2 is not None:
+            return new, p2, r2
+    return rows, plan, rep
+
+
+def _improve(instance: Instance, rows, lost=(), *, seed: int = 0, time_limit: float = POLISH_SECONDS,
+             rounds: int = POLISH_ROUNDS, cut_minutes: int = 60) -> tuple[list, bool, dict]:
+    """The cycles ``rows`` and the trips ``lost`` (in no cycle) as a plan improved by the construction's re-matching.
+
+    The work of :func:`polish_rows`, for any ``rows`` (cycles the validator
+    may reject: their trips are re-split by
+    :func:`~rsbench.solvers.construct.split_chain`, trips no split covers
+    join ``lost``). Lost trips are pseudo-cycles that the re-matching absorbs
+    first; those still lost join the cycle where they cost least
+    (:func:`~rsbench.solvers.construct._insert_lost`), and whatever the
+    validator still rejects is covered by
+    :func:`~rsbench.solvers.construct._checked`. Returns ``(rows, complete,
+    counts)`` with counts ``{"sweeps", "kept", "lost", "seconds"}``.
+    """
+    from .construct import MAX_ENTRIES, WINDOWS, _checked, _Cycles, _Data, _insert_lost, _rematch
+
+    t0 = time.perf_counter()
+    D = _Data(instance)
+    sol = _Cycles(D, 60)
+    for _, legs, _ in rows:
+        seq = [int(c) for c in legs if c >= 0]
+        if seq and not sol.add_chain(seq):
+            for t in seq:
+                if not sol.add_chain([t]):
+                    sol.add_lost(t)
+    for t in sorted(set(int(t) for t in lost)):
+        if not sol.add_chain([t]):
+            sol.add_lost(t)
+    n_lost = len(sol.lost())
+    rng = np.random.default_rng(seed)
+    cuts = sorted({(t1, min(t1 + w, D.period + 1)) for w in WINDOWS + (D.period + 1,)
+                   for t1 in range(int(cut_minutes), D.period, int(cut_minutes))})
+    sweeps = kept_all = 0
+    over = lambda: time.perf_counter() - t0 >= time_limit  # noqa: E731
+    for _ in range(int(rounds)):
+        if over() or not cuts:
+            break
+        kept = 0
+        for z in rng.permutation(len(cuts)):
+            if over():
+                break
+            g = max(1, math.ceil(len(sol.seqs) * math.sqrt(2.0 / MAX_ENTRIES)))
+            salt = int(rng.integers(1 << 30))
+            for gi in range(g):
+                kept += _rematch(sol, *cuts[z], group=(g, gi, salt))
+        sweeps += 1
+        kept_all += kept
+        if kept == 0:
+            break
+    _insert_lost(sol)
+    new = [(cyc[1], cyc[2], cyc[3]) for cyc in sol.cyc if cyc is not None]
+    new, complete = _checked(instance, new, sol.lost())
+    return new, complete, {"sweeps": sweeps, "kept": kept_all, "lost": n_lost,
+                           "seconds": round(time.perf_counter() - t0, 3)}
+
+
+def polish_rows(instance: Instance, rows, *, seed: int = 0, time_limit: float = POLISH_SECONDS,
+                rounds: int = POLISH_ROUNDS, cut_minutes: int = 60) -> tuple[list, dict]:
+    """The complete plan ``rows`` improved by the construction heuristic's re-matching; never worse.
+
+    Each cycle's trips, in their order, become the cheapest cycle over
+    exactly those trips (:func:`~rsbench.solvers.construct.segment_cycle`:
+    its start, direct empty legs, the maintenance stop of least extra km;
+    exact under rule ``"once"``, so this alone never adds km there), then
+    the re-matching windows of :func:`~rsbench.solvers.construct.construct_plan`
+    (step 3: tail exchanges at a cut time, pieces of the day moved or
+    swapped between trains; a component of cycles is changed only when its
+    repaired sequences cost less ``(N+1) E + T``) run in a seeded order,
+    sweep after sweep, until a sweep improves nothing, ``rounds`` sweeps
+    are done or ``time_limit`` seconds are spent (:func:`_improve`). The
+    result is judged by the validator; it is returned only when it is a
+    complete plan of less ``(empty km, trains)`` than ``rows``, else
+    ``rows`` as given. Returns ``(rows, counts)`` with counts ``{"before",
+    "after", "trains_before", "trains", "sweeps", "kept", "seconds"}``
+    (empty km by :func:`rows_empty_km`).
+    """
+    rows = list(rows)
+    new, complete, c = _improve(instance, rows, seed=seed, time_limit=time_limit, rounds=rounds,
+                                cut_minutes=cut_minutes)
+    before, after = rows_empty_km(instance, rows), rows_empty_km(instance, new)
+    better = complete and (after, len(new)) < (before, len(rows)) and _judge(instance, new)[1] is not None
+    counts = {"before": before, "after": after if better else before, "trains_before": len(rows),
+              "trains": len(new) if better else len(rows), "sweeps": c["sweeps"], "kept": c["kept"],
+              "seconds": c["seconds"]}
+    return (new if better else rows), counts
+
+
+def rows_empty_km(instance: Instance, rows) -> int:
+    """Empty km of the cycles ``rows`` (``(start, leg codes, stops)``): the km of their empty legs."""
+    km = instance.timetable.network.km
+    k = instance.timetable.network.n_stations
+    codes = np.asarray([c for r in rows for c in r[1] if c < 0], dtype=np.int64)
+    if not len(codes):
+        return 0
+    ab = -1 - codes
+    return int(km[ab // k, ab % k].sum())
 
 
 def _judge(instance: Instance, rows) -> tuple:
@@ -1154,7 +1309,10 @@ def _repair(instance: Instance, rows: list, rebuild: float = 0.0) -> tuple[list,
     for r in good:
         covered[[c for c in r[1] if c >= 0]] = True
     missing = int((~covered).sum())
-    out, _ = _checked(instance, good, [])
+    if missing:  # the re-matching absorbs them (_checked alone may release every cycle near one to single trips)
+        out, _, _ = _improve(instance, good, np.flatnonzero(~covered), time_limit=REPAIR_SECONDS, rounds=1)
+    else:
+        out, _ = _checked(instance, good, [])
     return out, n_bad, missing
 
 

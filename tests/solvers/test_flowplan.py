@@ -15,7 +15,7 @@ from rsbench.formulations.validate import validate
 from rsbench.instances.generator import generate_sized
 from rsbench.solvers.construct import construct_plan
 from rsbench.solvers.flowplan import (FlowPlanOptions, close_path, decompose_flow, decompose_open, flow_network,
-                                     flow_plan, path_cycle, plan_flow, rehome_paths)
+                                     flow_plan, path_cycle, plan_flow, polish_rows, rehome_paths, rows_empty_km)
 from tests.oracles.pool_ilp import pool_optimum
 
 CASES = [(10, 4, 0, 1), (12, 4, 1, 1), (14, 5, 2, 1), (16, 4, 3, 1), (18, 5, 5, 1), (16, 4, 8, 2)]
@@ -330,3 +330,79 @@ def test_colgen_flow_start_is_skipped_where_the_plan_meets_the_transportation_bo
     # the same instance with a plan above the bound (no construction start): the flow start runs
     res = run_colgen(inst, time_limit=30, threads=1, flow_min_trips=0, flow_large_only=False, construct=False)
     assert "flow" in [e.get("phase") for e in res.raw["log"]] and res.objective == 0
+
+
+# ---------------------------------------------------------------- polishing decoded plans (re-matching)
+
+
+def _plan_km(inst, rows):
+    tt = inst.timetable
+    rep = validate(CyclePool.from_cycles(tt, 2, rows).to_plan(range(len(rows))), tt, inst.params)
+    assert rep.complete, rep.violations[:3]
+    return rep.empty_km, rep.trains
+
+
+@pytest.mark.parametrize("n,k,seed,days", [(14, 5, 2, 1), (16, 4, 8, 2), (40, 5, 4, 2)])
+def test_rows_empty_km_is_the_validators(n, k, seed, days):
+    inst = generate_sized(n, k, seed=seed, days=days)
+    rows = construct_plan(inst, rounds=0, successors=1, empty_successors=0).rows
+    assert rows_empty_km(inst, rows) == _plan_km(inst, rows)[0]
+    assert rows_empty_km(inst, []) == 0
+
+
+@pytest.mark.parametrize("n,k,seed,days", [(12, 4, 1, 1), (16, 4, 3, 1), (16, 4, 8, 2), (30, 5, 2, 2)])
+def test_polish_improves_a_poor_plan_to_no_better_than_the_pool_optimum(n, k, seed, days):
+    # a poor plan (chains of one successor, no re-matching): polished, it is valid, better, never below the optimum
+    inst = generate_sized(n, k, seed=seed, days=days)
+    rows = construct_plan(inst, rounds=0, successors=1, empty_successors=0).rows
+    km0, t0 = _plan_km(inst, rows)
+    new, counts = polish_rows(inst, rows, seed=3)
+    km1, t1 = _plan_km(inst, new)
+    assert (km1, t1) < (km0, t0) and km1 < km0
+    assert counts["before"] == km0 and counts["after"] == km1 and counts["trains"] == t1 == len(new)
+    assert km1 >= pool_optimum(inst)
+    assert polish_rows(inst, rows, seed=3)[0] == new  # the same seed, the same plan
+
+
+def test_polish_keeps_an_optimal_plan_as_it_is():
+    inst = generate_sized(16, 4, seed=8, days=2)
+    plan, info = flow_plan(inst, time_limit=30, network="homes", polish_seconds=0)
+    assert info.empty_km == pool_optimum(inst) and "polished" not in info.decode_km
+    new, counts = polish_rows(inst, info.cycles, seed=0)
+    assert new == list(info.cycles) and counts["after"] == counts["before"] == info.empty_km
+
+
+def test_polish_undoes_crossed_tails():
+    # two cycles of an optimal plan with their tails exchanged at a cut time (each re-costed as the cheapest
+    # cycle over its trips, construct.segment_cycle): the plan costs more; polishing finds the way back
+    from rsbench.solvers.construct import _Data, segment_cycle
+
+    inst = generate_sized(40, 5, seed=4, days=2)
+    plan, info = flow_plan(inst, time_limit=30, network="homes", polish_seconds=0)
+    opt = pool_optimum(inst)
+    assert info.empty_km == opt
+    D = _Data(inst)
+    rows = list(info.cycles)
+    trips = [[c for c in r[1] if c >= 0] for r in rows]
+    found = 0
+    for t1 in range(60, D.period, 60):
+        for i in range(len(rows)):
+            for j in range(i + 1, len(rows)):
+                hi = [t for t in trips[i] if D.t_dep[t] < t1]
+                hj = [t for t in trips[j] if D.t_dep[t] < t1]
+                ti, tj = trips[i][len(hi):], trips[j][len(hj):]
+                if not (hi and hj and ti and tj):
+                    continue
+                a, b = segment_cycle(D, hi + tj), segment_cycle(D, hj + ti)
+                if a is None or b is None:
+                    continue
+                crossed = [r for z, r in enumerate(rows) if z not in (i, j)] + [a[1:], b[1:]]
+                km, _ = _plan_km(inst, crossed)
+                if km <= opt:
+                    continue
+                new, _ = polish_rows(inst, crossed, seed=0)
+                assert _plan_km(inst, new)[0] == opt
+                found += 1
+                if found >= 3:
+                    return
+    assert found
