@@ -980,9 +980,11 @@ def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | N
                     "cycles": len(rows)})
     plan, rep = _judge(instance, rows)
     decode_km = {"flow": flow_km, "closed": km_closed, "repaired": km_repaired}
+    settled = False  # the flow's plan is polished to a local optimum
     if rep is not None and opts.polish_seconds > 0:
         rows, plan, rep = _polished(instance, rows, plan, rep, opts, seed, log, t0)
         decode_km["polished"] = int(rep.empty_km)
+        settled = bool(log[-1]["converged"])
     base["decode_km"] = decode_km
     if name != "homes":  # decoding a smaller network's flow may cost more than the start plan: both to a homes MIP
         cands = [("flow", rows, plan, rep)]
@@ -1002,7 +1004,7 @@ def flow_plan(instance: Instance, *, seed: int = 0, options: FlowPlanOptions | N
                     good.sort(key=lambda c: (c[3].empty_km, c[3].trains))
         for c in good:
             decode_km.setdefault(c[0], int(c[3].empty_km))
-        if good and good[0][0] != "flow" and opts.polish_seconds > 0:  # the flow's plan is polished already
+        if good and not (good[0][0] == "flow" and settled) and opts.polish_seconds > 0:
             src0, rows0, plan0, rep0 = good[0]
             good[0] = (src0,) + _polished(instance, rows0, plan0, rep0, opts, seed, log, t0)
             decode_km[src0 + "-polished"] = int(good[0][3].empty_km)
@@ -1072,6 +1074,7 @@ def _improve(instance: Instance, rows, lost=(), *, seed: int = 0, time_limit: fl
     cuts = sorted({(t1, min(t1 + w, D.period + 1)) for w in WINDOWS + (D.period + 1,)
                    for t1 in range(int(cut_minutes), D.period, int(cut_minutes))})
     sweeps = kept_all = 0
+    converged = False
     over = lambda: time.perf_counter() - t0 >= time_limit  # noqa: E731
     for _ in range(int(rounds)):
         if over() or not cuts:
@@ -1086,12 +1089,13 @@ def _improve(instance: Instance, rows, lost=(), *, seed: int = 0, time_limit: fl
                 kept += _rematch(sol, *cuts[z], group=(g, gi, salt))
         sweeps += 1
         kept_all += kept
-        if kept == 0:
+        if kept == 0 and not over():
+            converged = True
             break
     _insert_lost(sol)
     new = [(cyc[1], cyc[2], cyc[3]) for cyc in sol.cyc if cyc is not None]
     new, complete = _checked(instance, new, sol.lost())
-    return new, complete, {"sweeps": sweeps, "kept": kept_all, "lost": n_lost,
+    return new, complete, {"sweeps": sweeps, "kept": kept_all, "lost": n_lost, "converged": converged,
                            "seconds": round(time.perf_counter() - t0, 3)}
 
 
@@ -1112,8 +1116,9 @@ def polish_rows(instance: Instance, rows, *, seed: int = 0, time_limit: float = 
     result is judged by the validator; it is returned only when it is a
     complete plan of less ``(empty km, trains)`` than ``rows``, else
     ``rows`` as given. Returns ``(rows, counts)`` with counts ``{"before",
-    "after", "trains_before", "trains", "sweeps", "kept", "seconds"}``
-    (empty km by :func:`rows_empty_km`).
+    "after", "trains_before", "trains", "sweeps", "kept", "converged",
+    "seconds"}`` (empty km by :func:`rows_empty_km`; ``converged``: the
+    last sweep found nothing to improve).
     """
     rows = list(rows)
     new, complete, c = _improve(instance, rows, seed=seed, time_limit=time_limit, rounds=rounds,
@@ -1122,7 +1127,7 @@ def polish_rows(instance: Instance, rows, *, seed: int = 0, time_limit: float = 
     better = complete and (after, len(new)) < (before, len(rows)) and _judge(instance, new)[1] is not None
     counts = {"before": before, "after": after if better else before, "trains_before": len(rows),
               "trains": len(new) if better else len(rows), "sweeps": c["sweeps"], "kept": c["kept"],
-              "seconds": c["seconds"]}
+              "converged": c["converged"], "seconds": c["seconds"]}
     return (new if better else rows), counts
 
 

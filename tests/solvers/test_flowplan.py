@@ -406,3 +406,19 @@ def test_polish_undoes_crossed_tails():
                 if found >= 3:
                     return
     assert found
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_lost_trips_are_absorbed_by_the_re_matching(seed):
+    # a plan missing two cycles, their trips given as lost: a complete valid plan, no train more than before
+    # (the fallback that released every cycle near an uncovered trip made 1,831 cycles of 200 on db-13hub-2d)
+    from rsbench.solvers.flowplan import _improve
+
+    inst = generate_sized(60, 5, seed=seed, days=2)
+    rows = construct_plan(inst, time_limit=5).rows
+    km0, t0 = _plan_km(inst, rows)
+    lost = [t for r in rows[:2] for t in r[1] if t >= 0]
+    new, complete, counts = _improve(inst, rows[2:], lost, seed=seed, rounds=1)
+    assert complete and counts["sweeps"] == 1
+    km1, t1 = _plan_km(inst, new)
+    assert t1 <= t0 and sorted(t for r in new for t in r[1] if t >= 0) == list(range(inst.timetable.n_trips))
