@@ -59,7 +59,13 @@ unit may wrap on through several periods; so
    legs home after each path's trips (:func:`home_flow`), started from
    the better of the two plans, re-homes the flow's stretches; the best
    validated plan of the decoded one, the start and this MIP's is returned
-   (``info.source``).
+   (``info.source``);
+7. (every network) the decoded plan, and the plan returned where it is
+   another one, are polished by the construction heuristic's re-matching
+   (:func:`polish_rows`: tail exchanges at cut times and pieces of the day
+   moved between trains, each taken only where it lowers the empty km or
+   the trains); trips a repair could not cover are absorbed by the same
+   re-matching. ``info.decode_km`` has the empty km after each step.
 
 Every plan returned has passed :func:`rsbench.formulations.validate.validate`.
 When nothing was repaired the plan's empty km is the MIP flow's cost; a
@@ -400,7 +406,8 @@ def decompose_open(g, x: np.ndarray, tkm: np.ndarray, l_max: int | None, station
     out-arcs in a seeded random order (none after ``deadline``, a
     ``time.perf_counter()`` value); the least ``(open, excess)`` is kept.
     Returns ``(paths, starts, ends, counts)`` with counts ``{"over_limit",
-    "exchanges", "excess", "open_before", "open", "tries"}``.
+    "exchanges", "excess", "open_before", "open", "tries", "tried"}``
+    (``tries``: the kept decomposition's number, ``tried``: how many ran).
     """
     end_station = {int(g.tail[w]): int(stations[w]) for w in np.flatnonzero(g.kind == WRAP)}
     best = None
@@ -420,6 +427,7 @@ def decompose_open(g, x: np.ndarray, tkm: np.ndarray, l_max: int | None, station
             best = (key, paths, starts, ends, counts)
         if best[0] == (0, 0) or (deadline is not None and time.perf_counter() >= deadline):
             break
+    best[4]["tried"] = r + 1
     return best[1:]
 
 

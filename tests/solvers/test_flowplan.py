@@ -422,3 +422,18 @@ def test_lost_trips_are_absorbed_by_the_re_matching(seed):
     assert complete and counts["sweeps"] == 1
     km1, t1 = _plan_km(inst, new)
     assert t1 <= t0 and sorted(t for r in new for t in r[1] if t >= 0) == list(range(inst.timetable.n_trips))
+
+
+@pytest.mark.parametrize("network", NETWORKS)
+def test_decode_km_accounts_for_every_step(network):
+    inst = generate_sized(40, 5, seed=4, days=2)
+    plan, info = flow_plan(inst, time_limit=30, seed=1, network=network)
+    _checked(inst, plan, info)
+    d = info.decode_km
+    assert d["flow"] == info.flow_km >= info.bound
+    steps = {e["phase"]: e for e in info.log if e["phase"] in ("decompose", "repair")}
+    assert steps["decompose"]["closing_km"] == d["closed"] - d["flow"]
+    assert steps["repair"]["repair_km"] == d["repaired"] - d["closed"]
+    assert d["polished"] <= d["repaired"]
+    assert info.empty_km == min(v for k, v in d.items() if k not in ("flow", "closed", "repaired"))
+    assert d[info.source] >= info.empty_km
