@@ -1053,10 +1053,11 @@ def _improve(instance: Instance, rows, lost=(), *, seed: int = 0, time_limit: fl
              rounds: int = POLISH_ROUNDS, cut_minutes: int = 60) -> tuple[list, bool, dict]:
     """The cycles ``rows`` and the trips ``lost`` (in no cycle) as a plan improved by the construction's re-matching.
 
-    The work of :func:`polish_rows`, for any ``rows`` (cycles the validator
-    may reject: their trips are re-split by
+    The work of :func:`polish_rows`, for any ``rows`` (each becomes the
+    cheapest cycle over its trips, or where none is one, is re-split by
     :func:`~rsbench.solvers.construct.split_chain`, trips no split covers
-    join ``lost``). Lost trips are pseudo-cycles that the re-matching absorbs
+    join ``lost``; under rule ``"interval"``, where that cycle is a
+    heuristic's, a row cheaper as it is stays as it is). Lost trips are pseudo-cycles that the re-matching absorbs
     first; those still lost join the cycle where they cost least
     (:func:`~rsbench.solvers.construct._insert_lost`), and whatever the
     validator still rejects is covered by
@@ -1068,9 +1069,19 @@ def _improve(instance: Instance, rows, lost=(), *, seed: int = 0, time_limit: fl
     t0 = time.perf_counter()
     D = _Data(instance)
     sol = _Cycles(D, 60)
-    for _, legs, _ in rows:
+    for start, legs, stops in rows:
         seq = [int(c) for c in legs if c >= 0]
-        if seq and not sol.add_chain(seq):
+        if not seq:
+            continue
+        own = rows_empty_km(instance, [(start, legs, stops)])
+        c, cycles = sol.repaired(seq)
+        if D.interval and (len(cycles) != 1 or cycles[0][0] > own):
+            # segment_cycle is a heuristic under "interval": the row's own legs may be cheaper (the validator
+            # judges it at the end, as every cycle)
+            sol.seqs.append(seq)
+            sol.cyc.append((own, int(start), tuple(int(v) for v in legs), tuple(int(v) for v in stops)))
+            sol.cost.append(D.scale * own + 1)
+        elif not sol.add_chain(seq):
             for t in seq:
                 if not sol.add_chain([t]):
                     sol.add_lost(t)

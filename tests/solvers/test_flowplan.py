@@ -437,3 +437,15 @@ def test_decode_km_accounts_for_every_step(network):
     assert d["polished"] <= d["repaired"]
     assert info.empty_km == min(v for k, v in d.items() if k not in ("flow", "closed", "repaired"))
     assert d[info.source] >= info.empty_km
+
+
+@pytest.mark.parametrize("seed", [2, 3])
+def test_polish_under_the_interval_rule_is_valid_and_never_worse(seed):
+    # under "interval" the cheapest cycle over a row's trips is a heuristic's: rows cheaper as they are stay
+    inst = _two_depots(generate_sized(24, 5, seed=seed, days=2), "interval")
+    rows = construct_plan(inst, rounds=0, successors=1, empty_successors=0).rows
+    km0, t0 = _plan_km(inst, rows)
+    new, counts = polish_rows(inst, rows, seed=0)
+    km1, t1 = _plan_km(inst, new)
+    assert (km1, t1) <= (km0, t0) and counts["after"] == km1
+    assert km1 >= pool_optimum(inst)
