@@ -811,8 +811,9 @@ class BranchAndPrice:
                                   threads=max(opt.threads, 1), network=network, duals=self.wants_timespace_duals())
             self.log.append({"phase": "timespace", "t": round(self.elapsed(), 3), "seconds": round(self.elapsed() - t, 3),
                              "homes": name, "empty_km": res.bound, "status": res.status, "arcs": res.arcs})
-            if res.duals is not None and res.duals.bound > getattr(self, "_timespace_duals", (None, -math.inf))[1]:
-                self._timespace_duals = (res.duals, res.duals.bound, name)  # the tightest LP's: the root's point
+            kept = getattr(self, "_timespace_duals", None)
+            if res.duals is not None and (kept is None or res.duals.bound > kept[0].bound):
+                self._timespace_duals = (res.duals, name)  # the tightest LP's: the root's point
             best = max(best, res.bound)
             if res.status == "infeasible":
                 break
@@ -871,7 +872,7 @@ class BranchAndPrice:
         if not self.wants_timespace_duals() or getattr(self, "_timespace_duals", None) is None:
             return None, -math.inf
         if getattr(self, "_timespace_y", None) is None:
-            d, _, name = self._timespace_duals
+            d, name = self._timespace_duals
             y = self.km_cost * d.pi
             if self.fleet is not None:
                 y = np.append(y, self.km_cost * d.fleet_dual)
